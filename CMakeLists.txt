@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(aimpath VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Supervisory control of underwater manipulators: scans to tool paths")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(AIMPATH_BUILD_TESTS "Build the unit tests" ON)
+option(AIMPATH_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(AIMPATH_NATIVE "Compile with -march=native (benchmarks only; not for the vehicle)" OFF)
+option(AIMPATH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(AIMPATH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(AIMPATH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/aimpath_module.cmake)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CGAL 5.5 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(liblzf REQUIRED)
+find_package(muparser REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+# Real scans recorded by real sensors (PCL's test data, BSD): tests/data/real.
+set(AIMPATH_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data/real" CACHE PATH "Real scans for reader tests")
+
+# Library stages, in dependency order (a stage links only stages before it):
+#   core -> io -> cloud -> surface -> raycast -> path ; scene (synthetic scans) -> core
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(AIMPATH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(AIMPATH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# install + export: find_package(aimpath) gives aimpath::aimpath (every stage)
+# and aimpath::<stage> for each stage alone.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/aimpath DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT aimpathTargets NAMESPACE aimpath:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aimpath)
+configure_package_config_file(cmake/aimpathConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aimpath)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aimpathConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aimpath)

@@ -1,0 +1,35 @@
+# Front door. `make demo` and `make test` each install what is missing and build first.
+.PHONY: all deps build demo test test-asan bench install clean
+
+AIMPATH := build/release/apps/aimpath/aimpath
+OUT ?= out/demo
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+build: deps
+	@test -f build/release/build.ninja || cmake --preset release
+	cmake --build --preset release
+
+demo: build
+	$(AIMPATH) demo --out $(OUT)
+
+test: build
+	ctest --preset release
+
+test-asan: deps
+	@test -f build/asan/build.ninja || cmake --preset asan
+	cmake --build --preset asan
+	ctest --preset asan
+
+bench: build
+	@scripts/install-deps --bench
+	scripts/run-bench
+
+install: build
+	cmake --install build/release --prefix $(or $(PREFIX),/usr/local)
+
+clean:
+	rm -rf build out

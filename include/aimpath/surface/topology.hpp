@@ -1,0 +1,33 @@
+// Mesh connectivity: which face lies across each edge. Transects walk it (paper §4) and
+// the mesher reports boundary loops from it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "aimpath/core/types.hpp"
+
+namespace aimpath::surface {
+
+inline constexpr std::int32_t kNoFace = -1;
+
+/// neighbour[f][e] is the face across edge e of face f — edge e runs from vertex e to
+/// vertex (e + 1) % 3 of faces[f] — or kNoFace at a border or a non-manifold edge
+/// (an edge shared by more than two faces joins none of them).
+struct MeshTopology {
+  std::vector<std::array<std::int32_t, 3>> neighbour;
+};
+
+/// Connectivity by vertex index. @pre mesh vertices welded (see weld_vertices) where
+/// faces share positions but not indices.
+MeshTopology build_topology(const TriangleMesh& mesh);
+
+/// Number of closed loops of border edges (0 for a closed surface, 1 for a disc).
+std::size_t count_boundary_loops(const TriangleMesh& mesh, const MeshTopology& topology);
+
+/// Merges vertices closer than tolerance (metres) and remaps faces; faces that become
+/// degenerate are removed. Returns the number of vertices merged away.
+std::size_t weld_vertices(TriangleMesh& mesh, double tolerance = 1e-9);
+
+}  // namespace aimpath::surface

@@ -1,0 +1,3 @@
+aimpath_module(core
+  SOURCES atomic_file.cpp
+  DEPS Eigen3::Eigen)

@@ -1,0 +1,1 @@
+aimpath_test(core_tests SOURCES atomic_file_test.cpp DEPS aimpath::core)
