@@ -1,0 +1,13 @@
+# path: targets from camera rays and tool trajectories on the surface (paper §3–5).
+aimpath_module(path
+  SOURCES
+    trajectory.cpp
+    targets.cpp
+    flat.cpp
+    transect.cpp
+    quality.cpp
+    template_curve.cpp
+    trajectory_io.cpp
+    trajectory_svg.cpp
+  DEPS aimpath::raycast aimpath::surface
+  PRIVATE_DEPS muparser::muparser nlohmann_json::nlohmann_json)
