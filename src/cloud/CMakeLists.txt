@@ -1,0 +1,4 @@
+aimpath_module(cloud
+  SOURCES placeholder.cpp
+  DEPS aimpath::io
+  PRIVATE_DEPS nanoflann::nanoflann)

@@ -1,0 +1,3 @@
+aimpath_module(raycast
+  SOURCES placeholder.cpp
+  DEPS aimpath::core Threads::Threads)

@@ -1,0 +1,3 @@
+aimpath_module(scene
+  SOURCES placeholder.cpp
+  DEPS aimpath::core)

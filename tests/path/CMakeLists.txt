@@ -1,0 +1,9 @@
+aimpath_test(path_tests
+  SOURCES
+    targets_test.cpp
+    flat_test.cpp
+    transect_test.cpp
+    quality_test.cpp
+    template_curve_test.cpp
+    trajectory_io_test.cpp
+  DEPS aimpath::path)
