@@ -2,6 +2,7 @@
 aimpath_module(path
   SOURCES
     trajectory.cpp
+    surface_model.cpp
     targets.cpp
     flat.cpp
     transect.cpp
@@ -9,5 +10,6 @@ aimpath_module(path
     template_curve.cpp
     trajectory_io.cpp
     trajectory_svg.cpp
+    planner.cpp
   DEPS aimpath::raycast aimpath::surface
   PRIVATE_DEPS muparser::muparser nlohmann_json::nlohmann_json)

@@ -6,4 +6,5 @@ aimpath_test(path_tests
     quality_test.cpp
     template_curve_test.cpp
     trajectory_io_test.cpp
+    planner_test.cpp
   DEPS aimpath::path)
