@@ -7,5 +7,6 @@ aimpath_module(surface
     mesh_ops.cpp
     organized_mesher.cpp
     delaunay_mesher.cpp
+    mesher.cpp
   DEPS aimpath::cloud
   PRIVATE_DEPS CGAL::CGAL nanoflann::nanoflann)

@@ -1,1 +1,218 @@
-// placeholder: being written
+// Edge -> face adjacency by sorting half-edges on their undirected vertex pair.
+#include "aimpath/surface/topology.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "aimpath/core/error.hpp"
+#include "mesh_detail.hpp"
+
+namespace aimpath::surface {
+MeshTopology build_topology(const TriangleMesh& mesh) {
+  const std::size_t n_faces = mesh.faces.size();
+  const std::size_t n_vertices = mesh.vertices.size();
+  MeshTopology topology;
+  topology.neighbour.assign(n_faces, {kNoFace, kNoFace, kNoFace});
+  if (n_faces >= static_cast<std::size_t>(INT32_MAX)) {
+    throw InputError("build_topology: " + std::to_string(n_faces) + " faces, at most 2^31 - 1 supported");
+  }
+
+  // Faces around each vertex (CSR, a counting sort): the faces across an edge a–b are
+  // among the few around a. Linear in the mesh size and cache-friendly, unlike a sort
+  // of all half-edges.
+  std::vector<std::uint32_t> start(n_vertices + 1, 0);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    for (std::uint32_t v : mesh.faces[f]) {
+      if (v >= n_vertices) {
+        throw InputError("build_topology: face " + std::to_string(f) + ": vertex " + std::to_string(v) +
+                         " out of range (" + std::to_string(n_vertices) + " vertices)");
+      }
+      ++start[v + 1];
+    }
+  }
+  for (std::size_t v = 0; v < n_vertices; ++v) start[v + 1] += start[v];
+  std::vector<std::uint32_t> around(start.back());
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < n_faces; ++f) {
+      for (std::uint32_t v : mesh.faces[f]) around[fill[v]++] = static_cast<std::uint32_t>(f);
+    }
+  }
+
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    const Face& face = mesh.faces[f];
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = face[e];
+      const std::uint32_t b = face[(e + 1) % 3];
+      if (a == b) continue;  // a repeated index has no edge to share
+      // Exactly one other face on the edge makes a manifold link; none is a border; two
+      // or more is non-manifold and links none (a transect cannot choose a sheet).
+      const std::uint32_t scan = start[a + 1] - start[a] <= start[b + 1] - start[b] ? a : b;
+      const std::uint32_t other = scan == a ? b : a;
+      std::int32_t found = kNoFace;
+      int count = 0;
+      for (std::uint32_t k = start[scan]; k < start[scan + 1]; ++k) {
+        const std::uint32_t g = around[k];
+        if (g == f) continue;
+        const Face& h = mesh.faces[g];
+        if (h[0] == other || h[1] == other || h[2] == other) {
+          found = static_cast<std::int32_t>(g);
+          ++count;
+        }
+      }
+      if (count == 1) topology.neighbour[f][e] = found;
+    }
+  }
+  return topology;
+}
+
+std::size_t count_boundary_loops(const TriangleMesh& mesh, const MeshTopology& topology) {
+  if (topology.neighbour.size() != mesh.faces.size()) {
+    throw InputError("count_boundary_loops: topology has " + std::to_string(topology.neighbour.size()) +
+                     " faces, mesh has " + std::to_string(mesh.faces.size()) +
+                     " (build_topology on this mesh first)");
+  }
+  std::vector<std::array<std::uint32_t, 2>> border;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int e = 0; e < 3; ++e) {
+      if (topology.neighbour[f][e] == kNoFace) border.push_back({mesh.faces[f][e], mesh.faces[f][(e + 1) % 3]});
+    }
+  }
+  return count_edge_loops(border);
+}
+
+std::size_t count_edge_loops(const std::vector<std::array<std::uint32_t, 2>>& edges) {
+  if (edges.empty()) return 0;
+  // Connected components of the edge graph (union-find over the edges' vertices): unlike
+  // a walk, independent of the edges' order where loops touch at a vertex.
+  std::unordered_map<std::uint32_t, std::uint32_t> slot;  // vertex -> compact id
+  slot.reserve(2 * edges.size());
+  auto id_of = [&slot](std::uint32_t v) {
+    return slot.try_emplace(v, static_cast<std::uint32_t>(slot.size())).first->second;
+  };
+  std::vector<std::uint32_t> parent;
+  parent.reserve(2 * edges.size());
+  auto find = [&parent](std::uint32_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  };
+  std::size_t components = 0;
+  auto node = [&](std::uint32_t v) {
+    const std::uint32_t id = id_of(v);
+    if (id == parent.size()) {  // first sight: a component of its own
+      parent.push_back(id);
+      ++components;
+    }
+    return id;
+  };
+  for (const auto& [a, b] : edges) {
+    const std::uint32_t ra = find(node(a)), rb = find(node(b));
+    if (ra != rb) {
+      parent[ra] = rb;
+      --components;
+    }
+  }
+  return components;
+}
+
+std::size_t weld_vertices(TriangleMesh& mesh, double tolerance) {
+  detail::require_positive("weld_vertices: tolerance", tolerance);
+  const std::size_t n = mesh.vertices.size();
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (std::uint32_t v : mesh.faces[f]) {
+      if (v >= n) {
+        throw InputError("weld_vertices: face " + std::to_string(f) + ": vertex " + std::to_string(v) +
+                         " out of range (" + std::to_string(n) + " vertices)");
+      }
+    }
+  }
+  // Grid hash with cells of size tolerance: a vertex's partner within tolerance lies in
+  // one of the 27 cells around it. The first vertex (by index) of a cluster represents it.
+  struct CellHash {
+    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
+      std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ULL;
+      h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+      h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
+      return static_cast<std::size_t>(h);
+    }
+  };
+  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> head;  // cell -> first rep
+  head.reserve(n);
+  std::vector<std::uint32_t> next_in_cell;  // chain of representatives sharing a cell
+  next_in_cell.reserve(n);
+  std::vector<std::uint32_t> rep_vertex;  // compact id -> original vertex
+  std::vector<std::uint32_t> new_index(n);
+  const double tol2 = tolerance * tolerance;
+  const double inv = 1.0 / tolerance;
+  constexpr double kMaxCell = 4.0e18;  // beyond this the cell index would overflow int64
+
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const Vec3& p = mesh.vertices[v];
+    const Vec3 scaled = p * inv;
+    const bool hashable = p.allFinite() && scaled.cwiseAbs().maxCoeff() < kMaxCell;
+    std::uint32_t found = UINT32_MAX;
+    std::array<std::int64_t, 3> cell{};
+    if (hashable) {
+      for (int k = 0; k < 3; ++k) cell[k] = static_cast<std::int64_t>(std::floor(scaled[k]));
+      for (std::int64_t dx = -1; dx <= 1 && found == UINT32_MAX; ++dx) {
+        for (std::int64_t dy = -1; dy <= 1 && found == UINT32_MAX; ++dy) {
+          for (std::int64_t dz = -1; dz <= 1 && found == UINT32_MAX; ++dz) {
+            auto it = head.find({cell[0] + dx, cell[1] + dy, cell[2] + dz});
+            if (it == head.end()) continue;
+            for (std::uint32_t r = it->second; r != UINT32_MAX; r = next_in_cell[r]) {
+              if ((mesh.vertices[rep_vertex[r]] - p).squaredNorm() <= tol2) {
+                found = r;
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
+    if (found != UINT32_MAX) {
+      new_index[v] = found;
+      continue;
+    }
+    const auto r = static_cast<std::uint32_t>(rep_vertex.size());
+    rep_vertex.push_back(v);
+    next_in_cell.push_back(UINT32_MAX);
+    if (hashable) {
+      auto [it, inserted] = head.try_emplace(cell, r);
+      if (!inserted) {
+        next_in_cell[r] = it->second;
+        it->second = r;
+      }
+    }
+    new_index[v] = r;
+  }
+
+  const std::size_t merged = n - rep_vertex.size();
+  if (merged == 0) return 0;
+
+  std::vector<Vec3> vertices(rep_vertex.size());
+  for (std::size_t r = 0; r < rep_vertex.size(); ++r) vertices[r] = mesh.vertices[rep_vertex[r]];
+  if (mesh.vertex_normals.size() == n) {
+    std::vector<Vec3> normals(rep_vertex.size());
+    for (std::size_t r = 0; r < rep_vertex.size(); ++r) normals[r] = mesh.vertex_normals[rep_vertex[r]];
+    mesh.vertex_normals = std::move(normals);
+  }
+  mesh.vertices = std::move(vertices);
+
+  std::size_t kept = 0;
+  for (const Face& face : mesh.faces) {
+    const Face welded{new_index[face[0]], new_index[face[1]], new_index[face[2]]};
+    if (welded[0] == welded[1] || welded[1] == welded[2] || welded[0] == welded[2]) continue;
+    mesh.faces[kept++] = welded;
+  }
+  mesh.faces.resize(kept);
+  return merged;
+}
+
+}  // namespace aimpath::surface

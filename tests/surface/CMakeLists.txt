@@ -6,4 +6,5 @@ aimpath_test(surface_tests
     mesh_ops_test.cpp
     organized_mesher_test.cpp
     delaunay_mesher_test.cpp
+    mesher_test.cpp
   DEPS aimpath::surface)

@@ -1,0 +1,122 @@
+// Meshing speed, one thread. Targets (docs/performance.md): a 256×512 organized range
+// image in ≤ 5 ms; 1M unorganized points in ≤ 1.3 s including our pre/post-processing,
+// against CGAL's Delaunay alone on the same points (BM_CgalDelaunayOnly).
+#include <benchmark/benchmark.h>
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "aimpath/surface/delaunay_mesher.hpp"
+#include "aimpath/surface/organized_mesher.hpp"
+#include "aimpath/surface/topology.hpp"
+
+namespace {
+
+using aimpath::PointCloud;
+using aimpath::Vec3;
+
+double seabed_z(double x, double y) { return -2.0 + 0.1 * std::sin(2.0 * x) * std::cos(3.0 * y); }
+
+// A multibeam-like range image: 256 pings × 512 beams over ±60° across, ±10° along, of the
+// seabed (ranges solved along each ray by fixed-point iteration), 1% of returns missing.
+PointCloud range_image(std::size_t rows, std::size_t cols) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PointCloud cloud;
+  cloud.width = cols;
+  cloud.height = rows;
+  cloud.points.reserve(rows * cols);
+  for (std::size_t r = 0; r < rows; ++r) {
+    const double along = (-10.0 + 20.0 * r / (rows - 1)) * M_PI / 180.0;
+    for (std::size_t c = 0; c < cols; ++c) {
+      const double across = (-60.0 + 120.0 * c / (cols - 1)) * M_PI / 180.0;
+      const Vec3 d = Vec3(std::tan(along), std::tan(across), -1.0).normalized();
+      double t = 2.0 / -d.z();
+      for (int k = 0; k < 4; ++k) t = seabed_z(t * d.x(), t * d.y()) / d.z();
+      cloud.points.push_back(u(rng) < 0.01 ? Vec3::Constant(std::nan("")) : Vec3(t * d));
+    }
+  }
+  return cloud;
+}
+
+// n points of the seabed on a jittered square grid, in random order (no scan coherence).
+PointCloud unorganized(std::size_t n) {
+  std::mt19937 rng(2);
+  const auto side = static_cast<std::size_t>(std::sqrt(static_cast<double>(n)));
+  const double h = 10.0 / side;
+  std::uniform_real_distribution<double> jitter(-0.3 * h, 0.3 * h);
+  PointCloud cloud;
+  cloud.points.reserve(side * side);
+  for (std::size_t j = 0; j < side; ++j) {
+    for (std::size_t i = 0; i < side; ++i) {
+      const double x = i * h + jitter(rng);
+      const double y = j * h + jitter(rng);
+      cloud.points.emplace_back(x, y, seabed_z(x, y));
+    }
+  }
+  std::shuffle(cloud.points.begin(), cloud.points.end(), rng);
+  cloud.width = cloud.points.size();
+  return cloud;
+}
+
+void BM_OrganizedMesh(benchmark::State& state) {
+  const PointCloud cloud = range_image(256, 512);
+  aimpath::surface::OrganizedMeshOptions options;
+  options.compute_boundary_loops = state.range(0) != 0;
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const auto result = aimpath::surface::mesh_organized(cloud, options);
+    triangles = result.stats.triangles;
+    benchmark::DoNotOptimize(result.mesh.faces.data());
+  }
+  state.counters["triangles"] = static_cast<double>(triangles);
+}
+BENCHMARK(BM_OrganizedMesh)->ArgName("loops")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+void BM_DelaunayMesh(benchmark::State& state) {
+  const PointCloud cloud = unorganized(static_cast<std::size_t>(state.range(0)));
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const auto result = aimpath::surface::mesh_delaunay(cloud);
+    triangles = result.stats.triangles;
+    benchmark::DoNotOptimize(result.mesh.faces.data());
+  }
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["triangles"] = static_cast<double>(triangles);
+}
+BENCHMARK(BM_DelaunayMesh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// CGAL alone: the same (Point_2, index) range insertion, no conversion back.
+void BM_CgalDelaunayOnly(benchmark::State& state) {
+  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Vb = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, Kernel>;
+  using Tds = CGAL::Triangulation_data_structure_2<Vb>;
+  using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
+  const PointCloud cloud = unorganized(static_cast<std::size_t>(state.range(0)));
+  std::vector<std::pair<Kernel::Point_2, std::uint32_t>> points;
+  for (std::uint32_t i = 0; i < cloud.size(); ++i) points.emplace_back(Kernel::Point_2(cloud.points[i].x(), cloud.points[i].y()), i);
+  for (auto _ : state) {
+    Delaunay dt(points.begin(), points.end());
+    benchmark::DoNotOptimize(dt.number_of_faces());
+  }
+}
+BENCHMARK(BM_CgalDelaunayOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_BuildTopology(benchmark::State& state) {
+  const auto result = aimpath::surface::mesh_organized(range_image(256, 512));
+  for (auto _ : state) {
+    const auto topology = aimpath::surface::build_topology(result.mesh);
+    benchmark::DoNotOptimize(topology.neighbour.data());
+  }
+  state.counters["faces"] = static_cast<double>(result.mesh.faces.size());
+}
+BENCHMARK(BM_BuildTopology)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
