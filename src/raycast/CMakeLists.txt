@@ -1,3 +1,9 @@
+# raycast: BVH (binned SAH) and the watertight ray–triangle test (paper §4–5).
 aimpath_module(raycast
-  SOURCES placeholder.cpp
+  SOURCES
+    bvh.cpp
+    brute_force.cpp
   DEPS aimpath::core Threads::Threads)
+# The BVH and the brute-force reference must round identically (bit-equal hits): no
+# contraction of a*b+c into an FMA in one place and not in another.
+target_compile_options(aimpath_raycast PRIVATE -ffp-contract=off)

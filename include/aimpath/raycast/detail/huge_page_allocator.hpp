@@ -1,0 +1,47 @@
+// An allocator for the BVH's large arrays (private to the raycast stage; in a header
+// only because Bvh's members use it).
+#pragma once
+
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <vector>
+
+namespace aimpath::raycast::detail {
+
+/// madvise(MADV_HUGEPAGE) on Linux, nothing elsewhere; advice only, failure is harmless.
+void advise_huge_pages(void* p, std::size_t bytes);
+
+/// std::allocator, except that blocks of 2 MiB and more are 2 MiB aligned and, on Linux,
+/// advised to use transparent huge pages: building over a million triangles otherwise
+/// spends a quarter of its time in page faults.
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) {}
+
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHuge) return std::allocator<T>{}.allocate(n);
+    void* p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+    if (p == nullptr) throw std::bad_alloc();
+    advise_huge_pages(p, bytes);
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n * sizeof(T) < kHuge) return std::allocator<T>{}.deallocate(p, n);
+    std::free(p);
+  }
+  template <class U>
+  bool operator==(const HugePageAllocator<U>&) const { return true; }
+};
+
+template <class T>
+using HugeVector = std::vector<T, HugePageAllocator<T>>;
+
+}  // namespace aimpath::raycast::detail

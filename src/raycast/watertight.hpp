@@ -1,0 +1,150 @@
+// Watertight ray–triangle test (Woop, Benthin, Wald 2013, "Watertight Ray/Triangle
+// Intersection", JCGT 2(1)), in double, shared by the BVH and the brute-force reference
+// so both make bit-identical decisions. Private to src/raycast.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+#include "aimpath/raycast/ray.hpp"
+
+namespace aimpath::raycast::detail {
+
+/// A ray made ready for the test: the direction scaled by a power of two so that its
+/// largest component is in [0.5, 1) (exact, and no overflow in the shear constants),
+/// t_min/t_max in the scaled units, and the shear of WBW §3 (kz = dominant axis).
+struct PreparedRay {
+  double org[3];
+  double dir[3];
+  int t_exponent = 0;  // t_ray = ldexp(t_scaled, -t_exponent)
+  double t_min = 0.0;
+  double t_max = 0.0;
+  int kx = 0, ky = 1, kz = 2;
+  double sx = 0.0, sy = 0.0, sz = 0.0;
+};
+
+/// Coordinates beyond this are outside what the float boxes of the BVH can bound; such
+/// triangles are skipped and such rays never hit, in the BVH and the reference alike.
+inline constexpr double kMaxCoordinate = 1e30;
+
+/// Fills *out; false when the ray can hit nothing (non-finite or zero direction,
+/// non-finite origin, empty or NaN t range).
+inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
+  double max_abs = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = ray.direction[a];
+    const double o = ray.origin[a];
+    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > kMaxCoordinate) return false;
+    max_abs = std::max(max_abs, std::abs(d));
+  }
+  if (max_abs == 0.0) return false;
+  if (!(ray.t_min <= ray.t_max)) return false;  // also rejects NaN
+  int e = 0;
+  std::frexp(max_abs, &e);  // max_abs = f * 2^e, f in [0.5, 1)
+  for (int a = 0; a < 3; ++a) {
+    out->org[a] = ray.origin[a];
+    out->dir[a] = std::ldexp(ray.direction[a], -e);
+  }
+  out->t_exponent = e;
+  out->t_min = std::ldexp(ray.t_min, e);
+  out->t_max = std::ldexp(ray.t_max, e);
+
+  int kz = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
+  int kx = (kz + 1) % 3;
+  int ky = (kx + 1) % 3;
+  if (out->dir[kz] < 0.0) std::swap(kx, ky);  // keeps the winding of the edge functions
+  out->kx = kx;
+  out->ky = ky;
+  out->kz = kz;
+  out->sx = out->dir[kx] / out->dir[kz];
+  out->sy = out->dir[ky] / out->dir[kz];
+  out->sz = 1.0 / out->dir[kz];
+  return true;
+}
+
+/// True when the triangle can be hit: finite, inside kMaxCoordinate, non-zero area.
+inline bool triangle_usable(const double* p0, const double* p1, const double* p2) {
+  for (int a = 0; a < 3; ++a) {
+    for (const double* p : {p0, p1, p2})
+      if (!(std::abs(p[a]) <= kMaxCoordinate)) return false;  // NaN fails too
+  }
+  const double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+  const double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+  return n[0] != 0.0 || n[1] != 0.0 || n[2] != 0.0;
+}
+
+/// a·b − c·d with the sign exact (error-free products, then one rounded sum): the
+/// "higher precision" fallback of WBW for an edge function that rounds to zero.
+inline double exact_sign_difference(double a, double b, double c, double d) {
+  const double p = a * b;
+  const double q = c * d;
+  const double ep = std::fma(a, b, -p);
+  const double eq = std::fma(c, d, -q);
+  return (p - q) + (ep - eq);
+}
+
+/// A hit in the scaled units of a PreparedRay: t, and the barycentric weights of V1, V2.
+struct Candidate {
+  double t;
+  double u;
+  double v;
+};
+
+/// The watertight test (paper Eq. 6–12 solved as in WBW): a ray through a shared edge or
+/// vertex hits every adjacent triangle (the edge functions of a shared edge are exact
+/// negations), never none. Both faces are hit. t must be in [ray.t_min, t_max].
+[[gnu::always_inline]] inline bool intersect(const PreparedRay& r, const double* p0, const double* p1,
+                      const double* p2, double t_max, Candidate* out) {
+  const int kx = r.kx, ky = r.ky, kz = r.kz;
+  const double a_kz = p0[kz] - r.org[kz];
+  const double b_kz = p1[kz] - r.org[kz];
+  const double c_kz = p2[kz] - r.org[kz];
+  const double ax = (p0[kx] - r.org[kx]) - r.sx * a_kz;
+  const double ay = (p0[ky] - r.org[ky]) - r.sy * a_kz;
+  const double bx = (p1[kx] - r.org[kx]) - r.sx * b_kz;
+  const double by = (p1[ky] - r.org[ky]) - r.sy * b_kz;
+  const double cx = (p2[kx] - r.org[kx]) - r.sx * c_kz;
+  const double cy = (p2[ky] - r.org[ky]) - r.sy * c_kz;
+
+  double u = cx * by - cy * bx;
+  double v = ax * cy - ay * cx;
+  double w = bx * ay - by * ax;
+  if (u == 0.0) u = exact_sign_difference(cx, by, cy, bx);
+  if (v == 0.0) v = exact_sign_difference(ax, cy, ay, cx);
+  if (w == 0.0) w = exact_sign_difference(bx, ay, by, ax);
+  if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
+  const double det = u + v + w;
+  if (det == 0.0) return false;  // seen edge-on
+  const double t = (u * (r.sz * a_kz) + v * (r.sz * b_kz) + w * (r.sz * c_kz)) / det;
+  if (!(t >= r.t_min && t <= t_max)) return false;
+  out->t = t;
+  out->u = v / det;
+  out->v = w / det;
+  return true;
+}
+
+/// True when (t, id) is nearer than (best_t, best_id): the lowest index wins a tie, so
+/// the nearest hit does not depend on the order triangles are tried in.
+inline bool nearer(double t, std::uint32_t id, double best_t, std::uint32_t best_id) {
+  return t < best_t || (t == best_t && id < best_id);
+}
+
+/// The public Hit for a candidate of triangle id on the original ray.
+inline Hit make_hit(const Ray& ray, const PreparedRay& r, const Candidate& c,
+                    std::uint32_t id) {
+  Hit hit;
+  hit.t = std::ldexp(c.t, -r.t_exponent);
+  hit.triangle = id;
+  hit.u = c.u;
+  hit.v = c.v;
+  hit.point = ray.origin + hit.t * ray.direction;
+  return hit;
+}
+
+}  // namespace aimpath::raycast::detail

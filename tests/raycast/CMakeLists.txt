@@ -1,0 +1,5 @@
+aimpath_test(raycast_tests
+  SOURCES
+    watertight_test.cpp
+    bvh_test.cpp
+  DEPS aimpath::raycast GTest::gmock)

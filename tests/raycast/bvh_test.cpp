@@ -1,0 +1,331 @@
+// The BVH against the brute-force reference (random soups, heightfields, georeferenced
+// coordinates), all_hits, the batch API, the hint, the tree's structure and bad input.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "aimpath/core/error.hpp"
+#include "aimpath/raycast/bvh.hpp"
+#include "test_meshes.hpp"
+
+namespace aimpath::raycast {
+namespace {
+
+using testing::cube_mesh;
+using testing::grid_mesh;
+using testing::random_soup;
+
+// The BVH and the reference run the same double arithmetic and break ties at equal t by
+// the lowest triangle index, so they must agree exactly — no tolerance needed.
+void expect_same(const std::optional<Hit>& a, const std::optional<Hit>& b,
+                 const std::string& where) {
+  ASSERT_EQ(a.has_value(), b.has_value()) << where;
+  if (!a) return;
+  EXPECT_EQ(a->triangle, b->triangle) << where;
+  EXPECT_EQ(a->t, b->t) << where;
+  EXPECT_EQ(a->u, b->u) << where;
+  EXPECT_EQ(a->v, b->v) << where;
+  EXPECT_EQ(a->point, b->point) << where;
+}
+
+Vec3 unit_vector(std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  for (;;) {
+    const Vec3 v(g(rng), g(rng), g(rng));
+    if (v.norm() > 1e-3) return v.normalized();
+  }
+}
+
+// Half the rays are aimed at a random point of a random face (most hit, many through
+// the thick of the mesh); half start anywhere around the box and go anywhere.
+std::vector<Ray> random_rays(const TriangleMesh& mesh, int n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  Vec3 lo = mesh.vertices[0], hi = mesh.vertices[0];
+  for (const Vec3& p : mesh.vertices) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec3 size = hi - lo;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<std::size_t> face(0, mesh.faces.size() - 1);
+  std::vector<Ray> rays;
+  for (int k = 0; k < n; ++k) {
+    Ray ray;
+    ray.origin = lo - 0.25 * size +
+                 1.5 * size.cwiseProduct(Vec3(unit(rng), unit(rng), unit(rng)));
+    if (k % 2 == 0) {
+      const Face& f = mesh.faces[face(rng)];
+      double u = unit(rng), v = unit(rng);
+      if (u + v > 1.0) {
+        u = 1.0 - u;
+        v = 1.0 - v;
+      }
+      const Vec3 target = (1.0 - u - v) * mesh.vertices[f[0]] + u * mesh.vertices[f[1]] +
+                          v * mesh.vertices[f[2]];
+      ray.direction = (target - ray.origin) * (0.5 + unit(rng));
+    } else {
+      ray.direction = unit_vector(rng) * (0.5 + unit(rng));
+    }
+    if (k % 7 == 3) ray.t_max = 0.5 + unit(rng);  // a range that cuts some hits off
+    rays.push_back(ray);
+  }
+  return rays;
+}
+
+void check_against_brute_force(const TriangleMesh& mesh, const Bvh& bvh, int num_rays,
+                               std::uint32_t seed) {
+  int hits = 0;
+  std::uint32_t hint = 0;
+  for (const Ray& ray : random_rays(mesh, num_rays, seed)) {
+    const std::optional<Hit> expected = first_hit_brute_force(mesh, ray);
+    expect_same(bvh.first_hit(ray), expected, "no hint");
+    expect_same(bvh.first_hit(ray, &hint), expected, "hint of the previous ray");
+    if (::testing::Test::HasFailure()) return;
+    hits += expected.has_value();
+  }
+  EXPECT_GT(hits, num_rays / 3);  // the comparison is not vacuous
+}
+
+TEST(Bvh, MatchesBruteForceOnRandomSoups) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const TriangleMesh mesh = random_soup(2000, 10.0, 0.8, seed);
+    check_against_brute_force(mesh, Bvh(mesh), 10000, 100 + seed);
+  }
+}
+
+TEST(Bvh, MatchesBruteForceOnRandomHeightfields) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> h(-0.3, 0.3);
+    std::vector<double> heights(33 * 33);
+    for (double& z : heights) z = h(rng);
+    // 32 × 32 cells = 2048 triangles; a coarse integer grid on seed 1 puts many rays
+    // exactly on edges and vertices, where ties occur.
+    const double spacing = seed == 1 ? 1.0 : 0.3;
+    const TriangleMesh mesh = grid_mesh(33, 33, spacing, [&](int i, int j) {
+      return seed == 1 ? std::round(3.0 * heights[j * 33 + i]) : heights[j * 33 + i];
+    });
+    check_against_brute_force(mesh, Bvh(mesh), 12500, 200 + seed);
+  }
+}
+
+TEST(Bvh, MatchesBruteForceFarFromTheOrigin) {
+  // Georeferenced coordinates (UTM-like): the float boxes are coarser than the
+  // triangles (float spacing 0.5 m at 6e6) and must still never cull a hit.
+  const Vec3 offset(512345.25, 6012345.5, -48.0);
+  TriangleMesh mesh = grid_mesh(20, 20, 0.05, [](int i, int j) {
+    return 0.02 * std::sin(0.7 * i + 0.3 * j);
+  });
+  for (Vec3& p : mesh.vertices) p += offset;
+  const Bvh bvh(mesh);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> xy(-0.1, 1.05), tilt(-0.3, 0.3);
+  int hits = 0;
+  for (int k = 0; k < 3000; ++k) {
+    Ray ray;
+    ray.origin = offset + Vec3(xy(rng), xy(rng), 0.3);
+    ray.direction = Vec3(tilt(rng), tilt(rng), -1.0);
+    const auto expected = first_hit_brute_force(mesh, ray);
+    expect_same(bvh.first_hit(ray), expected, "ray " + std::to_string(k));
+    hits += expected.has_value();
+  }
+  EXPECT_GT(hits, 1500);
+}
+
+TEST(Bvh, MatchesBruteForceForEveryLeafSizeAndBinCount) {
+  const TriangleMesh mesh = random_soup(600, 5.0, 0.6, 9);
+  for (const BvhOptions& options :
+       {BvhOptions{1, 2}, BvhOptions{2, 8}, BvhOptions{8, 16}, BvhOptions{255, 64}}) {
+    SCOPED_TRACE("leaf " + std::to_string(options.max_leaf_size));
+    check_against_brute_force(mesh, Bvh(mesh, options), 1500, 300);
+  }
+}
+
+TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
+  const TriangleMesh mesh = random_soup(3000, 10.0, 0.5, 4);
+  const BvhOptions options{4, 12};
+  const Bvh bvh(mesh, options);
+  const auto nodes = bvh.nodes();
+  ASSERT_EQ(nodes.size(), bvh.num_nodes());
+  std::size_t in_leaves = 0;
+  std::set<std::uint32_t> starts;
+  auto contains = [](const Bvh::Node& outer, const Bvh::Node& inner) {
+    for (int a = 0; a < 3; ++a)
+      if (inner.bounds[a] < outer.bounds[a] || inner.bounds[3 + a] > outer.bounds[3 + a])
+        return false;
+    return true;
+  };
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const Bvh::Node& n = nodes[i];
+    if (n.count > 0) {
+      EXPECT_LE(n.count, 4u);
+      in_leaves += n.count;
+      EXPECT_TRUE(starts.insert(n.first_or_right).second);
+      continue;
+    }
+    ASSERT_GT(n.first_or_right, i + 1);
+    ASSERT_LT(n.first_or_right, nodes.size());
+    EXPECT_TRUE(contains(n, nodes[i + 1])) << "node " << i;
+    EXPECT_TRUE(contains(n, nodes[n.first_or_right])) << "node " << i;
+  }
+  EXPECT_EQ(in_leaves, 3000u);
+  EXPECT_EQ(bvh.num_triangles(), 3000u);
+  EXPECT_LE(bvh.depth(), 80);
+  // Root box bounds every vertex.
+  for (const Vec3& p : mesh.vertices)
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LE(nodes[0].bounds[a], p[a]);
+      EXPECT_GE(nodes[0].bounds[3 + a], p[a]);
+    }
+  EXPECT_GT(bvh.memory_bytes(), 3000u * 16u);
+}
+
+TEST(Bvh, AllHitsThroughAClosedCubeAreTwoFacesSorted) {
+  const TriangleMesh mesh = cube_mesh(-1.0, 1.0);
+  const Bvh bvh(mesh);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> in(-0.9, 0.9);
+  for (int k = 0; k < 500; ++k) {
+    // A line through a random interior point, from outside the cube.
+    const Vec3 inside(in(rng), in(rng), in(rng));
+    const Vec3 d = unit_vector(rng);
+    Ray ray;
+    ray.origin = inside - 4.0 * d;
+    ray.direction = d;
+    const std::vector<Hit> hits = bvh.all_hits(ray);
+    ASSERT_EQ(hits.size(), 2u) << "line " << k;
+    EXPECT_LT(hits[0].t, hits[1].t);
+    for (const Hit& h : hits)  // on the surface: one coordinate at ±1
+      EXPECT_NEAR(h.point.cwiseAbs().maxCoeff(), 1.0, 1e-12);
+    expect_same(bvh.first_hit(ray), hits[0], "first of all_hits");
+    // The whole line (t from -inf) from the interior point: one hit behind, one ahead.
+    ray.origin = inside;
+    ray.t_min = -std::numeric_limits<double>::infinity();
+    const std::vector<Hit> line = bvh.all_hits(ray);
+    ASSERT_EQ(line.size(), 2u);
+    EXPECT_LT(line[0].t, 0.0);
+    EXPECT_GT(line[1].t, 0.0);
+    ray.t_min = 0.0;  // t_max respected: only the first crossing
+    ray.origin = inside - 4.0 * d;
+    ray.t_max = 0.5 * (hits[0].t + hits[1].t);
+    EXPECT_EQ(bvh.all_hits(ray).size(), 1u);
+  }
+}
+
+TEST(Bvh, AllHitsEqualsEveryTriangleTestedAlone) {
+  const TriangleMesh mesh = random_soup(300, 4.0, 1.0, 21);
+  const Bvh bvh(mesh);
+  std::vector<TriangleMesh> singles;
+  for (const Face& f : mesh.faces) {
+    TriangleMesh one;
+    one.vertices = {mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]};
+    one.faces = {{0, 1, 2}};
+    singles.push_back(one);
+  }
+  std::size_t total = 0;
+  for (const Ray& ray : random_rays(mesh, 200, 22)) {
+    std::vector<std::uint32_t> expected;
+    for (std::uint32_t f = 0; f < singles.size(); ++f)
+      if (first_hit_brute_force(singles[f], ray)) expected.push_back(f);
+    const std::vector<Hit> hits = bvh.all_hits(ray);
+    std::vector<std::uint32_t> got;
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+      got.push_back(hits[k].triangle);
+      if (k > 0) {
+        EXPECT_LE(hits[k - 1].t, hits[k].t);
+      }
+    }
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected);
+    total += hits.size();
+  }
+  EXPECT_GT(total, 200u);
+}
+
+TEST(Bvh, BatchEqualsSingleRays) {
+  const TriangleMesh mesh = grid_mesh(40, 40, 0.25, [](int i, int j) {
+    return 0.2 * std::sin(0.5 * i) + 0.1 * std::cos(0.7 * j);
+  });
+  const Bvh bvh(mesh);
+  const std::vector<Ray> rays = random_rays(mesh, 5000, 31);
+  for (const int threads : {1, 2, 3, 0}) {
+    std::vector<std::optional<Hit>> hits(rays.size());
+    bvh.first_hits(rays, hits, threads);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      expect_same(hits[i], bvh.first_hit(rays[i]), "ray " + std::to_string(i));
+      if (HasFailure()) return;
+    }
+  }
+  std::vector<std::optional<Hit>> none;
+  bvh.first_hits({}, none);  // empty batch
+}
+
+TEST(Bvh, HintNeverChangesTheHit) {
+  const TriangleMesh mesh = grid_mesh(25, 25, 1.0, [](int i, int j) {
+    return std::round(std::sin(0.5 * i) + std::cos(0.4 * j));
+  });
+  const Bvh bvh(mesh);
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<std::uint32_t> any_face(0, mesh.faces.size() - 1);
+  std::uniform_real_distribution<double> xy(-1.0, 25.0);
+  const std::uint32_t kNoHint = std::numeric_limits<std::uint32_t>::max();
+  int hits = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Ray ray;
+    // Every fourth ray exactly through a vertex, where several triangles tie.
+    ray.origin = k % 4 == 0 ? Vec3(std::round(xy(rng)), std::round(xy(rng)), 5.0)
+                            : Vec3(xy(rng), xy(rng), 5.0);
+    ray.direction = Vec3(0.05 * (k % 3), -0.03 * (k % 5), -1.0);
+    const std::optional<Hit> none = bvh.first_hit(ray);
+    const std::optional<Hit> reference = first_hit_brute_force(mesh, ray);
+    expect_same(none, reference, "no hint");
+    for (std::uint32_t hint :
+         {reference ? reference->triangle : 0u, reference ? reference->triangle ^ 1u : 1u,
+          any_face(rng), kNoHint, static_cast<std::uint32_t>(mesh.faces.size())}) {
+      const std::uint32_t given = hint;
+      expect_same(bvh.first_hit(ray, &hint), none, "hint " + std::to_string(given));
+      EXPECT_EQ(hint, none ? none->triangle : given);  // updated on a hit only
+      hint = given;
+      expect_same(first_hit_brute_force(mesh, ray, &hint), none,
+                  "brute force, hint " + std::to_string(given));
+    }
+    if (HasFailure()) return;
+    hits += none.has_value();
+  }
+  EXPECT_GT(hits, 1500);
+}
+
+TEST(Bvh, RejectsBadInput) {
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.faces = {{0, 1, 2}, {0, 3, 1}};
+  EXPECT_THAT([&] { Bvh bvh(mesh); },
+              ::testing::ThrowsMessage<InputError>(
+                  ::testing::HasSubstr("face 1: vertex index 3 >= 3 vertices")));
+  Ray ray;
+  ray.origin = Vec3(0.1, 0.1, 1.0);
+  EXPECT_THROW(first_hit_brute_force(mesh, ray), InputError);
+
+  mesh.faces.pop_back();
+  EXPECT_THROW(Bvh(mesh, BvhOptions{0, 12}), InputError);
+  EXPECT_THROW(Bvh(mesh, BvhOptions{256, 12}), InputError);
+  EXPECT_THROW(Bvh(mesh, BvhOptions{4, 1}), InputError);
+  EXPECT_THROW(Bvh(mesh, BvhOptions{4, 65}), InputError);
+
+  const Bvh bvh(mesh);
+  std::vector<Ray> rays(3, ray);
+  std::vector<std::optional<Hit>> hits(2);
+  EXPECT_THAT([&] { bvh.first_hits(rays, hits); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("hits.size() 2")));
+}
+
+}  // namespace
+}  // namespace aimpath::raycast
