@@ -9,6 +9,7 @@ aimpath_module(path
     quality.cpp
     template_curve.cpp
     trajectory_io.cpp
+    targets_io.cpp
     trajectory_svg.cpp
     planner.cpp
   DEPS aimpath::raycast aimpath::surface

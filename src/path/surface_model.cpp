@@ -1,1 +1,252 @@
-// placeholder: being written
+// Preparing a raw mesh for the planner: weld, clean, orient, then build BVH and topology.
+#include "aimpath/path/surface_model.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "aimpath/core/error.hpp"
+
+namespace aimpath::path {
+namespace {
+
+// A face whose doubled area is below this fraction of its longest edge squared is a
+// sliver (angles below ~1e-12 rad): its normal is rounding noise, so it cannot orient a tool.
+constexpr double kSliverRatio = 1e-12;
+
+Vec3 face_cross(const TriangleMesh& mesh, const Face& f) {
+  const Vec3& v0 = mesh.vertices[f[0]];
+  return (mesh.vertices[f[1]] - v0).cross(mesh.vertices[f[2]] - v0);
+}
+
+bool degenerate(const TriangleMesh& mesh, const Face& f) {
+  const Vec3& v0 = mesh.vertices[f[0]];
+  const Vec3& v1 = mesh.vertices[f[1]];
+  const Vec3& v2 = mesh.vertices[f[2]];
+  if (!v0.allFinite() || !v1.allFinite() || !v2.allFinite()) return true;
+  if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) return true;
+  const double longest2 = std::max({(v1 - v0).squaredNorm(), (v2 - v1).squaredNorm(),
+                                    (v0 - v2).squaredNorm()});
+  const double area2 = face_cross(mesh, f).norm();
+  return !(area2 > kSliverRatio * longest2) || !std::isfinite(area2);
+}
+
+// Whether neighbour face g traverses the edge {a, b} in the same direction a -> b (then
+// f and g are wound inconsistently).
+bool same_direction(const Face& g, std::uint32_t a, std::uint32_t b) {
+  for (int e = 0; e < 3; ++e) {
+    if (g[e] == a && g[(e + 1) % 3] == b) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+struct MeshSurface::Prepared {
+  TriangleMesh mesh;
+  std::size_t dropped = 0;
+  std::size_t flipped = 0;
+
+  static Prepared from(TriangleMesh raw, const MeshSurfaceOptions& options);
+};
+
+MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
+                                                  const MeshSurfaceOptions& options) {
+  Prepared prepared;
+  const std::size_t n = raw.vertices.size();
+  for (std::size_t f = 0; f < raw.faces.size(); ++f) {
+    for (std::uint32_t v : raw.faces[f]) {
+      if (v >= n) {
+        throw InputError("mesh: face " + std::to_string(f + 1) + ": vertex index " +
+                         std::to_string(v) + " out of range (" + std::to_string(n) +
+                         " vertices)");
+      }
+    }
+  }
+  const std::size_t input_faces = raw.faces.size();
+  surface::weld_vertices(raw, options.weld_tolerance);
+  raw.vertex_normals.clear();
+
+  // Drop degenerate faces, then unused vertices.
+  std::vector<Face> kept;
+  kept.reserve(raw.faces.size());
+  for (const Face& f : raw.faces) {
+    if (!degenerate(raw, f)) kept.push_back(f);
+  }
+  if (kept.empty()) {
+    throw InputError("mesh: no valid triangle among " + std::to_string(input_faces) +
+                     " faces (all degenerate or non-finite)");
+  }
+  prepared.dropped = input_faces - kept.size();
+  std::vector<std::uint32_t> remap(raw.vertices.size(), UINT32_MAX);
+  TriangleMesh& mesh = prepared.mesh;
+  for (Face& f : kept) {
+    for (std::uint32_t& v : f) {
+      if (remap[v] == UINT32_MAX) {
+        remap[v] = static_cast<std::uint32_t>(mesh.vertices.size());
+        mesh.vertices.push_back(raw.vertices[v]);
+      }
+      v = remap[v];
+    }
+  }
+  mesh.faces = std::move(kept);
+
+  // Consistent winding per connected component (breadth-first over adjacency),
+  // then the component's side: a closed object outwards (positive signed volume),
+  // an open sheet towards +z, where the sensor looks down from.
+  const surface::MeshTopology topology = surface::build_topology(mesh);
+  const std::size_t n_faces = mesh.faces.size();
+  std::vector<std::int8_t> flip(n_faces, -1);
+  std::vector<std::uint32_t> queue;
+  std::vector<std::uint32_t> component;
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  for (const Vec3& p : mesh.vertices) box.extend(p);
+  // signed volume about the box centre: exact in theory anywhere, better rounded here
+  const Vec3 centre = box.center();
+  for (std::uint32_t seed = 0; seed < n_faces; ++seed) {
+    if (flip[seed] >= 0) continue;
+    flip[seed] = 0;
+    queue.assign(1, seed);
+    component.clear();
+    bool closed = true;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::uint32_t f = queue[q];
+      component.push_back(f);
+      const Face& face = mesh.faces[f];
+      for (int e = 0; e < 3; ++e) {
+        const std::int32_t g = topology.neighbour[f][e];
+        if (g == surface::kNoFace) {
+          closed = false;
+          continue;
+        }
+        if (flip[g] >= 0) continue;
+        const bool same = same_direction(mesh.faces[g], face[e], face[(e + 1) % 3]);
+        flip[g] = static_cast<std::int8_t>(flip[f] ^ (same ? 1 : 0));
+        queue.push_back(static_cast<std::uint32_t>(g));
+      }
+    }
+    double orientation = 0.0;
+    for (std::uint32_t f : component) {
+      Face face = mesh.faces[f];
+      if (flip[f]) std::swap(face[1], face[2]);
+      if (closed) {
+        const Vec3 v0 = mesh.vertices[face[0]] - centre;
+        const Vec3 v1 = mesh.vertices[face[1]] - centre;
+        const Vec3 v2 = mesh.vertices[face[2]] - centre;
+        orientation += v0.dot(v1.cross(v2));
+      } else {
+        orientation += face_cross(mesh, face).z();
+      }
+    }
+    if (orientation < 0.0) {
+      for (std::uint32_t f : component) flip[f] = static_cast<std::int8_t>(flip[f] ^ 1);
+    }
+  }
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    if (flip[f]) {
+      std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+      ++prepared.flipped;
+    }
+  }
+  return prepared;
+}
+
+MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
+    : MeshSurface(Prepared::from(std::move(raw), options)) {}
+
+MeshSurface::MeshSurface(Prepared&& prepared)
+    : mesh(std::move(prepared.mesh)),
+      bvh(mesh),
+      topology(surface::build_topology(mesh)),
+      faces_dropped(prepared.dropped),
+      faces_flipped(prepared.flipped) {
+  face_normals.resize(mesh.faces.size());
+  mesh.vertex_normals.assign(mesh.vertices.size(), Vec3::Zero());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Vec3 cross = face_cross(mesh, mesh.faces[f]);
+    face_normals[f] = cross.normalized();
+    // area weighting: large faces dominate, slivers barely count
+    for (std::uint32_t v : mesh.faces[f]) mesh.vertex_normals[v] += cross;
+  }
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    Vec3& n = mesh.vertex_normals[v];
+    // opposite faces cancelling (a zero-thickness fin): the normal is undefined, use +z
+    n = n.norm() > 0.0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+  }
+  bounds.setEmpty();
+  for (const Vec3& p : mesh.vertices) bounds.extend(p);
+}
+
+std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
+                                                     const MeshSurfaceOptions& options) {
+  return std::make_shared<const MeshSurface>(std::move(raw), options);
+}
+
+namespace {
+
+// Barycentric weights (w0, w1, w2) of p_V projected onto the triangle's plane.
+Vec3 barycentric(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V) {
+  const Face& f = surface.mesh.faces[triangle];
+  const Vec3& v0 = surface.mesh.vertices[f[0]];
+  const Vec3 e1 = surface.mesh.vertices[f[1]] - v0;
+  const Vec3 e2 = surface.mesh.vertices[f[2]] - v0;
+  const Vec3 q = p_V - v0;
+  const double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2);
+  const double q1 = q.dot(e1), q2 = q.dot(e2);
+  const double det = d11 * d22 - d12 * d12;
+  const double u = (d22 * q1 - d12 * q2) / det;
+  const double v = (d11 * q2 - d12 * q1) / det;
+  return {1.0 - u - v, u, v};
+}
+
+Vec3 smooth_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& weights) {
+  const Face& f = surface.mesh.faces[triangle];
+  // Weights clamped to the triangle: a point a hair outside must not extrapolate normals.
+  Vec3 w = weights.cwiseMax(0.0);
+  const double sum = w.sum();
+  w = sum > 0.0 ? Vec3(w / sum) : Vec3(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0);
+  const Vec3 n = w[0] * surface.mesh.vertex_normals[f[0]] +
+                 w[1] * surface.mesh.vertex_normals[f[1]] +
+                 w[2] * surface.mesh.vertex_normals[f[2]];
+  const double length = n.norm();
+  return length > 0.0 ? Vec3(n / length) : surface.face_normals[triangle];
+}
+
+std::optional<raycast::Hit> vertical_hit(const MeshSurface& surface, double x, double y,
+                                         double direction_z) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+  // Start a clear margin outside the box so the ray origin is never on a face.
+  const double margin = 1.0 + surface.bounds.sizes().maxCoeff();
+  raycast::Ray ray;
+  ray.origin = Vec3(x, y,
+                    direction_z < 0 ? surface.bounds.max().z() + margin
+                                    : surface.bounds.min().z() - margin);
+  ray.direction = Vec3(0.0, 0.0, direction_z);
+  return surface.bvh.first_hit(ray);
+}
+
+}  // namespace
+
+Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
+                    Orientation orientation) {
+  if (orientation == Orientation::kFace) return surface.face_normals[triangle];
+  return smooth_normal(surface, triangle, barycentric(surface, triangle, p_V));
+}
+
+Vec3 outward_normal(const MeshSurface& surface, const raycast::Hit& hit,
+                    Orientation orientation) {
+  if (orientation == Orientation::kFace) return surface.face_normals[hit.triangle];
+  return smooth_normal(surface, hit.triangle, Vec3(hit.w(), hit.u, hit.v));
+}
+
+std::optional<raycast::Hit> topmost_hit(const MeshSurface& surface, double x, double y) {
+  return vertical_hit(surface, x, y, -1.0);
+}
+
+std::optional<raycast::Hit> bottommost_hit(const MeshSurface& surface, double x, double y) {
+  return vertical_hit(surface, x, y, 1.0);
+}
+
+}  // namespace aimpath::path

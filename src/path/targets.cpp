@@ -1,1 +1,109 @@
-// placeholder: being written
+#include "aimpath/path/targets.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "aimpath/core/error.hpp"
+
+namespace aimpath::path {
+namespace {
+
+std::string name(std::size_t index) { return "target " + std::to_string(index + 1); }
+
+std::string format(const Vec3& v) {
+  std::ostringstream out;
+  out.precision(9);
+  out << '(' << v.x() << ", " << v.y() << ", " << v.z() << ')';
+  return out.str();
+}
+
+void check_indication(const Indication& indication, std::size_t index) {
+  if (!indication.origin_V.allFinite()) {
+    throw InputError(name(index) + ": camera position is not finite: " +
+                     format(indication.origin_V));
+  }
+  if (!indication.direction_V.allFinite()) {
+    throw InputError(name(index) + ": ray direction is not finite: " +
+                     format(indication.direction_V));
+  }
+  if (indication.direction_V.squaredNorm() == 0.0) {
+    throw InputError(name(index) + ": ray direction is zero");
+  }
+}
+
+}  // namespace
+
+Vec3 pan_tilt_direction(double pan_rad, double tilt_rad) {
+  return {std::cos(tilt_rad) * std::cos(pan_rad), std::cos(tilt_rad) * std::sin(pan_rad),
+          -std::sin(tilt_rad)};
+}
+
+Vec3 pan_tilt_direction_deg(double pan_deg, double tilt_deg) {
+  constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+  return pan_tilt_direction(pan_deg * kRadPerDeg, tilt_deg * kRadPerDeg);
+}
+
+Indication indication_from_pan_tilt_deg(const Vec3& camera_V, double pan_deg, double tilt_deg) {
+  return {camera_V, pan_tilt_direction_deg(pan_deg, tilt_deg)};
+}
+
+Vec3 target_on_plane(const Plane& plane, const Indication& indication, std::size_t index) {
+  check_indication(indication, index);
+  if (!plane.m.allFinite() || !std::isfinite(plane.d)) {
+    throw InputError(name(index) + ": plane is not finite: m = " + format(plane.m) +
+                     ", d = " + std::to_string(plane.d));
+  }
+  const Vec3& P = indication.origin_V;
+  const Vec3& d = indication.direction_V;
+  const double m_dot_d = plane.m.dot(d);  // Eq. 3 denominator
+  if (!(std::abs(m_dot_d) >= kParallelTolerance * d.norm() * plane.m.norm())) {
+    throw ProcessingError(name(index) + ": ray parallel to the plane (|m·d|/|d| = " +
+                          std::to_string(std::abs(m_dot_d) / d.norm()) + ", below " +
+                          std::to_string(kParallelTolerance) + ")");
+  }
+  const double t = -(plane.m.dot(P) - plane.d) / m_dot_d;  // Eq. 3
+  if (t < 0.0) {
+    throw ProcessingError(name(index) + ": the plane is behind the camera (t = " +
+                          std::to_string(t) + ")");
+  }
+  return P + t * d;  // Eq. 5
+}
+
+std::vector<Vec3> targets_on_plane(const Plane& plane, std::span<const Indication> indications) {
+  std::vector<Vec3> targets;
+  targets.reserve(indications.size());
+  for (std::size_t i = 0; i < indications.size(); ++i) {
+    targets.push_back(target_on_plane(plane, indications[i], i));
+  }
+  return targets;
+}
+
+raycast::Hit target_on_mesh(const MeshSurface& surface, const Indication& indication,
+                            std::size_t index) {
+  check_indication(indication, index);
+  raycast::Ray ray;
+  ray.origin = indication.origin_V;
+  ray.direction = indication.direction_V;
+  ray.t_min = 0.0;
+  const std::optional<raycast::Hit> hit = surface.bvh.first_hit(ray);  // Eq. 6–13
+  if (!hit) {
+    throw ProcessingError(name(index) + ": ray misses the mesh (camera at " +
+                          format(indication.origin_V) + ", direction " +
+                          format(indication.direction_V) + ")");
+  }
+  return *hit;
+}
+
+std::vector<raycast::Hit> targets_on_mesh(const MeshSurface& surface,
+                                          std::span<const Indication> indications) {
+  std::vector<raycast::Hit> targets;
+  targets.reserve(indications.size());
+  for (std::size_t i = 0; i < indications.size(); ++i) {
+    targets.push_back(target_on_mesh(surface, indications[i], i));
+  }
+  return targets;
+}
+
+}  // namespace aimpath::path

@@ -1,5 +1,7 @@
 aimpath_test(path_tests
   SOURCES
+    surface_model_test.cpp
+    trajectory_test.cpp
     targets_test.cpp
     flat_test.cpp
     transect_test.cpp

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -34,5 +35,25 @@ struct Trajectory {
 
 /// "flat", "transect", "template".
 std::string to_string(Mode mode);
+
+/// Inverse of to_string; nullopt for any other text.
+std::optional<Mode> mode_from_string(std::string_view text);
+
+/// Completes every point's frame from p and a (a must be unit): n = unit direction from p
+/// to the next distinct point projected orthogonal to a; the last point, and a point whose
+/// next step is parallel to a or zero, keeps the previous point's n (the first such points
+/// take the next valid n); o = a × n; s = cumulative arc length of p. Throws
+/// ProcessingError if a is not unit (point index 1-based) or if no point has a valid
+/// travel direction (all points coincide) and there is more than one point; a single point
+/// gets any n ⟂ a.
+void complete_frames(Trajectory& trajectory);
+
+/// As complete_frames, on points [first, last) only; s continues from points[first - 1]
+/// when first > 0. Used to complete one segment at a time.
+void complete_frames(Trajectory& trajectory, std::size_t first, std::size_t last);
+
+/// Moves every tool point by standoff metres along −a (the tool held off the surface),
+/// then recomputes s. n, o, a are unchanged. Throws InputError if standoff is not finite.
+void apply_standoff(Trajectory& trajectory, double standoff);
 
 }  // namespace aimpath::path

@@ -1,0 +1,153 @@
+// Reading our JSON files with errors that name the file and the JSON path
+// ("targets.json: rays[1].direction: expected 3 numbers"). Private to the path stage.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "aimpath/core/error.hpp"
+#include "aimpath/core/types.hpp"
+
+namespace aimpath::path::detail {
+
+inline std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string() + ": cannot open for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw IoError(path.string() + ": read error");
+  return text.str();
+}
+
+// What a JSON value is, for "expected …, found …" messages.
+inline std::string kind_of(const nlohmann::json& j) {
+  if (j.is_null()) return "null";
+  if (j.is_boolean()) return "a boolean";
+  if (j.is_number()) return "a number";
+  if (j.is_string()) return "a string";
+  if (j.is_array()) return "an array of " + std::to_string(j.size());
+  return "an object";
+}
+
+class JsonReader {
+ public:
+  explicit JsonReader(std::string_view name) : name_(name) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + what);
+  }
+
+  nlohmann::json parse(std::string_view text) const {
+    try {
+      return nlohmann::json::parse(text.begin(), text.end());
+    } catch (const nlohmann::json::parse_error& e) {
+      // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 5: …".
+      std::string what = e.what();
+      const auto close = what.find("] ");
+      if (close != std::string::npos) what = what.substr(close + 2);
+      throw InputError(name_ + ": byte " + std::to_string(e.byte) + ": " + what);
+    } catch (const nlohmann::json::exception& e) {  // e.g. a number out of double range
+      std::string what = e.what();
+      const auto close = what.find("] ");
+      if (close != std::string::npos) what = what.substr(close + 2);
+      throw InputError(name_ + ": " + what);
+    }
+  }
+
+  void expect_object(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_object()) fail(where, "expected an object, found " + kind_of(j));
+  }
+  void expect_array(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_array()) fail(where, "expected an array, found " + kind_of(j));
+  }
+
+  const nlohmann::json& member(const nlohmann::json& object, const char* key,
+                               const std::string& where) const {
+    const auto it = object.find(key);
+    if (it == object.end()) fail(where, std::string("missing \"") + key + "\"");
+    return *it;
+  }
+
+  static std::string path(const std::string& where, const char* key) {
+    return where.empty() ? std::string(key) : where + "." + key;
+  }
+
+  double number(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_number()) fail(where, "expected a number, found " + kind_of(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(where, "expected a finite number");
+    return v;
+  }
+
+  template <std::size_t N>
+  std::array<double, N> numbers(const nlohmann::json& j, const std::string& where) const {
+    bool ok = j.is_array() && j.size() == N;
+    for (std::size_t i = 0; ok && i < N; ++i) ok = j[i].is_number();
+    if (!ok) fail(where, "expected " + std::to_string(N) + " numbers, found " + kind_of(j));
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) {
+      out[i] = j[i].get<double>();
+      if (!std::isfinite(out[i])) fail(where, "expected " + std::to_string(N) + " finite numbers");
+    }
+    return out;
+  }
+
+  Vec3 vec3(const nlohmann::json& j, const std::string& where) const {
+    const auto v = numbers<3>(j, where);
+    return {v[0], v[1], v[2]};
+  }
+
+  std::string string(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_string()) fail(where, "expected a string, found " + kind_of(j));
+    return j.get<std::string>();
+  }
+
+  bool boolean(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_boolean()) fail(where, "expected true or false, found " + kind_of(j));
+    return j.get<bool>();
+  }
+
+  // A non-negative integer that fits in T.
+  template <typename T>
+  T index(const nlohmann::json& j, const std::string& where) const {
+    if (!j.is_number_unsigned() ||
+        j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) {
+      fail(where, "expected a non-negative integer, found " + kind_of(j));
+    }
+    return static_cast<T>(j.get<std::uint64_t>());
+  }
+
+  // "format" must equal tag (when present, or always if required); "frame", when present,
+  // must be "vehicle": nothing is ever stored in another frame.
+  void check_format(const nlohmann::json& doc, const char* tag, bool required) const {
+    const auto format = doc.find("format");
+    if (format == doc.end()) {
+      if (required) fail("", std::string("missing \"format\": expected \"") + tag + "\"");
+    } else if (!format->is_string() || format->get<std::string>() != tag) {
+      fail("format", std::string("expected \"") + tag + "\", found " +
+                         (format->is_string() ? "\"" + format->get<std::string>() + "\""
+                                              : kind_of(*format)));
+    }
+    const auto frame = doc.find("frame");
+    if (frame != doc.end() && (!frame->is_string() || frame->get<std::string>() != "vehicle")) {
+      fail("frame", "expected \"vehicle\", found " +
+                        (frame->is_string() ? "\"" + frame->get<std::string>() + "\""
+                                            : kind_of(*frame)));
+    }
+  }
+
+ private:
+  std::string name_;
+};
+
+}  // namespace aimpath::path::detail
