@@ -1,0 +1,13 @@
+# The `aimpath` command: main.cpp + one file per command (a new command: its cmd_<name>.cpp
+# here and one X(name) line in main.cpp).
+add_executable(aimpath
+  main.cpp
+  cli_common.cpp
+  cmd_plane.cpp
+  cmd_plan.cpp
+  cmd_mesh.cpp
+  cmd_demo.cpp)
+target_compile_options(aimpath PRIVATE -Wall -Wextra)
+target_compile_definitions(aimpath PRIVATE AIMPATH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(aimpath PRIVATE aimpath::aimpath CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS aimpath RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

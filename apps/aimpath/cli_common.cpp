@@ -1,0 +1,165 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <charconv>
+#include <iostream>
+#include <new>
+#include <ostream>
+
+#include "aimpath/core/atomic_file.hpp"
+#include "aimpath/core/error.hpp"
+#include "aimpath/io/load_transform.hpp"
+
+namespace aimpath::cli {
+namespace {
+
+// Splits on commas and whitespace; empty fields between two commas are kept as empty
+// tokens so that "1,,2" is rejected rather than read as two numbers.
+std::vector<std::string> split_list(std::string_view text) {
+  std::vector<std::string> tokens;
+  std::string current;
+  bool pending = false;
+  for (char c : text) {
+    if (c == ',') {
+      tokens.push_back(current);
+      current.clear();
+      pending = true;
+    } else if (c == ' ' || c == '\t') {
+      if (!current.empty()) {
+        tokens.push_back(current);
+        current.clear();
+        pending = false;
+      }
+    } else {
+      current += c;
+      pending = true;
+    }
+  }
+  if (pending || !current.empty()) tokens.push_back(current);
+  return tokens;
+}
+
+bool parse_double(const std::string& token, double& value) {
+  if (token.empty()) return false;
+  const char* end = token.data() + token.size();
+  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
+  return ec == std::errc() && ptr == end && std::isfinite(value);
+}
+
+}  // namespace
+
+std::string one_line(std::string_view message) {
+  std::string out;
+  out.reserve(message.size());
+  for (char c : message) {
+    const bool space = c == '\n' || c == '\r' || c == '\t';
+    if (space) {
+      if (!out.empty() && out.back() != ' ') out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+void print_error(std::string_view message) {
+  std::cerr << "aimpath: " << one_line(message) << std::endl;
+}
+
+void warn(std::string_view message) {
+  std::cerr << "aimpath: warning: " << one_line(message) << std::endl;
+}
+
+int run_guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  } catch (const CLI::ParseError& e) {
+    print_error(std::string(e.what()) + " (see --help)");
+    return kExitUsage;
+  } catch (const InputError& e) {
+    print_error(e.what());
+    return kExitInput;
+  } catch (const IoError& e) {
+    print_error(e.what());
+    return kExitIo;
+  } catch (const ProcessingError& e) {
+    print_error(e.what());
+    return kExitProcessing;
+  } catch (const std::bad_alloc&) {
+    print_error("internal error: out of memory");
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    print_error(std::string("internal error: ") + e.what());
+    return kExitInternal;
+  } catch (...) {
+    print_error("internal error: unknown exception");
+    return kExitInternal;
+  }
+}
+
+const CLI::Validator& positive_finite() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!parse_double(text, value) || !(value > 0.0))
+          return "expected a finite number > 0, got '" + text + "'";
+        return {};
+      },
+      "NUMBER > 0", "positive_finite");
+  return validator;
+}
+
+Vec3 parse_vec3(std::string_view text, std::string_view option) {
+  const auto tokens = split_list(text);
+  Vec3 v;
+  if (tokens.size() != 3)
+    throw UsageError(std::string(option) + ": expected x,y,z (3 numbers), got '" +
+                     std::string(text) + "'");
+  for (int i = 0; i < 3; ++i) {
+    if (!parse_double(tokens[static_cast<std::size_t>(i)], v[i]))
+      throw UsageError(std::string(option) + ": '" + tokens[static_cast<std::size_t>(i)] +
+                       "' is not a finite number");
+  }
+  return v;
+}
+
+std::pair<std::size_t, double> parse_outlier_spec(std::string_view text, std::string_view option) {
+  const auto tokens = split_list(text);
+  const std::string expected = std::string(option) + ": expected K,STD (K neighbours >= 1, STD > 0), got '" +
+                               std::string(text) + "'";
+  if (tokens.size() != 2) throw UsageError(expected);
+  std::size_t k = 0;
+  const std::string& kt = tokens[0];
+  const auto [ptr, ec] = std::from_chars(kt.data(), kt.data() + kt.size(), k);
+  if (kt.empty() || ec != std::errc() || ptr != kt.data() + kt.size() || k < 1)
+    throw UsageError(expected);
+  double std_ratio = 0.0;
+  if (!parse_double(tokens[1], std_ratio) || !(std_ratio > 0.0)) throw UsageError(expected);
+  return {k, std_ratio};
+}
+
+Iso3 parse_transform_option(std::string_view text) {
+  try {
+    return io::parse_load_transform(text, "--transform");
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+void print_json(std::ostream& out, const nlohmann::json& json) {
+  out << json.dump(2) << '\n';
+  out.flush();
+}
+
+void write_json_file(const std::string& path, const nlohmann::json& json) {
+  write_file_atomic(
+      path, [&](std::ostream& out) { out << json.dump(2) << '\n'; }, /*binary=*/false);
+}
+
+}  // namespace aimpath::cli

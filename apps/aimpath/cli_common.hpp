@@ -1,0 +1,86 @@
+// What every `aimpath` command shares: the command registry, exit codes, the mapping of
+// exceptions to exit codes, warnings on stderr and small parsing/output helpers.
+// The CLI holds no geometry: commands parse arguments, call the stages, print results.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "aimpath/core/types.hpp"
+
+namespace aimpath::cli {
+
+/// Exit codes, documented in docs/formats.md.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1,    // a bug: an unexpected exception
+  kExitUsage = 2,       // bad or missing argument, CLI11 parse error
+  kExitInput = 3,       // an input file's content is invalid (InputError)
+  kExitIo = 4,          // a file cannot be read or written (IoError)
+  kExitProcessing = 5,  // valid input on which the computation failed (ProcessingError)
+};
+
+/// An argument that parsed but makes no sense (conflicting options, a value CLI11's
+/// validators cannot judge). Maps to kExitUsage.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A subcommand and what it does once the command line has parsed. run returns the exit
+/// code; it may throw any aimpath::Error (mapped by run_guarded).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+/// Each cmd_<name>.cpp defines one factory: it adds its subcommand to parent and keeps
+/// its option values alive in the returned run closure.
+using CommandFactory = Command (*)(CLI::App& parent);
+
+/// Collapses a message to one line (newlines and tabs become spaces, trimmed).
+std::string one_line(std::string_view message);
+
+/// Prints "aimpath: <message>" as one line on stderr.
+void print_error(std::string_view message);
+
+/// Prints "aimpath: warning: <message>" as one line on stderr.
+void warn(std::string_view message);
+
+/// Runs body, mapping exceptions to exit codes with one line on stderr: UsageError and
+/// CLI::ParseError -> 2, InputError -> 3, IoError -> 4, ProcessingError -> 5, anything
+/// else (including std::bad_alloc) -> 1. Never lets an exception escape.
+int run_guarded(const std::function<int()>& body);
+
+/// CLI11 validator: a finite number > 0 (rejects nan and inf, which CLI11 parses).
+const CLI::Validator& positive_finite();
+
+/// Parses "x,y,z" (three finite numbers, commas and/or spaces). Throws UsageError naming
+/// option on anything else.
+Vec3 parse_vec3(std::string_view text, std::string_view option);
+
+/// Parses "K,STD" for statistical outlier removal: K an integer >= 1, STD finite > 0.
+/// Throws UsageError naming option otherwise.
+std::pair<std::size_t, double> parse_outlier_spec(std::string_view text, std::string_view option);
+
+/// The --transform value (ned | frd | identity | 16 numbers) as X_VS; a bad value is a
+/// usage error (UsageError naming --transform), not an input-file error.
+Iso3 parse_transform_option(std::string_view text);
+
+/// A vector as a JSON array [x, y, z].
+nlohmann::json to_json(const Vec3& v);
+
+/// Writes json to out, pretty-printed (indent 2), followed by a newline.
+void print_json(std::ostream& out, const nlohmann::json& json);
+
+/// Writes json to path atomically (indent 2, trailing newline). Throws IoError.
+void write_json_file(const std::string& path, const nlohmann::json& json);
+
+}  // namespace aimpath::cli

@@ -1,0 +1,406 @@
+// End-to-end tests of the `aimpath` command: run the built binary on generated files
+// (analytic scenes, so the expected plane and surface are known) and on malformed ones,
+// and check exit codes, the one-line error contract and that failures leave no output.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "aimpath/io/cloud_io.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "aimpath/scene/sampling.hpp"
+#include "aimpath/scene/scene.hpp"
+
+extern char** environ;
+
+namespace aimpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A command that has not finished after this long is killed and the test fails; the
+// slowest one (demo) takes well under a second in Release.
+constexpr auto kTimeout = std::chrono::seconds(120);
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("aimpath_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Runs the aimpath binary with args; stdout and stderr go to files (no pipe to fill).
+  Outcome run(const std::vector<std::string>& args) {
+    const fs::path out_path = dir_ / ".stdout", err_path = dir_ / ".stderr";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    std::vector<std::string> storage{AIMPATH_CLI};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& s : storage) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    const int spawned = posix_spawn(&pid, AIMPATH_CLI, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    Outcome result;
+    if (spawned != 0) {
+      ADD_FAILURE() << "cannot start " << AIMPATH_CLI;
+      return result;
+    }
+    int status = 0;
+    const auto deadline = std::chrono::steady_clock::now() + kTimeout;
+    while (::waitpid(pid, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        ADD_FAILURE() << "timed out: aimpath " << testing::PrintToString(args);
+        return result;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    result.out = slurp(out_path);
+    result.err = slurp(err_path);
+    fs::remove(out_path);
+    fs::remove(err_path);
+    return result;
+  }
+
+  // The error contract: the exit code, nothing on stdout, exactly one line on stderr
+  // starting "aimpath: " and containing `mention`.
+  void expect_error(const Outcome& r, int code, const std::string& mention) {
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(r.err.rfind("aimpath: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << "expected '" << mention << "' in: " << r.err;
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Every file in the test folder (the atomic writer's temporaries would show here).
+  std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir_;
+};
+
+// A tilted flat bottom z = z0 + s·(x, y) sampled with noise: its Eq. (1) plane is known.
+struct TiltedPlane {
+  double z0 = -1.5;
+  Eigen::Vector2d slope{0.08, -0.05};
+  double noise = 0.002;
+
+  scene::Scene scene() const {
+    scene::Scene s;
+    s.z0 = z0;
+    s.slope = slope;
+    return s;
+  }
+  // -s·p_xy + z = z0, divided by the norm and flipped so that d >= 0 (z0 < 0).
+  Vec3 m() const { return Vec3(slope.x(), slope.y(), -1.0).normalized(); }
+  double d() const { return -z0 / Vec3(slope.x(), slope.y(), -1.0).norm(); }
+};
+
+// Plane recovery from 2,000+ points with 2 mm noise: the normal's error is ~σ / (extent ·
+// √N) ~ 1e-5; 1e-3 still catches a wrong sign, frame or axis.
+constexpr double kPlaneTolerance = 1e-3;
+
+TEST_F(CliTest, HelpAndVersionExitZero) {
+  const Outcome help = run({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* word : {"plane", "mesh", "demo", "Exit codes"})
+    EXPECT_NE(help.out.find(word), std::string::npos) << word;
+  EXPECT_TRUE(help.err.empty());
+  for (const auto& [command, option] : {std::pair{"plane", "--dvl"}, std::pair{"mesh", "--max-edge"},
+                                        std::pair{"demo", "--out"}}) {
+    const Outcome r = run({command, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_NE(r.out.find(option), std::string::npos) << command << ": " << r.out;
+  }
+  const Outcome version = run({"--version"});
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.out, std::string("aimpath ") + AIMPATH_VERSION + "\n");
+}
+
+TEST_F(CliTest, PlaneOfGeneratedCloudIsTheAnalyticPlane) {
+  const TiltedPlane truth;
+  scene::GridSampling sampling;
+  sampling.noise = truth.noise;
+  sampling.spacing = 0.04;
+  const PointCloud cloud = scene::sample_unorganized(truth.scene(), sampling);
+  io::write_ply(path("flat.ply"), cloud);
+
+  const Outcome r = run({"plane", path("flat.ply")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("format"), "aimpath.plane/1");
+  EXPECT_EQ(j.at("frame"), "vehicle");
+  const Vec3 m(j.at("normal")[0], j.at("normal")[1], j.at("normal")[2]);
+  EXPECT_LT((m - truth.m()).norm(), kPlaneTolerance) << m.transpose();
+  EXPECT_NEAR(j.at("d").get<double>(), truth.d(), kPlaneTolerance);
+  EXPECT_EQ(j.at("points").get<std::size_t>(), cloud.size());
+  EXPECT_GT(j.at("inliers").get<double>(), 0.95 * static_cast<double>(cloud.size()));
+  EXPECT_NEAR(j.at("rms").get<double>(), truth.noise, 0.3 * truth.noise);  // inliers trim the tails
+  EXPECT_TRUE(j.at("flat").get<bool>());
+}
+
+TEST_F(CliTest, PlaneTransformBringsNedDataIntoTheVehicleFrame) {
+  const TiltedPlane truth;
+  PointCloud cloud = scene::sample_unorganized(truth.scene(), {});
+  for (Vec3& p : cloud.points) p = Vec3(p.x(), -p.y(), -p.z());  // NED: y right, z down
+  io::write_ply(path("ned.ply"), cloud);
+  const Outcome r = run({"plane", path("ned.ply"), "--transform", "ned", "--seed", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const Vec3 m(j.at("normal")[0], j.at("normal")[1], j.at("normal")[2]);
+  EXPECT_LT((m - truth.m()).norm(), kPlaneTolerance);
+  EXPECT_NEAR(j.at("d").get<double>(), truth.d(), kPlaneTolerance);
+  // The same transform as 16 numbers.
+  const Outcome r16 = run({"plane", path("ned.ply"), "--transform", "1 0 0 0  0 -1 0 0  0 0 -1 0  0 0 0 1"});
+  ASSERT_EQ(r16.exit_code, 0) << r16.err;
+  const auto j16 = nlohmann::json::parse(r16.out);
+  EXPECT_NEAR(j16.at("d").get<double>(), truth.d(), kPlaneTolerance);
+}
+
+TEST_F(CliTest, PlaneOfSceneWithPipeIsNotFlat) {
+  // The pipe stands 13 cm proud of the bottom over 15 % of the area: no 1 cm plane.
+  const PointCloud cloud = scene::sample_unorganized(scene::default_scene(), {});
+  io::write_ply(path("pipe.ply"), cloud);
+  const Outcome r = run({"plane", path("pipe.ply")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(r.out).at("flat").get<bool>());
+}
+
+TEST_F(CliTest, PlaneFromDvlBeamsWithResiduals) {
+  const TiltedPlane truth;
+  // Four beams from transducers on the hull, ranges to the exact plane: m·(o + r u) = d.
+  nlohmann::json beams = nlohmann::json::array();
+  const Vec3 origins[] = {{0.5, 0.3, -0.2}, {0.5, -0.3, -0.2}, {-0.5, 0.3, -0.2}, {-0.5, -0.3, -0.2}};
+  for (const Vec3& o : origins) {
+    const Vec3 u = Vec3(o.x(), o.y(), -1.0).normalized();
+    const double range = (truth.d() - truth.m().dot(o)) / truth.m().dot(u);
+    beams.push_back({{"origin", {o.x(), o.y(), o.z()}}, {"direction", {u.x(), u.y(), u.z()}}, {"range", range}});
+  }
+  spit(path("dvl.json"), nlohmann::json{{"beams", beams}}.dump());
+  const Outcome r = run({"plane", "--dvl", path("dvl.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const Vec3 m(j.at("normal")[0], j.at("normal")[1], j.at("normal")[2]);
+  EXPECT_LT((m - truth.m()).norm(), 1e-9);  // exact ranges: only rounding
+  EXPECT_NEAR(j.at("d").get<double>(), truth.d(), 1e-9);
+  ASSERT_EQ(j.at("residuals").size(), 4u);
+  for (const auto& res : j.at("residuals")) EXPECT_NEAR(res.get<double>(), 0.0, 1e-9);
+  EXPECT_TRUE(j.at("flat").get<bool>());
+}
+
+TEST_F(CliTest, MeshOfOrganizedScanIsReadableAndOnTheSurface) {
+  const scene::Scene truth = scene::default_scene();
+  scene::SonarSpec sonar;
+  const PointCloud scan = scene::scan_multibeam(truth, sonar);
+  io::write_ply(path("scan.ply"), scan);
+  const Vec3 o = sonar.X_VS.translation();
+  const std::string sensor = std::to_string(o.x()) + "," + std::to_string(o.y()) + "," + std::to_string(o.z());
+  const Outcome r = run({"mesh", path("scan.ply"), "-o", path("mesh.ply"), "--sensor", sensor, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("triangles"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("format"), "aimpath.mesh-summary/1");
+  EXPECT_EQ(j.at("stats").at("method"), "organized");
+
+  const io::MeshLoad mesh = io::read_mesh(path("mesh.ply"));
+  EXPECT_EQ(mesh.mesh.num_faces(), j.at("stats").at("triangles").get<std::size_t>());
+  EXPECT_GT(mesh.mesh.num_faces(), 1000u);  // 31 × 31 cells × 2 minus cuts behind the pipe
+  // Vertices are the scan's returns: within 6 σ (3 cm) of the analytic surface.
+  for (const Vec3& v : mesh.mesh.vertices)
+    EXPECT_LT(scene::distance_to_surface(truth, v), 6 * sonar.range_noise) << v.transpose();
+}
+
+TEST_F(CliTest, MeshOfUnorganizedCloudWithOptionsAscii) {
+  const scene::Scene truth = scene::default_scene();
+  scene::GridSampling sampling;
+  sampling.outlier_fraction = 0.01;
+  io::write_ply(path("cloud.ply"), scene::sample_unorganized(truth, sampling));
+  const Outcome r = run({"mesh", path("cloud.ply"), "-o", path("mesh.ply"), "--method", "delaunay",
+                     "--max-edge", "0.12", "--outliers", "8,2", "--view", "0,0,-1", "--ascii"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(path("mesh.ply")).find("format ascii 1.0"), 4u);  // right after "ply\n"
+  const io::MeshLoad mesh = io::read_mesh(path("mesh.ply"));
+  EXPECT_GT(mesh.mesh.num_faces(), 2000u);
+  // The 0.1–0.5 m spikes are gone: every vertex within 6 σ of the surface.
+  for (const Vec3& v : mesh.mesh.vertices)
+    EXPECT_LT(scene::distance_to_surface(truth, v), 6 * sampling.noise) << v.transpose();
+  // Max edge as asked.
+  for (const Face& f : mesh.mesh.faces)
+    for (int e = 0; e < 3; ++e)
+      EXPECT_LE((mesh.mesh.vertices[f[e]] - mesh.mesh.vertices[f[(e + 1) % 3]]).norm(), 0.12 + 1e-12);
+}
+
+TEST_F(CliTest, DemoWritesFilesThatParse) {
+  const Outcome r = run({"demo", "--out", path("demo"), "--seed", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("NOT flat"), std::string::npos) << r.out;
+  const fs::path d = dir_ / "demo";
+  const io::CloudLoad organized = io::read_cloud(d / "scan_organized.ply");
+  EXPECT_EQ(organized.cloud.width, 32u);
+  EXPECT_EQ(organized.cloud.height, 32u);
+  const io::CloudLoad unorganized = io::read_cloud(d / "scan.ply");
+  EXPECT_GT(unorganized.cloud.size(), 4000u);
+  const io::MeshLoad mesh_organized = io::read_mesh(d / "mesh_organized.ply");
+  const io::MeshLoad mesh = io::read_mesh(d / "mesh.ply");
+
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  EXPECT_EQ(j.at("format"), "aimpath.demo/1");
+  EXPECT_EQ(j.at("frame"), "vehicle");
+  EXPECT_EQ(j.at("seed"), 4);
+  EXPECT_FALSE(j.at("plane").at("flat").get<bool>());
+  const auto& mo = j.at("meshes").at("organized");
+  const auto& mu = j.at("meshes").at("unorganized");
+  EXPECT_EQ(mo.at("triangles").get<std::size_t>(), mesh_organized.mesh.num_faces());
+  EXPECT_EQ(mu.at("triangles").get<std::size_t>(), mesh.mesh.num_faces());
+  // The meshes' vertices are noisy measurements (σ = 5 mm): their RMS distance to the
+  // analytic surface is about σ; 2σ would mean outliers got through or a frame is wrong.
+  EXPECT_LT(mo.at("accuracy").at("vertex_rms").get<double>(), 0.010);
+  EXPECT_LT(mu.at("accuracy").at("vertex_rms").get<double>(), 0.010);
+  EXPECT_GT(mo.at("accuracy").at("vertex_rms").get<double>(), 0.002);  // noise is really there
+  // Recompute one figure from the files: the organized mesh's vertex RMS.
+  const scene::Scene truth = scene::default_scene(4);
+  double sum = 0.0;
+  for (const Vec3& v : mesh_organized.mesh.vertices) sum += std::pow(scene::distance_to_surface(truth, v), 2);
+  EXPECT_NEAR(std::sqrt(sum / static_cast<double>(mesh_organized.mesh.num_vertices())),
+              mo.at("accuracy").at("vertex_rms").get<double>(), 1e-9);
+}
+
+TEST_F(CliTest, MissingFileIsExit4) {
+  expect_error(run({"plane", path("none.ply")}), 4, "none.ply");
+  expect_error(run({"mesh", path("none.pcd"), "-o", path("m.ply")}), 4, "none.pcd");
+  expect_error(run({"plane", "--dvl", path("none.json")}), 4, "none.json");
+  EXPECT_FALSE(fs::exists(path("m.ply")));
+}
+
+TEST_F(CliTest, MalformedFilesAreExit3NamingTheFile) {
+  spit(path("garbage.ply"), "this is not a ply\n");
+  spit(path("truncated.ply"),
+       "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n"
+       "property float y\nproperty float z\nend_header\n" + std::string(40, '\0'));
+  spit(path("bad.xyz"), "0 0 0\n1 2 three\n");
+  spit(path("bad.pcd"), "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4\n");
+  spit(path("bad.json"), "{\"beams\": [ {\"origin\": [0,0,0]} ]}");
+  spit(path("cloud.unknown"), "0 0 0\n");
+  for (const char* name : {"garbage.ply", "truncated.ply", "bad.xyz", "bad.pcd", "cloud.unknown"}) {
+    SCOPED_TRACE(name);
+    expect_error(run({"plane", path(name)}), 3, name);
+    expect_error(run({"mesh", path(name), "-o", path("out.ply")}), 3, name);
+  }
+  expect_error(run({"plane", "--dvl", path("bad.json")}), 3, "bad.json");
+  EXPECT_FALSE(fs::exists(path("out.ply")));
+}
+
+TEST_F(CliTest, UsageErrorsAreExit2) {
+  io::write_ply(path("cloud.ply"), scene::sample_unorganized(scene::default_scene(), {}));
+  const std::string cloud = path("cloud.ply"), out = path("out.ply");
+  expect_error(run({"mesh", cloud, "-o", out, "--bogus"}), 2, "--bogus");
+  expect_error(run({"frobnicate"}), 2, "frobnicate");
+  expect_error(run({}), 2, "subcommand");
+  expect_error(run({"mesh", cloud}), 2, "--output");
+  expect_error(run({"plane"}), 2, "CLOUD");
+  expect_error(run({"plane", cloud, "--dvl", path("d.json")}), 2, "--dvl");
+  // A bad --max-edge is a usage error (exit 2): it is checked before any file is read.
+  for (const char* bad : {"-1", "0", "nan", "inf", "abc", ""}) {
+    SCOPED_TRACE(bad);
+    expect_error(run({"mesh", cloud, "-o", out, "--max-edge", bad}), 2, "--max-edge");
+  }
+  expect_error(run({"mesh", cloud, "-o", out, "--voxel", "-0.1"}), 2, "--voxel");
+  expect_error(run({"mesh", cloud, "-o", out, "--method", "fast"}), 2, "--method");
+  expect_error(run({"mesh", cloud, "-o", out, "--outliers", "8"}), 2, "--outliers");
+  expect_error(run({"mesh", cloud, "-o", out, "--outliers", "0,1"}), 2, "--outliers");
+  expect_error(run({"mesh", cloud, "-o", out, "--view", "0,0"}), 2, "--view");
+  expect_error(run({"mesh", cloud, "-o", out, "--view", "0,0,0"}), 2, "--view");
+  expect_error(run({"mesh", cloud, "-o", out, "--transform", "enu?"}), 2, "--transform");
+  expect_error(run({"mesh", cloud, "-o", path("out.obj")}), 2, "--output");
+  expect_error(run({"plane", cloud, "--threshold", "-3"}), 2, "--threshold");
+  expect_error(run({"plane", cloud, "--transform", "1 2 3"}), 2, "--transform");
+  expect_error(run({"demo", "--seed", "minus one"}), 2, "--seed");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(CliTest, ProcessingFailureIsExit5) {
+  // Collinear points: valid input, but neither a plane nor a mesh exists.
+  PointCloud line;
+  for (int i = 0; i < 20; ++i) line.points.emplace_back(0.1 * i, 0.0, -1.0);
+  line.width = line.points.size();
+  io::write_ply(path("line.ply"), line);
+  expect_error(run({"plane", path("line.ply")}), 5, "collinear");
+  expect_error(run({"mesh", path("line.ply"), "-o", path("out.ply")}), 5, "");
+  EXPECT_FALSE(fs::exists(path("out.ply")));
+}
+
+TEST_F(CliTest, FailureLeavesNoFileAndExistingOutputUntouched) {
+  spit(path("garbage.ply"), "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n1\nx\n");
+  spit(path("existing.ply"), "keep me");
+  const Outcome r = run({"mesh", path("garbage.ply"), "-o", path("existing.ply")});
+  expect_error(r, 3, "garbage.ply");
+  EXPECT_EQ(slurp(path("existing.ply")), "keep me");
+  // The same with a processing failure after a successful read.
+  PointCloud two;
+  two.points = {Vec3(0, 0, -1), Vec3(1, 0, -1)};
+  two.width = 2;
+  io::write_ply(path("two.ply"), two);
+  expect_error(run({"mesh", path("two.ply"), "-o", path("existing.ply")}), 5, "");
+  EXPECT_EQ(slurp(path("existing.ply")), "keep me");
+  // No temporary or partial file was left next to the outputs.
+  EXPECT_EQ(listing(), (std::vector<std::string>{"existing.ply", "garbage.ply", "two.ply"}));
+}
+
+TEST_F(CliTest, UnwritableOutputIsExit4) {
+  io::write_ply(path("cloud.ply"), scene::sample_unorganized(scene::default_scene(), {}));
+  expect_error(run({"mesh", path("cloud.ply"), "-o", path("no/such/dir/m.ply")}), 4, "m.ply");
+  spit(path("a_file"), "x");
+  expect_error(run({"demo", "--out", path("a_file")}), 4, "a_file");
+}
+
+}  // namespace
+}  // namespace aimpath
