@@ -1,6 +1,5 @@
-# Benchmarks: separate executables, figures recorded in docs/performance.md.
-foreach(stage IN LISTS AIMPATH_STAGES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+# Benchmarks: separate executables (Google Benchmark), run by scripts/run-bench; figures
+# recorded in docs/performance.md.
+foreach(stage IN ITEMS io cloud surface raycast)
+  add_subdirectory(${stage})
 endforeach()

@@ -1,17 +1,14 @@
 # Pipeline stages in dependency order; a stage may link only the ones before it.
-set(AIMPATH_STAGES core io cloud surface scene raycast path PARENT_SCOPE)
-set(_stages core io cloud surface scene raycast path)
-set(_aimpath_built "")
-foreach(stage IN LISTS _stages)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-    list(APPEND _aimpath_built aimpath_${stage})
-  endif()
+set(AIMPATH_STAGES core io cloud surface scene raycast path)
+set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
+foreach(stage IN LISTS AIMPATH_STAGES)
+  add_subdirectory(${stage})
 endforeach()
 
 # aimpath::aimpath — every stage, for applications and find_package(aimpath) users.
 add_library(aimpath_all INTERFACE)
 add_library(aimpath::aimpath ALIAS aimpath_all)
 set_target_properties(aimpath_all PROPERTIES EXPORT_NAME aimpath)
-target_link_libraries(aimpath_all INTERFACE ${_aimpath_built})
+list(TRANSFORM AIMPATH_STAGES PREPEND aimpath_ OUTPUT_VARIABLE _aimpath_libraries)
+target_link_libraries(aimpath_all INTERFACE ${_aimpath_libraries})
 install(TARGETS aimpath_all EXPORT aimpathTargets)

@@ -1,6 +1,4 @@
-# One GoogleTest executable per stage, mirroring src/.
+# One GoogleTest executable per stage, mirroring src/, and the command's end-to-end tests.
 foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+  add_subdirectory(${stage})
 endforeach()
