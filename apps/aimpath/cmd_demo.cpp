@@ -1,6 +1,8 @@
 // aimpath demo: the built-in scene (seabed, rough patch, pipe) scanned by a multibeam
 // sonar and by a dense mosaic, the seabed plane fitted, both scans meshed, and the meshes
-// compared with the analytic ground truth. Writes its files into --out.
+// compared with the analytic ground truth; then an operator aims the pan/tilt camera at
+// targets and the three trajectory modes (flat, transect, template) are planned, written
+// and checked against the exact geometry. Writes its files into --out.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,11 +14,14 @@
 #include "aimpath/core/error.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/mesh_io.hpp"
+#include "aimpath/path/planner.hpp"
+#include "aimpath/path/trajectory_io.hpp"
 #include "aimpath/scene/sampling.hpp"
 #include "aimpath/scene/scene.hpp"
 #include "aimpath/surface/mesher.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 #include "cli_common.hpp"
+#include "plan_output.hpp"
 
 namespace aimpath::cli {
 namespace {
@@ -85,6 +90,160 @@ std::string fixed(double v, int digits = 3) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
+}
+
+// The operator's pan/tilt camera, under the vehicle's bow (vehicle frame, metres).
+const Vec3 kCamera_V(0.30, 0.0, -0.30);
+// The operator aims to this resolution (the platform's step), degrees.
+constexpr double kAimResolutionDeg = 0.05;
+
+double round_to(double value, double step) { return std::round(value / step) * step; }
+
+// One operation of the demo: what the operator wants done, where.
+struct Operation {
+  std::string name;            // file stem: targets_<name>.json, traj_<name>.json, …
+  path::PlanMode mode;
+  std::string what;            // for the summary
+  std::vector<Eigen::Vector2d> aim_xy;  // (x, y) of the points the operator aims at
+  std::string template_expression;      // template mode only
+};
+
+// The three modes of the paper on the built-in scene: a straight pass on the bottom in
+// front of the pipe (§3), a transect across the pipe (§4), a cleaning pattern along the
+// top of the pipe (§5).
+std::vector<Operation> demo_operations() {
+  return {
+      {"flat", path::PlanMode::kFlat, "straight passes on the bottom before the pipe (plane, §3)",
+       {{0.45, 0.40}, {0.45, -0.30}, {0.70, -0.30}}, ""},
+      {"transect", path::PlanMode::kTransect, "a transect over the pipe, its hidden flanks bridged (mesh, §4)",
+       {{0.55, 0.25}, {1.45, 0.25}, {1.45, 0.60}}, ""},
+      {"template", path::PlanMode::kTemplate, "a cleaning pattern along the top of the pipe (template, §5)",
+       {{1.0, -0.35}, {1.0, 0.35}}, "0.06*sin(45*x)"},
+  };
+}
+
+// The camera's pan/tilt for a point, rounded as the operator's platform would be
+// (inverse of path::pan_tilt_direction: direction = (cos t cos p, cos t sin p, −sin t)).
+std::array<double, 2> aim_deg(const Vec3& p_V) {
+  const Vec3 d = p_V - kCamera_V;
+  const double pan = std::atan2(d.y(), d.x()) * 180.0 / M_PI;
+  const double tilt = std::atan2(-d.z(), std::hypot(d.x(), d.y())) * 180.0 / M_PI;
+  return {round_to(pan, kAimResolutionDeg), round_to(tilt, kAimResolutionDeg)};
+}
+
+// How the planned path compares with the exact scene (not with the model it was planned
+// on, which the planner's quality report does).
+struct TruthCheck {
+  std::vector<double> target_error;  // |A_i − the point aimed at|, metres
+  double distance_rms = 0.0, distance_max = 0.0;  // path to the true surface
+  double angle_mean_deg = 0.0, angle_max_deg = 0.0;  // a against the true inward normal
+};
+
+TruthCheck check_against_truth(const scene::Scene& truth, const path::Trajectory& trajectory,
+                               const std::vector<Vec3>& aimed_V) {
+  TruthCheck c;
+  for (std::size_t i = 0; i < aimed_V.size() && i < trajectory.targets.size(); ++i)
+    c.target_error.push_back((trajectory.targets[i] - aimed_V[i]).norm());
+  for (const path::TrajectoryPoint& q : trajectory.points) {
+    const double d = scene::distance_to_surface(truth, q.p);
+    c.distance_rms += d * d;
+    c.distance_max = std::max(c.distance_max, d);
+    const Vec3 inward = -scene::surface_normal(truth, q.p.x(), q.p.y());
+    const double angle = std::acos(std::clamp(q.a.dot(inward), -1.0, 1.0)) * 180.0 / M_PI;
+    c.angle_mean_deg += angle;
+    c.angle_max_deg = std::max(c.angle_max_deg, angle);
+  }
+  if (const auto n = static_cast<double>(trajectory.points.size()); n > 0) {
+    c.distance_rms = std::sqrt(c.distance_rms / n);
+    c.angle_mean_deg /= n;
+  }
+  return c;
+}
+
+// Plans every demo operation on the fitted plane / the mosaic's mesh, writes targets,
+// trajectory (JSON, CSV) and picture per operation, and returns the summary's "plans".
+nlohmann::json plan_operations(const fs::path& dir, const scene::Scene& truth,
+                               const surface::PlaneFit& plane, const surface::PlaneFitOptions& plane_options,
+                               const std::shared_ptr<const path::MeshSurface>& mesh,
+                               const std::string& mesh_file) {
+  nlohmann::json plans = nlohmann::json::array();
+  for (const Operation& op : demo_operations()) {
+    std::vector<Vec3> aimed_V;
+    nlohmann::json pan_tilt = nlohmann::json::array();
+    path::PlanRequest request;
+    for (const Eigen::Vector2d& xy : op.aim_xy) {
+      aimed_V.emplace_back(xy.x(), xy.y(), scene::surface_height(truth, xy.x(), xy.y()));
+      const auto [pan, tilt] = aim_deg(aimed_V.back());
+      pan_tilt.push_back({pan, tilt});
+      request.indications.push_back(path::indication_from_pan_tilt_deg(kCamera_V, pan, tilt));
+    }
+    request.mode = op.mode;
+    request.plane_fit = plane;
+    request.flat_rms = plane_options.flat_rms;
+    request.flat_inlier_fraction = plane_options.flat_inlier_fraction;
+    request.mesh = mesh;
+    request.step = op.mode == path::PlanMode::kFlat ? 0.02 : 0.0;
+    // Seen from above, the pipe's flanks below its equator are hidden: the mosaic has no
+    // points there and the mesh a gap at each flank, which the tool crosses straight.
+    request.bridge_gaps = op.mode == path::PlanMode::kTransect;
+    if (!op.template_expression.empty())
+      request.template_curve = path::TemplateCurve::from_expression(op.template_expression);
+    const path::PlanResult result = path::plan(request);
+    const TruthCheck check = check_against_truth(truth, result.trajectory, aimed_V);
+
+    const std::string stem = op.name;
+    const nlohmann::json targets = {
+        {"format", "aimpath.targets/1"},
+        {"frame", "vehicle"},
+        {"camera", {{"position", to_json(kCamera_V)}, {"pan_tilt_deg", pan_tilt}}}};
+    const std::string title = "aimpath demo: " + op.what + ", " +
+                              std::to_string(result.trajectory.points.size()) + " points";
+    write_all({{(dir / ("targets_" + stem + ".json")).string(), targets.dump(2) + "\n"},
+               {(dir / ("traj_" + stem + ".json")).string(),
+                path::trajectory_to_json(plan_document(request, result, mesh_file, result.warnings))},
+               {(dir / ("traj_" + stem + ".csv")).string(), path::trajectory_to_csv(result.trajectory)},
+               {(dir / ("traj_" + stem + ".svg")).string(), plan_svg(request, result, title)}});
+
+    plans.push_back({{"name", stem},
+                     {"mode", path::to_string(result.mode)},
+                     {"what", op.what},
+                     {"surface", result.on_mesh ? mesh_file : std::string("fitted plane")},
+                     {"files", {"targets_" + stem + ".json", "traj_" + stem + ".json",
+                                "traj_" + stem + ".csv", "traj_" + stem + ".svg"}},
+                     {"points", result.trajectory.points.size()},
+                     {"length", result.trajectory.points.empty() ? 0.0 : result.trajectory.points.back().s},
+                     {"quality", {{"max_distance", result.quality.max_distance},
+                                  {"mean_distance", result.quality.mean_distance},
+                                  {"max_angle_deg", result.quality.max_angle_deg},
+                                  {"mean_angle_deg", result.quality.mean_angle_deg}}},
+                     {"against_truth", {{"target_error", check.target_error},
+                                        {"distance_rms", check.distance_rms},
+                                        {"distance_max", check.distance_max},
+                                        {"angle_mean_deg", check.angle_mean_deg},
+                                        {"angle_max_deg", check.angle_max_deg}}}});
+  }
+  return plans;
+}
+
+// What auto would choose for the transect's targets, and why.
+std::pair<std::string, std::string> auto_choice(const surface::PlaneFit& plane,
+                                                const surface::PlaneFitOptions& plane_options,
+                                                const std::shared_ptr<const path::MeshSurface>& mesh,
+                                                const scene::Scene& truth) {
+  path::PlanRequest request;
+  request.mode = path::PlanMode::kAuto;
+  request.bridge_gaps = true;
+  request.plane_fit = plane;
+  request.flat_rms = plane_options.flat_rms;
+  request.flat_inlier_fraction = plane_options.flat_inlier_fraction;
+  request.mesh = mesh;
+  const Operation transect = demo_operations()[1];
+  for (const Eigen::Vector2d& xy : transect.aim_xy) {
+    const auto [pan, tilt] = aim_deg(Vec3(xy.x(), xy.y(), scene::surface_height(truth, xy.x(), xy.y())));
+    request.indications.push_back(path::indication_from_pan_tilt_deg(kCamera_V, pan, tilt));
+  }
+  const path::PlanResult result = path::plan(request);
+  return {path::to_string(result.mode), result.reason};
 }
 
 int run_demo(const DemoArgs& args) {
@@ -177,6 +336,13 @@ int run_demo(const DemoArgs& args) {
       {"meshes",
        {{"organized", mesh_json("mesh_organized.ply", mesh_organized, acc_organized)},
         {"unorganized", mesh_json("mesh.ply", mesh_unorganized, acc_unorganized)}}}};
+  // The operator's part: aim, plan, check. The plane path uses the fit above; the mesh
+  // paths use the mosaic's mesh (the denser, wider of the two scans).
+  const auto mesh_surface = path::make_mesh_surface(mesh_unorganized.mesh);
+  summary["plans"] = plan_operations(dir, truth, plane, plane_options, mesh_surface, "mesh.ply");
+  const auto [auto_mode, auto_reason] = auto_choice(plane, plane_options, mesh_surface, truth);
+  summary["auto"] = {{"mode", auto_mode}, {"reason", auto_reason}};
+  summary["camera"] = {{"position", to_json(kCamera_V)}, {"aim_resolution_deg", kAimResolutionDeg}};
   write_json_file((dir / "summary.json").string(), summary);
 
   std::cout << "aimpath demo (seed " << args.seed << ") -> " << dir.string() << "/\n"
@@ -202,6 +368,21 @@ int run_demo(const DemoArgs& args) {
               << " RMS from the true surface (max " << mm(acc.vertex_max) << "), face centres "
               << mm(acc.centroid_rms) << " RMS\n";
   }
+  std::cout << "  camera at (" << fixed(kCamera_V.x(), 2) << ", " << fixed(kCamera_V.y(), 2) << ", "
+            << fixed(kCamera_V.z(), 2) << ") m, aimed in steps of " << kAimResolutionDeg << " deg\n";
+  for (const nlohmann::json& plan : summary["plans"]) {
+    const nlohmann::json& truth_check = plan["against_truth"];
+    double target_max = 0.0;
+    for (const double e : truth_check["target_error"]) target_max = std::max(target_max, e);
+    std::cout << "  traj_" << plan["name"].get<std::string>() << ".{json,csv,svg}: "
+              << plan["what"].get<std::string>() << "; " << plan["points"].get<std::size_t>()
+              << " points, " << fixed(plan["length"].get<double>(), 2) << " m; targets within "
+              << mm(target_max) << " of the aim; against the true surface: " << mm(truth_check["distance_rms"])
+              << " RMS (max " << mm(truth_check["distance_max"]) << "), approach "
+              << fixed(truth_check["angle_mean_deg"], 1) << " deg mean (max "
+              << fixed(truth_check["angle_max_deg"], 1) << " deg) off the normal\n";
+  }
+  std::cout << "  auto would choose " << auto_mode << " (" << auto_reason << ")\n";
   std::cout << "  summary.json\n" << std::flush;
   return kExitOk;
 }
@@ -211,8 +392,9 @@ int run_demo(const DemoArgs& args) {
 Command make_demo_command(CLI::App& parent) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* app = parent.add_subcommand(
-      "demo", "Scan the built-in seabed scene (with a pipe), fit the plane, mesh both scans, "
-              "compare with the ground truth");
+      "demo", "Scan the built-in seabed scene (with a pipe), fit the plane, mesh both scans, aim "
+              "the camera at targets, plan the flat, transect and template paths, and compare "
+              "everything with the ground truth");
   app->add_option("--out", args->out_dir, "Output directory (created if missing)")->capture_default_str();
   app->add_option("--seed", args->seed, "Seed of the scene's rough patch and of the scans' noise")
       ->capture_default_str();

@@ -20,6 +20,8 @@
 
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/mesh_io.hpp"
+#include "aimpath/path/targets_io.hpp"
+#include "aimpath/path/trajectory_io.hpp"
 #include "aimpath/scene/sampling.hpp"
 #include "aimpath/scene/scene.hpp"
 
@@ -312,6 +314,52 @@ TEST_F(CliTest, DemoWritesFilesThatParse) {
   for (const Vec3& v : mesh_organized.mesh.vertices) sum += std::pow(scene::distance_to_surface(truth, v), 2);
   EXPECT_NEAR(std::sqrt(sum / static_cast<double>(mesh_organized.mesh.num_vertices())),
               mo.at("accuracy").at("vertex_rms").get<double>(), 1e-9);
+}
+
+// The demo's operator part: for each mode, the targets file it wrote gives, through the
+// camera rays and the exact scene, the points the operator aimed at; the trajectory's
+// targets lie on the scanned surface near them, its points on the true surface within
+// the scan's noise, and `aimpath plan` on the demo's own files reproduces the trajectory.
+TEST_F(CliTest, DemoPlansAllThreeModes) {
+  const Outcome r = run({"demo", "--out", path("demo")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path d = dir_ / "demo";
+  const scene::Scene truth = scene::default_scene(1);
+  const auto summary = nlohmann::json::parse(slurp(d / "summary.json"));
+  ASSERT_EQ(summary.at("plans").size(), 3u);
+  EXPECT_EQ(summary.at("auto").at("mode"), "transect");  // the plane fit is not flat
+  // σ = 5 mm scan noise; 5σ bounds a point's distance to the true surface off the bridges.
+  constexpr double kNoiseBound = 0.025;
+  for (const std::string mode : {"flat", "transect", "template"}) {
+    SCOPED_TRACE(mode);
+    const path::TrajectoryDocument doc = path::read_trajectory_json(d / ("traj_" + mode + ".json"));
+    EXPECT_EQ(path::to_string(doc.trajectory.mode), mode);
+    const auto indications = path::read_targets_json(d / ("targets_" + mode + ".json"));
+    ASSERT_EQ(indications.size(), doc.trajectory.targets.size());
+    for (std::size_t i = 0; i < indications.size(); ++i) {
+      const auto aimed = scene::intersect(truth, indications[i].origin_V, indications[i].direction_V, 10.0);
+      ASSERT_TRUE(aimed.has_value());
+      // The flat mode's targets lie on the fitted plane, which the sinusoidal bottom
+      // leaves by a few centimetres; the mesh modes' on the noisy mesh.
+      EXPECT_LT((doc.trajectory.targets[i] - aimed->p_V).norm(), mode == "flat" ? 0.05 : kNoiseBound);
+    }
+    if (mode != "flat") {
+      for (const path::TrajectoryPoint& q : doc.trajectory.points)
+        if (!q.bridge) EXPECT_LT(scene::distance_to_surface(truth, q.p), kNoiseBound) << q.p.transpose();
+    }
+    EXPECT_TRUE(fs::exists(d / ("traj_" + mode + ".csv")));
+    EXPECT_EQ(slurp(d / ("traj_" + mode + ".svg")).rfind("<?xml", 0), 0u);
+  }
+  // The same operation through the command, from the demo's files.
+  const Outcome again = run({"plan", "--surface", (d / "mesh.ply").string(), "--targets",
+                             (d / "targets_transect.json").string(), "--mode", "transect",
+                             "--orientation", "face", "--bridge-gaps", "-o", path("again.json")});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto a = path::read_trajectory_json(path("again.json")).trajectory;
+  const auto b = path::read_trajectory_json(d / "traj_transect.json").trajectory;
+  ASSERT_EQ(a.points.size(), b.points.size());
+  // PLY stores vertices as float: the mesh read back differs by float rounding.
+  for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_LT((a.points[i].p - b.points[i].p).norm(), 1e-5);
 }
 
 TEST_F(CliTest, MissingFileIsExit4) {

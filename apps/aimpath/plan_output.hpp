@@ -1,0 +1,34 @@
+// What `aimpath plan` and `aimpath demo` both do with a planner result: the TRAJ.json
+// document, the SVG picture, the one-line quality summary, and writing every output
+// file or none.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "aimpath/path/planner.hpp"
+#include "aimpath/path/trajectory_io.hpp"
+
+namespace aimpath::cli {
+
+/// The TRAJ.json content for a plan: the trajectory, the surface it was planned on
+/// (surface_file names the mesh file, "" for one built in memory), standoff, orientation,
+/// quality and the warnings to record.
+path::TrajectoryDocument plan_document(const path::PlanRequest& request,
+                                       const path::PlanResult& result,
+                                       const std::string& surface_file,
+                                       std::vector<std::string> warnings);
+
+/// The picture of the plan (top view and section profile) over the surface it used.
+std::string plan_svg(const path::PlanRequest& request, const path::PlanResult& result,
+                     const std::string& title);
+
+/// "quality: N points, distance to the mesh max … mm mean … mm, angle to the normal …".
+std::string quality_summary(const path::PlanResult& result);
+
+/// Writes each (file, text) atomically, skipping empty file names; if one fails, the ones
+/// already written are removed again and the error is rethrown (all or nothing).
+void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
+
+}  // namespace aimpath::cli
