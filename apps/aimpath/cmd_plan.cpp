@@ -6,21 +6,19 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include "aimpath/core/atomic_file.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/io/mesh_io.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/targets_io.hpp"
 #include "aimpath/path/trajectory_io.hpp"
-#include "aimpath/path/trajectory_svg.hpp"
 #include "aimpath/surface/mesher.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 #include "cli_common.hpp"
+#include "plan_output.hpp"
 
 namespace aimpath::cli {
 namespace {
@@ -93,33 +91,6 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
   return out;
 }
 
-std::string quality_summary(const path::PlanResult& result) {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed;
-  out << "quality: " << result.trajectory.points.size() << " points, distance to the "
-      << (result.on_mesh ? "mesh" : "plane") << " max " << result.quality.max_distance * 1e3
-      << " mm mean " << result.quality.mean_distance * 1e3 << " mm, angle to the normal max "
-      << result.quality.max_angle_deg << " deg mean " << result.quality.mean_angle_deg << " deg";
-  return out.str();
-}
-
-// Writes every output or none: a later failure removes the files written before it.
-void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) {
-  std::vector<std::string> written;
-  try {
-    for (const auto& [file, text] : outputs) {
-      if (file.empty()) continue;
-      write_file_atomic(file, [&text = text](std::ostream& out) { out << text; });
-      written.push_back(file);
-    }
-  } catch (...) {
-    std::error_code ignored;
-    for (const auto& file : written) std::filesystem::remove(file, ignored);
-    throw;
-  }
-}
-
 int run_plan(const PlanArgs& args) {
   const path::PlanMode mode = *path::plan_mode_from_string(args.mode);
   const bool has_template = !args.template_expression.empty() || !args.template_points.empty();
@@ -155,34 +126,15 @@ int run_plan(const PlanArgs& args) {
   path::PlanResult result = path::plan(request);
   for (const auto& w : result.warnings) warnings.push_back(w);
 
-  path::TrajectoryDocument document;
-  document.trajectory = result.trajectory;
-  if (result.on_mesh) {
-    document.surface.kind = path::SurfaceRecord::Kind::kMesh;
-    document.surface.file = args.surface_path;
-    document.surface.vertices = surface.mesh->mesh.num_vertices();
-    document.surface.faces = surface.mesh->mesh.num_faces();
-  } else {
-    document.surface.kind = path::SurfaceRecord::Kind::kPlane;
-    document.surface.plane = request.plane_fit->plane;
-  }
-  document.standoff = request.standoff;
-  document.orientation = request.orientation;
-  document.quality = result.quality;
-  document.warnings = warnings;
-
   std::vector<std::pair<std::string, std::string>> outputs;
-  outputs.emplace_back(args.output_path, path::trajectory_to_json(document));
+  outputs.emplace_back(args.output_path,
+                       path::trajectory_to_json(plan_document(request, result, args.surface_path, warnings)));
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, path::trajectory_to_csv(result.trajectory));
   if (!args.svg_path.empty()) {
-    path::SvgOptions svg;
-    svg.title = "aimpath plan: " + path::to_string(result.mode) + " on " +
-                std::filesystem::path(args.surface_path).filename().string() + ", " +
-                std::to_string(result.trajectory.points.size()) + " points";
-    outputs.emplace_back(args.svg_path, result.on_mesh
-                                            ? path::trajectory_svg(result.trajectory, *surface.mesh, svg)
-                                            : path::trajectory_svg(result.trajectory,
-                                                                   request.plane_fit->plane, svg));
+    const std::string title = "aimpath plan: " + path::to_string(result.mode) + " on " +
+                              std::filesystem::path(args.surface_path).filename().string() + ", " +
+                              std::to_string(result.trajectory.points.size()) + " points";
+    outputs.emplace_back(args.svg_path, plan_svg(request, result, title));
   }
   write_all(outputs);
 
