@@ -1,8 +1,6 @@
 #include "plan_output.hpp"
 
-#include <filesystem>
 #include <sstream>
-#include <system_error>
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/path/trajectory_svg.hpp"
@@ -51,18 +49,10 @@ std::string quality_summary(const path::PlanResult& result) {
 }
 
 void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) {
-  std::vector<std::string> written;
-  try {
-    for (const auto& [file, text] : outputs) {
-      if (file.empty()) continue;
-      write_file_atomic(file, [&text = text](std::ostream& out) { out << text; });
-      written.push_back(file);
-    }
-  } catch (...) {
-    std::error_code ignored;
-    for (const auto& file : written) std::filesystem::remove(file, ignored);
-    throw;
-  }
+  std::vector<AtomicOutput> files;
+  for (const auto& [file, text] : outputs)
+    if (!file.empty()) files.push_back({file, [&text = text](std::ostream& out) { out << text; }});
+  write_files_atomic(files);
 }
 
 }  // namespace aimpath::cli

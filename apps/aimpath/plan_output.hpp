@@ -27,8 +27,8 @@ std::string plan_svg(const path::PlanRequest& request, const path::PlanResult& r
 /// "quality: N points, distance to the mesh max … mm mean … mm, angle to the normal …".
 std::string quality_summary(const path::PlanResult& result);
 
-/// Writes each (file, text) atomically, skipping empty file names; if one fails, the ones
-/// already written are removed again and the error is rethrown (all or nothing).
+/// Writes every (file, text) or none (write_files_atomic), skipping empty file names: a
+/// failure leaves every existing file as it was.
 void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 }  // namespace aimpath::cli

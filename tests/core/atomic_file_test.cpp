@@ -67,5 +67,31 @@ TEST_F(AtomicFileTest, MissingFolderIsIoErrorNamingThePath) {
   EXPECT_FALSE(fs::exists(p));
 }
 
+// Several outputs as one: the second failing leaves the first destination's old content.
+TEST_F(AtomicFileTest, SetFailureKeepsEveryOldFile) {
+  const fs::path a = dir_ / "a.json", b = dir_ / "b.svg";
+  write_file_atomic(a, [](std::ostream& o) { o << "old a"; });
+  const AtomicOutput outputs[] = {
+      {a, [](std::ostream& o) { o << "new a"; }},
+      {b, [](std::ostream& o) {
+         o << "half";
+         throw IoError("disk full");
+       }}};
+  EXPECT_THROW(write_files_atomic(outputs), IoError);
+  EXPECT_EQ(read(a), "old a");
+  EXPECT_FALSE(fs::exists(b));
+  EXPECT_EQ(entries(), 1u);
+}
+
+TEST_F(AtomicFileTest, SetWritesEveryFile) {
+  const fs::path a = dir_ / "a.txt", b = dir_ / "b.txt";
+  const AtomicOutput outputs[] = {{a, [](std::ostream& o) { o << "1"; }},
+                                  {b, [](std::ostream& o) { o << "2"; }, false}};
+  write_files_atomic(outputs);
+  EXPECT_EQ(read(a), "1");
+  EXPECT_EQ(read(b), "2");
+  EXPECT_EQ(entries(), 2u);
+}
+
 }  // namespace
 }  // namespace aimpath

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <ostream>
 
 namespace aimpath {
@@ -14,5 +15,18 @@ namespace aimpath {
 /// exceptions thrown by write propagate after the temporary file is removed.
 void write_file_atomic(const std::filesystem::path& path,
                        const std::function<void(std::ostream&)>& write, bool binary = true);
+
+/// One file of write_files_atomic.
+struct AtomicOutput {
+  std::filesystem::path path;
+  std::function<void(std::ostream&)> write;
+  bool binary = true;
+};
+
+/// Writes several files as one: every file is first written to its temporary, and only
+/// when all have been written are they renamed into place. A failure while writing leaves
+/// every destination as it was (existing files untouched, no temporaries). Throws as
+/// write_file_atomic.
+void write_files_atomic(std::span<const AtomicOutput> outputs);
 
 }  // namespace aimpath
