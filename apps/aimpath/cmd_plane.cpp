@@ -98,7 +98,8 @@ Command make_plane_command(CLI::App& parent) {
       ->capture_default_str()
       ->excludes(dvl);
   app->add_option("--flat-rms", args->flat_rms,
-                  "Flat when the RMS residual is at most this, metres")
+                  "Flat for the tool when the RMS residual is at most this, metres (and at least "
+                  "80 % of the points are inliers)")
       ->capture_default_str()
       ->check(positive_finite());
   return Command{app, [args]() -> int {

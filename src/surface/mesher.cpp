@@ -24,7 +24,7 @@ MeshMethod parse_mesh_method(std::string_view text) {
   for (MeshMethod m : {MeshMethod::kAuto, MeshMethod::kOrganized, MeshMethod::kDelaunay}) {
     if (text == to_string(m)) return m;
   }
-  throw InputError("--mesh-method: must be auto, organized or delaunay, got '" + std::string(text) + "'");
+  throw InputError("--method: must be auto, organized or delaunay, got '" + std::string(text) + "'");
 }
 
 namespace {
@@ -57,12 +57,12 @@ MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options) {
 }  // namespace
 
 MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options) {
-  detail::require_positive("--voxel-size", options.voxel_size);
+  detail::require_positive("--voxel", options.voxel_size);
   if (!std::isfinite(options.outlier_std_ratio)) {
-    throw InputError("--outlier-std-ratio: must be finite, got " + detail::format_number(options.outlier_std_ratio));
+    throw InputError("--outliers: the STD ratio must be finite, got " + detail::format_number(options.outlier_std_ratio));
   }
   if (options.voxel_size && options.method == MeshMethod::kOrganized) {
-    throw InputError("--voxel-size: voxel downsampling makes the cloud unorganized; use --mesh-method delaunay or auto");
+    throw InputError("--voxel: voxel downsampling makes the cloud unorganized; use --method delaunay or auto");
   }
   if (!options.voxel_size && options.outlier_k == 0) return mesh_clean(cloud, options);
 

@@ -13,9 +13,9 @@ namespace aimpath::surface {
 namespace {
 
 void check_options(const OrganizedMeshOptions& options) {
-  detail::require_positive("--discontinuity-k", options.discontinuity_k);
+  detail::require_positive("--discontinuity", options.discontinuity_k);
   detail::require_positive("--max-edge", options.max_edge);
-  if (!options.p_VS.allFinite()) throw InputError("--sensor-origin: must be finite");
+  if (!options.p_VS.allFinite()) throw InputError("--sensor: must be finite");
 }
 
 }  // namespace

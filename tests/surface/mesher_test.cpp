@@ -96,7 +96,7 @@ TEST(Mesher, BadOptions) {
     build_mesh(cloud, options);
     FAIL() << "no throw";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "--voxel-size: must be > 0, got -0.5");
+    EXPECT_STREQ(e.what(), "--voxel: must be > 0, got -0.5");
   }
   options = {};
   options.outlier_std_ratio = std::nan("");

@@ -41,7 +41,7 @@ struct MeshOptions {
 /// voxel_size, and for a bad option value (named as its CLI flag).
 MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options = {});
 
-/// Parses "auto" | "organized" | "delaunay"; throws InputError naming --mesh-method.
+/// Parses "auto" | "organized" | "delaunay"; throws InputError naming --method.
 MeshMethod parse_mesh_method(std::string_view text);
 
 }  // namespace aimpath::surface
