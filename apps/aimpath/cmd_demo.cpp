@@ -337,8 +337,9 @@ int run_demo(const DemoArgs& args) {
        {{"organized", mesh_json("mesh_organized.ply", mesh_organized, acc_organized)},
         {"unorganized", mesh_json("mesh.ply", mesh_unorganized, acc_unorganized)}}}};
   // The operator's part: aim, plan, check. The plane path uses the fit above; the mesh
-  // paths use the mosaic's mesh (the denser, wider of the two scans).
-  const auto mesh_surface = path::make_mesh_surface(mesh_unorganized.mesh);
+  // paths use the mosaic's mesh (the denser, wider of the two scans) as written to
+  // mesh.ply, so that `aimpath plan` on the demo's files gives the same trajectories.
+  const auto mesh_surface = path::make_mesh_surface(io::read_mesh(dir / "mesh.ply").mesh);
   summary["plans"] = plan_operations(dir, truth, plane, plane_options, mesh_surface, "mesh.ply");
   const auto [auto_mode, auto_reason] = auto_choice(plane, plane_options, mesh_surface, truth);
   summary["auto"] = {{"mode", auto_mode}, {"reason", auto_reason}};

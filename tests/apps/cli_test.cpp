@@ -358,8 +358,8 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
   const auto a = path::read_trajectory_json(path("again.json")).trajectory;
   const auto b = path::read_trajectory_json(d / "traj_transect.json").trajectory;
   ASSERT_EQ(a.points.size(), b.points.size());
-  // PLY stores vertices as float: the mesh read back differs by float rounding.
-  for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_LT((a.points[i].p - b.points[i].p).norm(), 1e-5);
+  // Both planned on mesh.ply as written; TRAJ.json keeps 17 significant digits.
+  for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_LT((a.points[i].p - b.points[i].p).norm(), 1e-12);
 }
 
 TEST_F(CliTest, MissingFileIsExit4) {
