@@ -6,6 +6,7 @@
 #include <string>
 
 #include "aimpath/cloud/dvl_beams.hpp"
+#include "aimpath/core/error.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/surface/dvl_plane.hpp"
@@ -48,7 +49,14 @@ int run_plane(const PlaneArgs& args) {
     const auto beams = cloud::read_dvl_json(args.dvl_path);
     surface::DvlPlaneOptions options;
     options.flat_rms = args.flat_rms;
-    const surface::PlaneFit fit = surface::dvl_plane(beams, options);
+    // The beams' errors name them by JSON path; the file makes the message complete.
+    const surface::PlaneFit fit = [&] {
+      try {
+        return surface::dvl_plane(beams, options);
+      } catch (const InputError& e) {
+        throw InputError(args.dvl_path + ": " + e.what());
+      }
+    }();
     out = plane_json(fit);
     out["source"] = "dvl";
     out["file"] = args.dvl_path;

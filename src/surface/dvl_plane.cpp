@@ -21,7 +21,7 @@ constexpr double kSamePointRelative = 1e-9;
 constexpr double kCollinearRatio = 1e-7;
 
 [[noreturn]] void beam_error(std::size_t i, const std::string& what) {
-  throw InputError("beam " + std::to_string(i) + ": " + what);
+  throw InputError("beams[" + std::to_string(i) + "]: " + what);
 }
 
 std::string vec_text(const Vec3& v) {
@@ -56,10 +56,10 @@ PlaneFit dvl_plane(const std::vector<DvlBeam>& beams, const DvlPlaneOptions& opt
     for (std::size_t j = 0; j < i; ++j) {
       const double scale = std::max(beams[i].range, beams[j].range);
       if ((p_V[i] - p_V[j]).norm() <= kSamePointRelative * scale) {
-        beam_error(i, "same bottom point as beam " + std::to_string(j) + " " + vec_text(p_V[i]));
+        beam_error(i, "same bottom point as beams[" + std::to_string(j) + "] " + vec_text(p_V[i]));
       }
       if (u_V[i].cross(u_V[j]).norm() <= kParallelSine && u_V[i].dot(u_V[j]) > 0.0) {
-        beam_error(i, "parallel to beam " + std::to_string(j) + " (direction " + vec_text(beams[i].direction_V) + ")");
+        beam_error(i, "parallel to beams[" + std::to_string(j) + "] (direction " + vec_text(beams[i].direction_V) + ")");
       }
     }
   }
@@ -74,7 +74,7 @@ PlaneFit dvl_plane(const std::vector<DvlBeam>& beams, const DvlPlaneOptions& opt
   const Eigen::SelfAdjointEigenSolver<Mat3> eigen(scatter);
   const Vec3 lambda = eigen.eigenvalues().cwiseMax(0.0);
   if (!(lambda(2) > 0.0) || std::sqrt(lambda(1) / lambda(2)) < kCollinearRatio) {
-    throw InputError("beams 0-" + std::to_string(n - 1) + ": bottom points are collinear; no plane");
+    throw InputError("beams[0.." + std::to_string(n - 1) + "]: bottom points are collinear; no plane");
   }
 
   Vec3 normal;

@@ -207,23 +207,23 @@ TEST(DvlPlane, EveryBadBeamIsNamedByIndex) {
     change(beams);
     return beams;
   };
-  expect_input_error(with([](auto& b) { b[2].range = 0.0; }), "beam 2: range 0, expected");
-  expect_input_error(with([](auto& b) { b[1].range = -1.5; }), "beam 1: range -1.5, expected");
-  expect_input_error(with([&](auto& b) { b[3].range = nan; }), "beam 3: range missing");
-  expect_input_error(with([&](auto& b) { b[0].range = inf; }), "beam 0: range inf, expected");
-  expect_input_error(with([](auto& b) { b[2].direction_V = Vec3::Zero(); }), "beam 2: direction is the zero vector");
-  expect_input_error(with([&](auto& b) { b[1].direction_V.x() = nan; }), "beam 1: direction [nan");
-  expect_input_error(with([&](auto& b) { b[3].origin_V.y() = inf; }), "beam 3: origin [");
+  expect_input_error(with([](auto& b) { b[2].range = 0.0; }), "beams[2]: range 0, expected");
+  expect_input_error(with([](auto& b) { b[1].range = -1.5; }), "beams[1]: range -1.5, expected");
+  expect_input_error(with([&](auto& b) { b[3].range = nan; }), "beams[3]: range missing");
+  expect_input_error(with([&](auto& b) { b[0].range = inf; }), "beams[0]: range inf, expected");
+  expect_input_error(with([](auto& b) { b[2].direction_V = Vec3::Zero(); }), "beams[2]: direction is the zero vector");
+  expect_input_error(with([&](auto& b) { b[1].direction_V.x() = nan; }), "beams[1]: direction [nan");
+  expect_input_error(with([&](auto& b) { b[3].origin_V.y() = inf; }), "beams[3]: origin [");
   expect_input_error(with([](auto& b) { b.resize(2); }), "beams: 2 given, at least 3 needed");
   expect_input_error({}, "beams: 0 given, at least 3 needed");
   // Same origin and direction: the same bottom point.
-  expect_input_error(with([](auto& b) { b[3] = b[1]; }), "beam 3: same bottom point as beam 1");
+  expect_input_error(with([](auto& b) { b[3] = b[1]; }), "beams[3]: same bottom point as beams[1]");
   // Parallel beams from different transducers sample one line, not a plane's worth.
   expect_input_error(with([](auto& b) {
                        b[2].direction_V = 3.0 * b[0].direction_V;
                        b[2].range = range_to(sloped_bottom(), b[2]);
                      }),
-                     "beam 2: parallel to beam 0");
+                     "beams[2]: parallel to beams[0]");
 }
 
 TEST(DvlPlane, CollinearBottomPointsAreRejected) {
@@ -235,7 +235,7 @@ TEST(DvlPlane, CollinearBottomPointsAreRejected) {
     beams[static_cast<std::size_t>(i)].direction_V = Vec3(xs[i], 0.0, -2.0);
     beams[static_cast<std::size_t>(i)].range = Vec3(xs[i], 0.0, -2.0).norm();
   }
-  expect_input_error(beams, "beams 0-2: bottom points are collinear");
+  expect_input_error(beams, "beams[0..2]: bottom points are collinear");
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ struct DvlPlaneOptions {
 /// Eq. (1) plane through the bottom points origin_V + range · unit(direction_V): exact for
 /// 3 beams, least squares for more. residuals[i] is beam i's signed distance m·p_i - d,
 /// so an object under one beam shows as that beam's large residual; every beam counts as
-/// an inlier (inlier_threshold = max_abs_residual). Throws InputError naming the 0-based beam ("beam 2: range 0, expected > 0")
+/// an inlier (inlier_threshold = max_abs_residual). Throws InputError naming the beam by its JSON path ("beams[2]: range 0, expected > 0")
 /// for a non-finite origin, a zero or non-finite direction, a range that is <= 0 or NaN,
 /// two beams parallel or with the same bottom point, fewer than 3 beams, or collinear
 /// bottom points.
