@@ -2,3 +2,12 @@
 foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
   add_subdirectory(${stage})
 endforeach()
+
+# find_package(aimpath) from an installed tree, by a project outside this one.
+add_test(NAME Install.FindPackageConsumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install)
+if(AIMPATH_SANITIZE)
+  set_tests_properties(Install.FindPackageConsumer PROPERTIES
+                       ENVIRONMENT "CONSUMER_CXX_FLAGS=-fsanitize=address,undefined")
+endif()
