@@ -200,7 +200,7 @@ nlohmann::json plan_operations(const fs::path& dir, const scene::Scene& truth,
                               std::to_string(result.trajectory.points.size()) + " points";
     write_all({{(dir / ("targets_" + stem + ".json")).string(), targets.dump(2) + "\n"},
                {(dir / ("traj_" + stem + ".json")).string(),
-                path::trajectory_to_json(plan_document(request, result, mesh_file, result.warnings))},
+                plan_json(request, result, mesh_file, result.warnings)},
                {(dir / ("traj_" + stem + ".csv")).string(), path::trajectory_to_csv(result.trajectory)},
                {(dir / ("traj_" + stem + ".svg")).string(), plan_svg(request, result, title)}});
 
@@ -339,7 +339,8 @@ int run_demo(const DemoArgs& args) {
   // The operator's part: aim, plan, check. The plane path uses the fit above; the mesh
   // paths use the mosaic's mesh (the denser, wider of the two scans) as written to
   // mesh.ply, so that `aimpath plan` on the demo's files gives the same trajectories.
-  const auto mesh_surface = path::make_mesh_surface(io::read_mesh(dir / "mesh.ply").mesh);
+  const auto mesh_surface = path::make_mesh_surface(
+      io::read_mesh(dir / "mesh.ply").mesh, path::mesh_surface_options_for(path::PlanRequest{}.orientation));
   summary["plans"] = plan_operations(dir, truth, plane, plane_options, mesh_surface, "mesh.ply");
   const auto [auto_mode, auto_reason] = auto_choice(plane, plane_options, mesh_surface, truth);
   summary["auto"] = {{"mode", auto_mode}, {"reason", auto_reason}};

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "aimpath/cloud/normals.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/io/mesh_io.hpp"
@@ -31,7 +32,10 @@ struct PlanArgs {
   std::string template_points;
   std::optional<double> template_length;
   double step = 0.0;
-  std::string orientation = "face";
+  std::string orientation = "surface";
+  double normal_radius = 0.0;                  // 0: automatic
+  std::optional<double> smooth_radius;         // unset: kDefaultSmoothRadius
+  double tool_radius = cloud::kDefaultToolRadius;
   double standoff = 0.0;
   bool bridge_gaps = false;
   bool skip_off_surface = false;
@@ -56,6 +60,22 @@ PointCloud cloud_of(const std::vector<Vec3>& points) {
   return cloud;
 }
 
+path::Orientation parse_orientation(const std::string& text) {
+  if (text == "surface") return path::Orientation::kSurface;
+  if (text == "smooth") return path::Orientation::kSmooth;
+  return path::Orientation::kFace;  // CLI11 admits only the three names
+}
+
+// The planner's recommended preparation for the orientation, with the user's overrides.
+path::MeshSurfaceOptions mesh_options(const PlanArgs& args) {
+  path::MeshSurfaceOptions options = path::mesh_surface_options_for(parse_orientation(args.orientation));
+  options.normals.radius = args.normal_radius;
+  options.normals.min_radius = args.tool_radius;
+  if (args.smooth_radius) options.normals.smooth_radius = *args.smooth_radius;
+  options.estimate_normals = options.estimate_normals || options.normals.smooth_radius != 0.0;
+  return options;
+}
+
 LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
                            std::vector<std::string>& warnings) {
   io::LoadOptions load;
@@ -71,7 +91,7 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
     if (wants_plane && mode != path::PlanMode::kTemplate) {
       out.plane_fit = surface::fit_plane(cloud_of(loaded.mesh.vertices), fit_options);
     }
-    out.mesh = path::make_mesh_surface(std::move(loaded.mesh));
+    out.mesh = path::make_mesh_surface(std::move(loaded.mesh), mesh_options(args));
   } else {
     const io::CloudLoad loaded = io::read_cloud(args.surface_path, load);
     for (const auto& w : loaded.warnings) warnings.push_back(w);
@@ -81,7 +101,7 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
                             (mode == path::PlanMode::kAuto && !out.plane_fit->flat);
     if (wants_mesh) {
       surface::MeshResult meshed = surface::build_mesh(loaded.cloud);
-      out.mesh = path::make_mesh_surface(std::move(meshed.mesh));
+      out.mesh = path::make_mesh_surface(std::move(meshed.mesh), mesh_options(args));
     }
   }
   if (out.mesh && out.mesh->faces_dropped > 0) {
@@ -90,6 +110,7 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
   }
   return out;
 }
+
 
 int run_plan(const PlanArgs& args) {
   const path::PlanMode mode = *path::plan_mode_from_string(args.mode);
@@ -104,7 +125,7 @@ int run_plan(const PlanArgs& args) {
   path::PlanRequest request;
   request.mode = mode;
   request.step = args.step;
-  request.orientation = *path::orientation_from_string(args.orientation);
+  request.orientation = parse_orientation(args.orientation);
   request.standoff = args.standoff;
   request.bridge_gaps = args.bridge_gaps;
   request.skip_off_surface = args.skip_off_surface;
@@ -128,7 +149,7 @@ int run_plan(const PlanArgs& args) {
 
   std::vector<std::pair<std::string, std::string>> outputs;
   outputs.emplace_back(args.output_path,
-                       path::trajectory_to_json(plan_document(request, result, args.surface_path, warnings)));
+                       plan_json(request, result, args.surface_path, warnings));
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, path::trajectory_to_csv(result.trajectory));
   if (!args.svg_path.empty()) {
     const std::string title = "aimpath plan: " + path::to_string(result.mode) + " on " +
@@ -141,6 +162,7 @@ int run_plan(const PlanArgs& args) {
   for (const auto& w : warnings) warn(w);
   std::cerr << "mode: " << path::to_string(result.mode) << " (" << result.reason << ")\n"
             << quality_summary(result) << '\n';
+  if (result.quality.has_accuracy) std::cerr << accuracy_summary(request, result) << '\n';
   for (const auto& [file, text] : outputs) std::cerr << "wrote " << file << '\n';
   std::cerr << std::flush;
   return kExitOk;
@@ -179,9 +201,23 @@ Command make_plan_command(CLI::App& parent) {
                   "Metres between points: flat (default: targets only) and template (default 0.01)")
       ->check(positive_finite());
   app->add_option("--orientation", args->orientation,
-                  "Tool approach on a mesh: face (triangle normal, the paper) | smooth (interpolated)")
+                  "Tool approach on a mesh: surface (scan normals at the tool's scale, "
+                  "interpolated) | face (triangle normal, the paper) | smooth (mesh vertex normals, "
+                  "interpolated)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"face", "smooth"}));
+      ->check(CLI::IsMember({"surface", "face", "smooth"}));
+  app->add_option("--normal-radius", args->normal_radius,
+                  "Radius of the scan normal fit, metres (default: from the spacing and noise, "
+                  "never below --tool-radius)")
+      ->check(positive_finite());
+  app->add_option("--smooth-radius", args->smooth_radius,
+                  "Move the surface onto a local quadratic fit over this radius, metres; 0 = off "
+                  "(default: the normal radius with --orientation surface, else off)")
+      ->check(CLI::Range(0.0, 1e3));
+  app->add_option("--tool-radius", args->tool_radius,
+                  "Tool footprint radius, metres: the automatic normal radius stays above it")
+      ->capture_default_str()
+      ->check(positive_finite());
   app->add_option("--standoff", args->standoff,
                   "Hold the tool this far off the surface (metres, along -a)")
       ->capture_default_str()

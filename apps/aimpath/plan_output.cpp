@@ -1,6 +1,9 @@
 #include "plan_output.hpp"
 
+#include <cstdio>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/path/trajectory_svg.hpp"
@@ -27,6 +30,51 @@ path::TrajectoryDocument plan_document(const path::PlanRequest& request,
   document.quality = result.quality;
   document.warnings = std::move(warnings);
   return document;
+}
+
+std::string plan_json(const path::PlanRequest& request, const path::PlanResult& result,
+                      const std::string& surface_file, std::vector<std::string> warnings) {
+  std::string json = path::trajectory_to_json(plan_document(request, result, surface_file, std::move(warnings)));
+  const path::QualityReport& q = result.quality;
+  if (!q.has_accuracy) return json;
+  // The accuracy figures belong to the command's report, not to the trajectory format
+  // proper: they are added under quality.accuracy.
+  nlohmann::ordered_json doc = nlohmann::ordered_json::parse(json);
+  const path::SurfaceAccuracy& acc = request.mesh->accuracy;
+  nlohmann::ordered_json a;
+  a["orientation"] = path::to_string(request.orientation);
+  a["normal_radius_m"] = acc.radius;
+  a["normal_radius_automatic"] = acc.automatic_radius;
+  a["needed_radius_m"] = acc.needed_radius;
+  a["smooth_radius_m"] = acc.smooth_radius;
+  a["tool_radius_m"] = acc.tool_radius;
+  a["spacing_m"] = acc.spacing;
+  a["scan_noise_m"] = acc.noise_median;
+  a["edge_vertices"] = acc.edge_vertices;
+  a["noise_median_m"] = q.noise_median;
+  a["position_sigma_rms_m"] = q.position_sigma_rms;
+  a["position_sigma_max_m"] = q.position_sigma_max;
+  a["angle_sigma_rms_deg"] = q.angle_sigma_rms_deg;
+  a["angle_sigma_max_deg"] = q.angle_sigma_max_deg;
+  a["noise_m"] = q.noise;
+  a["position_sigma_m"] = q.position_sigma;
+  a["angle_sigma_rad"] = q.angle_sigma_rad;
+  doc["quality"]["accuracy"] = a;
+  return doc.dump(1) + "\n";
+}
+
+std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result) {
+  const path::SurfaceAccuracy& acc = request.mesh->accuracy;
+  const path::QualityReport& q = result.quality;
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "accuracy: scan noise %.1f mm, spacing %.1f mm, normal radius %.1f cm (%s), %s; "
+                "expect position %.1f mm RMS (max %.1f), approach %.1f deg RMS (max %.1f)",
+                q.noise_median * 1e3, acc.spacing * 1e3, acc.radius * 1e2,
+                acc.automatic_radius ? "automatic" : "given",
+                acc.smooth_radius > 0.0 ? "smoothed" : "not smoothed", q.position_sigma_rms * 1e3,
+                q.position_sigma_max * 1e3, q.angle_sigma_rms_deg, q.angle_sigma_max_deg);
+  return line;
 }
 
 std::string plan_svg(const path::PlanRequest& request, const path::PlanResult& result,

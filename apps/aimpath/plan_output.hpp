@@ -20,6 +20,16 @@ path::TrajectoryDocument plan_document(const path::PlanRequest& request,
                                        const std::string& surface_file,
                                        std::vector<std::string> warnings);
 
+/// TRAJ.json text for the plan (plan_document), with quality.accuracy — the scan's noise
+/// and the expected position and approach uncertainty — when the planner estimated it
+/// (orientation surface on a mesh).
+std::string plan_json(const path::PlanRequest& request, const path::PlanResult& result,
+                      const std::string& surface_file, std::vector<std::string> warnings);
+
+/// "accuracy: scan noise … mm, …; expect position … mm RMS …, approach … deg RMS …".
+/// @pre result.quality.has_accuracy (then request.mesh is set).
+std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result);
+
 /// The picture of the plan (top view and section profile) over the surface it used.
 std::string plan_svg(const path::PlanRequest& request, const path::PlanResult& result,
                      const std::string& title);

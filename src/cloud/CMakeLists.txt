@@ -1,5 +1,5 @@
 # cloud: neighbour queries, filters (voxel grid, statistical outliers), point spacing,
-# DVL beam input.
+# DVL beam input, robust normals at the tool's scale.
 aimpath_module(cloud
   SOURCES
     knn.cpp
@@ -7,5 +7,6 @@ aimpath_module(cloud
     outlier_removal.cpp
     spacing.cpp
     dvl_beams.cpp
+    normals.cpp
   DEPS aimpath::io
-  PRIVATE_DEPS nanoflann::nanoflann nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS Threads::Threads nanoflann::nanoflann nlohmann_json::nlohmann_json)

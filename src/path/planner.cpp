@@ -162,6 +162,7 @@ PlanResult plan(const PlanRequest& request) {
   if (result.on_mesh) {
     result.quality =
         evaluate_quality(*request.mesh, result.trajectory, request.standoff, request.orientation);
+    for (auto& w : accuracy_warnings(*request.mesh, result.quality)) result.warnings.push_back(std::move(w));
   } else {
     result.quality = evaluate_quality(request.plane_fit->plane, result.trajectory, request.standoff);
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -135,14 +136,71 @@ QualityReport evaluate_quality(const MeshSurface& surface, const Trajectory& tra
   report.distance.reserve(trajectory.points.size());
   report.angle_rad.reserve(trajectory.points.size());
   NearestFace nearest(surface);
+  const bool accuracy = orientation == Orientation::kSurface && !surface.accuracy.noise.empty();
   for (const auto& pt : trajectory.points) {
     const Closest c = nearest.find(pt.p, pt);
     report.distance.push_back(std::abs(c.distance - standoff));
     const Vec3 inward = -outward_normal(surface, c.triangle, c.point, orientation);
     report.angle_rad.push_back(angle_between_unit(pt.a, inward));
+    if (accuracy) {
+      const SurfaceAccuracy& acc = surface.accuracy;
+      report.noise.push_back(interpolate_at(surface, c.triangle, c.point, acc.noise));
+      report.position_sigma.push_back(interpolate_at(surface, c.triangle, c.point, acc.position_sigma));
+      report.angle_sigma_rad.push_back(interpolate_at(surface, c.triangle, c.point, acc.angle_sigma_rad));
+    }
   }
   summarise(report);
+  if (accuracy && !report.noise.empty()) {
+    report.has_accuracy = true;
+    std::vector<double> sorted = report.noise;
+    const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    report.noise_median = *mid;
+    double sp = 0.0, sa = 0.0;
+    for (std::size_t i = 0; i < report.noise.size(); ++i) {
+      sp += report.position_sigma[i] * report.position_sigma[i];
+      sa += report.angle_sigma_rad[i] * report.angle_sigma_rad[i];
+      report.position_sigma_max = std::max(report.position_sigma_max, report.position_sigma[i]);
+      report.angle_sigma_max_deg = std::max(report.angle_sigma_max_deg, report.angle_sigma_rad[i] * kDegPerRad);
+    }
+    const double n = static_cast<double>(report.noise.size());
+    report.position_sigma_rms = std::sqrt(sp / n);
+    report.angle_sigma_rms_deg = std::sqrt(sa / n) * kDegPerRad;
+  }
   return report;
+}
+
+std::vector<std::string> accuracy_warnings(const MeshSurface& surface, const QualityReport& report) {
+  std::vector<std::string> out;
+  if (!report.has_accuracy) return out;
+  const SurfaceAccuracy& acc = surface.accuracy;
+  char line[320];
+  if (acc.automatic_radius && acc.needed_radius > acc.radius * (1.0 + 1e-9)) {
+    std::snprintf(line, sizeof line,
+                  "surface: the scan is too noisy for the tool: noise %.1f mm at %.1f mm spacing "
+                  "needs a normal radius of %.1f cm, capped at %.1f cm",
+                  acc.noise_median * 1e3, acc.spacing * 1e3, acc.needed_radius * 1e2, acc.radius * 1e2);
+    out.emplace_back(line);
+  }
+  if (report.angle_sigma_rms_deg > kAccuracyWarnAngleDeg) {
+    std::snprintf(line, sizeof line,
+                  "surface: the scan is too noisy or sparse for the tool: approach axis uncertain by "
+                  "%.1f deg RMS (max %.1f deg) > %.1f deg, position by %.1f mm RMS",
+                  report.angle_sigma_rms_deg, report.angle_sigma_max_deg, kAccuracyWarnAngleDeg,
+                  report.position_sigma_rms * 1e3);
+    out.emplace_back(line);
+  }
+  // An exact mesh (a model, not a scan: no measurable noise) is its faces between the
+  // vertices; a scan's surface between its points is unknown at the tool's scale.
+  constexpr double kExactNoise = 1e-6;  // metres, far below any sonar's noise
+  if (acc.tool_radius > 0.0 && acc.spacing > 2.0 * acc.tool_radius && acc.noise_median > kExactNoise) {
+    std::snprintf(line, sizeof line,
+                  "surface: the scan is too sparse for the tool: %.1f mm between points, more than "
+                  "the tool footprint's diameter %.1f mm (the tool can sit between them)",
+                  acc.spacing * 1e3, 2e3 * acc.tool_radius);
+    out.emplace_back(line);
+  }
+  return out;
 }
 
 }  // namespace aimpath::path

@@ -1,7 +1,9 @@
 // Preparing a raw mesh for the planner: weld, clean, orient, then build BVH and topology.
 #include "aimpath/path/surface_model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <string>
 #include <utility>
@@ -47,6 +49,11 @@ struct MeshSurface::Prepared {
   TriangleMesh mesh;
   std::size_t dropped = 0;
   std::size_t flipped = 0;
+  std::vector<Vec3> surface_normals;
+  SurfaceAccuracy accuracy;
+  std::vector<Vec3> face_normals_before;  // of the faces before smoothing moved vertices
+
+  void estimate(const MeshSurfaceOptions& options);
 
   static Prepared from(TriangleMesh raw, const MeshSurfaceOptions& options);
 };
@@ -150,7 +157,49 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
       ++prepared.flipped;
     }
   }
+  if (options.estimate_normals) prepared.estimate(options);
   return prepared;
+}
+
+// The scan normals at the tool's scale from the vertices, turned to the oriented mesh's
+// side (its area-weighted vertex normals), and the optional smoothing of the vertices.
+void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options) {
+  std::vector<Vec3> reference(mesh.vertices.size(), Vec3::Zero());
+  face_normals_before.resize(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Vec3 cross = face_cross(mesh, mesh.faces[f]);
+    face_normals_before[f] = cross.normalized();
+    for (std::uint32_t v : mesh.faces[f]) reference[v] += cross;
+  }
+  PointCloud cloud;
+  cloud.points = mesh.vertices;
+  cloud.width = cloud.points.size();
+  cloud::PointNormals normals = cloud::estimate_normals(cloud, options.normals, reference);
+  surface_normals = std::move(normals.normal);
+  accuracy.noise = std::move(normals.noise);
+  accuracy.position_sigma = std::move(normals.position_sigma);
+  accuracy.angle_sigma_rad = std::move(normals.angle_sigma_rad);
+  accuracy.radius = normals.radius;
+  accuracy.needed_radius = normals.automatic_radius ? normals.choice.needed : normals.radius;
+  accuracy.smooth_radius = normals.smooth_radius;
+  accuracy.automatic_radius = normals.automatic_radius;
+  accuracy.spacing = normals.choice.spacing;
+  accuracy.tool_radius = options.normals.min_radius;
+  std::vector<double> sorted = accuracy.noise;
+  if (!sorted.empty()) {
+    auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    accuracy.noise_median = *mid;
+  }
+  for (std::uint8_t e : normals.edge) accuracy.edge_vertices += e;
+  if (accuracy.spacing == 0.0 && mesh.vertices.size() > 1) {
+    // an explicit radius skips the pilot: density from the neighbour counts instead
+    double sum = 0.0;
+    for (std::uint32_t k : normals.neighbours) sum += k;
+    const double mean = sum / static_cast<double>(mesh.vertices.size());
+    if (mean > 0.0) accuracy.spacing = normals.radius * std::sqrt(std::numbers::pi / mean);
+  }
+  if (normals.smooth_radius > 0.0) mesh.vertices = std::move(normals.position);
 }
 
 MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
@@ -160,13 +209,18 @@ MeshSurface::MeshSurface(Prepared&& prepared)
     : mesh(std::move(prepared.mesh)),
       bvh(mesh),
       topology(surface::build_topology(mesh)),
+      surface_normals(std::move(prepared.surface_normals)),
+      accuracy(std::move(prepared.accuracy)),
       faces_dropped(prepared.dropped),
       faces_flipped(prepared.flipped) {
   face_normals.resize(mesh.faces.size());
   mesh.vertex_normals.assign(mesh.vertices.size(), Vec3::Zero());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Vec3 cross = face_cross(mesh, mesh.faces[f]);
-    face_normals[f] = cross.normalized();
+    // smoothing may have collapsed a sliver: keep the face's normal from before
+    face_normals[f] = cross.norm() > 0.0 || prepared.face_normals_before.empty()
+                          ? Vec3(cross.normalized())
+                          : prepared.face_normals_before[f];
     // area weighting: large faces dominate, slivers barely count
     for (std::uint32_t v : mesh.faces[f]) mesh.vertex_normals[v] += cross;
   }
@@ -177,6 +231,14 @@ MeshSurface::MeshSurface(Prepared&& prepared)
   }
   bounds.setEmpty();
   for (const Vec3& p : mesh.vertices) bounds.extend(p);
+}
+
+MeshSurfaceOptions mesh_surface_options_for(Orientation orientation) {
+  MeshSurfaceOptions options;
+  const bool surface = orientation == Orientation::kSurface;
+  options.estimate_normals = surface;
+  options.normals.smooth_radius = surface ? cloud::kSmoothAtNormalRadius : 0.0;
+  return options;
 }
 
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
@@ -201,15 +263,18 @@ Vec3 barycentric(const MeshSurface& surface, std::uint32_t triangle, const Vec3&
   return {1.0 - u - v, u, v};
 }
 
-Vec3 smooth_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& weights) {
-  const Face& f = surface.mesh.faces[triangle];
-  // Weights clamped to the triangle: a point a hair outside must not extrapolate normals.
+// Weights clamped to the triangle: a point a hair outside must not extrapolate.
+Vec3 clamped(const Vec3& weights) {
   Vec3 w = weights.cwiseMax(0.0);
   const double sum = w.sum();
-  w = sum > 0.0 ? Vec3(w / sum) : Vec3(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0);
-  const Vec3 n = w[0] * surface.mesh.vertex_normals[f[0]] +
-                 w[1] * surface.mesh.vertex_normals[f[1]] +
-                 w[2] * surface.mesh.vertex_normals[f[2]];
+  return sum > 0.0 ? Vec3(w / sum) : Vec3(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0);
+}
+
+Vec3 smooth_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& weights,
+                   const std::vector<Vec3>& normals) {
+  const Face& f = surface.mesh.faces[triangle];
+  const Vec3 w = clamped(weights);
+  const Vec3 n = w[0] * normals[f[0]] + w[1] * normals[f[1]] + w[2] * normals[f[2]];
   const double length = n.norm();
   return length > 0.0 ? Vec3(n / length) : surface.face_normals[triangle];
 }
@@ -227,18 +292,33 @@ std::optional<raycast::Hit> vertical_hit(const MeshSurface& surface, double x, d
   return surface.bvh.first_hit(ray);
 }
 
+const std::vector<Vec3>& vertex_normals(const MeshSurface& surface, Orientation orientation) {
+  return orientation == Orientation::kSurface && !surface.surface_normals.empty()
+             ? surface.surface_normals
+             : surface.mesh.vertex_normals;
+}
+
 }  // namespace
+
+double interpolate_at(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
+                      const std::vector<double>& values) {
+  const Face& f = surface.mesh.faces[triangle];
+  const Vec3 w = clamped(barycentric(surface, triangle, p_V));
+  return w[0] * values[f[0]] + w[1] * values[f[1]] + w[2] * values[f[2]];
+}
 
 Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
                     Orientation orientation) {
   if (orientation == Orientation::kFace) return surface.face_normals[triangle];
-  return smooth_normal(surface, triangle, barycentric(surface, triangle, p_V));
+  return smooth_normal(surface, triangle, barycentric(surface, triangle, p_V),
+                       vertex_normals(surface, orientation));
 }
 
 Vec3 outward_normal(const MeshSurface& surface, const raycast::Hit& hit,
                     Orientation orientation) {
   if (orientation == Orientation::kFace) return surface.face_normals[hit.triangle];
-  return smooth_normal(surface, hit.triangle, Vec3(hit.w(), hit.u, hit.v));
+  return smooth_normal(surface, hit.triangle, Vec3(hit.w(), hit.u, hit.v),
+                       vertex_normals(surface, orientation));
 }
 
 std::optional<raycast::Hit> topmost_hit(const MeshSurface& surface, double x, double y) {

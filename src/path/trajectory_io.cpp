@@ -58,12 +58,18 @@ void append_number(std::string& out, double v) {
 }  // namespace
 
 std::string to_string(Orientation orientation) {
-  return orientation == Orientation::kSmooth ? "smooth" : "face";
+  switch (orientation) {
+    case Orientation::kFace: return "face";
+    case Orientation::kSmooth: return "smooth";
+    case Orientation::kSurface: return "surface";
+  }
+  return "face";
 }
 
 std::optional<Orientation> orientation_from_string(std::string_view text) {
   if (text == "face") return Orientation::kFace;
   if (text == "smooth") return Orientation::kSmooth;
+  if (text == "surface") return Orientation::kSurface;
   return std::nullopt;
 }
 
@@ -164,7 +170,7 @@ TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view
   if (doc.contains("orientation")) {
     const std::string o = reader.string(doc["orientation"], "orientation");
     const auto parsed = orientation_from_string(o);
-    if (!parsed) reader.fail("orientation", "expected \"face\" or \"smooth\", found \"" + o + "\"");
+    if (!parsed) reader.fail("orientation", "expected \"face\", \"smooth\" or \"surface\", found \"" + o + "\"");
     out.orientation = *parsed;
   }
 

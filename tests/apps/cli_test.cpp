@@ -353,7 +353,7 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
   // The same operation through the command, from the demo's files.
   const Outcome again = run({"plan", "--surface", (d / "mesh.ply").string(), "--targets",
                              (d / "targets_transect.json").string(), "--mode", "transect",
-                             "--orientation", "face", "--bridge-gaps", "-o", path("again.json")});
+                             "--bridge-gaps", "-o", path("again.json")});
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const auto a = path::read_trajectory_json(path("again.json")).trajectory;
   const auto b = path::read_trajectory_json(d / "traj_transect.json").trajectory;

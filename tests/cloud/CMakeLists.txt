@@ -5,4 +5,5 @@ aimpath_test(cloud_tests
     outlier_removal_test.cpp
     spacing_test.cpp
     dvl_beams_test.cpp
+    normals_test.cpp
   DEPS aimpath::cloud)

@@ -9,4 +9,5 @@ aimpath_test(path_tests
     template_curve_test.cpp
     trajectory_io_test.cpp
     planner_test.cpp
-  DEPS aimpath::path)
+    noisy_surface_test.cpp
+  DEPS aimpath::path aimpath::scene)

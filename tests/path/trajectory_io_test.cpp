@@ -180,7 +180,7 @@ TEST(TrajectoryJson, MalformedFilesNameTheJsonPath) {
       {"\"segment\": 0", "\"segment\": \"0\"", "t.json: points[0].segment: expected a non-negative integer, found a string"},
       {"\"bridge\": false", "\"bridge\": 0", "t.json: points[0].bridge: expected true or false"},
       {"\"triangle\": null", "\"triangle\": 1.5", "t.json: points[1].triangle: expected a non-negative integer"},
-      {"\"orientation\": \"smooth\"", "\"orientation\": \"round\"", "t.json: orientation: expected \"face\" or \"smooth\""},
+      {"\"orientation\": \"smooth\"", "\"orientation\": \"round\"", "t.json: orientation: expected \"face\", \"smooth\" or \"surface\""},
       {"\"warnings\": [", "\"warnings\": [3,", "t.json: warnings[0]: expected a string, found a number"},
       {"\"points\": [", "\"points\": [7,", "t.json: points[0]: expected an object, found a number"},
       {"\"format\"", "\"fmt\"", "t.json: missing \"format\""},

@@ -36,7 +36,8 @@ struct PlanRequest {
   double flat_inlier_fraction = surface::PlaneFitOptions{}.flat_inlier_fraction;
   // Metres between points: flat, 0 = the targets only; template, the step g (0 = 0.01 m).
   double step = 0.0;
-  Orientation orientation = Orientation::kFace;
+  // kSurface (issue 7): scan normals at the tool's scale; kFace is the paper's (§4).
+  Orientation orientation = Orientation::kSurface;
   double standoff = 0.0;     // tool held this far off the surface along −a, metres
   bool bridge_gaps = false;  // transect: join interruptions with straight bridges
   TemplateCurve template_curve;  // template mode: an expression or points
@@ -50,7 +51,8 @@ struct PlanResult {
   Mode mode = Mode::kFlat;  // the mode that ran
   bool on_mesh = false;     // planned (and judged) on the mesh, else on the plane
   std::string reason;       // why this mode ("requested", "plane fit flat: rms 3.1 mm <= …")
-  std::vector<std::string> warnings;   // one line each (skipped template points, …)
+  std::vector<std::string> warnings;   // one line each (skipped template points, a scan
+                                       // too noisy for the tool (accuracy_warnings), …)
   std::vector<SkippedSample> skipped;  // template samples left out (skip_off_surface)
 };
 

@@ -2,6 +2,7 @@
 // point is from the surface model and how far its approach deviates from the normal.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -17,7 +18,29 @@ struct QualityReport {
   double mean_distance = 0.0;
   double max_angle_deg = 0.0;
   double mean_angle_deg = 0.0;
+
+  // The accuracy the scan allows (issue 7), filled on a mesh with estimated normals and
+  // Orientation::kSurface; else empty and zero. Per point, interpolated from the vertices.
+  std::vector<double> noise;            // local noise σ of the scan, metres
+  std::vector<double> position_sigma;   // 1σ of the surface position, metres
+  std::vector<double> angle_sigma_rad;  // 1σ of the approach axis
+  bool has_accuracy = false;
+  double noise_median = 0.0;            // metres
+  double position_sigma_rms = 0.0;      // metres: the RMS position error to expect
+  double position_sigma_max = 0.0;
+  double angle_sigma_rms_deg = 0.0;     // the RMS approach error to expect
+  double angle_sigma_max_deg = 0.0;
 };
+
+/// Thresholds of accuracy_warnings: the issue's goal for the median approach error.
+inline constexpr double kAccuracyWarnAngleDeg = 3.0;
+
+/// Warnings (one line each) when the scan is too noisy or too sparse for the tool:
+/// the automatic normal radius was capped below what the noise needs; the expected RMS
+/// approach error exceeds kAccuracyWarnAngleDeg; the points are farther apart than the
+/// tool footprint's diameter (the tool can sit between them) on a scan with measurable
+/// noise (an exact mesh is its faces). Empty without accuracy (report.has_accuracy false).
+std::vector<std::string> accuracy_warnings(const MeshSurface& surface, const QualityReport& report);
 
 /// Against the plane m·p = d: distance = |m·p − d + standoff| (a tool held standoff metres
 /// off the surface, on the vehicle side, scores 0); angle = ∠(a, m). Empty trajectory:
@@ -31,6 +54,7 @@ QualityReport evaluate_quality(const Plane& plane, const Trajectory& trajectory,
 /// the point's own triangle, the first hits of the rays along ±a and the vertical ray at
 /// (x, y); from them a walk over adjacency visits faces while they come within the best
 /// distance found plus their size. Exact on a connected neighbourhood of the seeds.
+/// With kSurface and estimated normals, also the accuracy fields (above).
 QualityReport evaluate_quality(const MeshSurface& surface, const Trajectory& trajectory,
                                double standoff = 0.0,
                                Orientation orientation = Orientation::kFace);

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "aimpath/cloud/normals.hpp"
 #include "aimpath/core/types.hpp"
 #include "aimpath/raycast/bvh.hpp"
 #include "aimpath/raycast/ray.hpp"
@@ -16,11 +17,38 @@
 namespace aimpath::path {
 
 /// Which normal gives the tool's approach on a mesh: the normal of the triangle the point
-/// lies on (the paper, §4), or the vertex normals interpolated at the point.
-enum class Orientation { kFace, kSmooth };
+/// lies on (the paper, §4), the mesh's vertex normals interpolated at the point (kSmooth),
+/// or the normals estimated from the scan at the tool's scale (cloud/normals.hpp) at the
+/// vertices, interpolated at the point (kSurface, issue 7: on a noisy scan the face
+/// normals are the noise's).
+enum class Orientation { kFace, kSmooth, kSurface };
 
 struct MeshSurfaceOptions {
   double weld_tolerance = 1e-9;  // metres: vertices closer than this are one vertex
+  /// Estimate the scan normals (kSurface) from the mesh vertices. Off: kSurface falls
+  /// back to kSmooth.
+  bool estimate_normals = true;
+  /// Radius (0 = automatic from spacing and noise, never below the tool footprint
+  /// normals.min_radius), smoothing (normals.smooth_radius > 0 moves every vertex onto
+  /// its local quadratic fit before the BVH is built), threads, edge handling.
+  /// The normals are turned to the side of the mesh's oriented vertex normals.
+  cloud::NormalOptions normals;
+};
+
+/// How well the scan determines the surface, per vertex and in total (from the fit
+/// residuals, cloud/normals.hpp). Empty vectors when the normals were not estimated.
+struct SurfaceAccuracy {
+  std::vector<double> noise;            // per vertex: local noise σ, metres
+  std::vector<double> position_sigma;   // per vertex: 1σ of the vertex position, metres
+  std::vector<double> angle_sigma_rad;  // per vertex: 1σ of the approach axis
+  double radius = 0.0;         // normal fit radius used, metres
+  double needed_radius = 0.0;  // what the noise and density ask for (> radius: capped)
+  double smooth_radius = 0.0;  // 0: the vertices are as measured
+  bool automatic_radius = false;
+  double spacing = 0.0;        // metres between points (1/sqrt(density))
+  double noise_median = 0.0;   // median local noise, metres
+  std::size_t edge_vertices = 0;  // refitted at an edge (normal-difference rejection)
+  double tool_radius = 0.0;    // the footprint the radius was kept above, metres
 };
 
 /// A prepared mesh surface. Invariants (established by the constructor): vertices welded;
@@ -30,13 +58,18 @@ struct MeshSurfaceOptions {
 struct MeshSurface {
   /// Prepares `raw` (weld, drop degenerate faces, orient) and builds BVH, topology and
   /// normals. Throws InputError if no valid face remains. Input vertex normals are
-  /// replaced (recomputed, area-weighted, from the oriented faces).
+  /// replaced (recomputed, area-weighted, from the oriented faces). With
+  /// options.estimate_normals, the scan normals and accuracy are estimated from the
+  /// vertices (and the vertices smoothed if asked); a bad normal option throws InputError.
   explicit MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options = {});
 
   TriangleMesh mesh;                 // p_V; faces CCW seen from the outward side
   raycast::Bvh bvh;                  // over mesh.faces (same face indices)
   surface::MeshTopology topology;    // neighbour[f][e] across edge e of face f
   std::vector<Vec3> face_normals;    // unit, outward (sensor side), one per face
+  std::vector<Vec3> surface_normals; // unit, outward, per vertex, at the tool's scale
+                                     // (empty: not estimated; kSurface uses kSmooth's)
+  SurfaceAccuracy accuracy;          // of the vertices, from the normal fits
   Eigen::AlignedBox3d bounds;        // of mesh.vertices
   std::size_t faces_dropped = 0;     // degenerate faces removed from the input
   std::size_t faces_flipped = 0;     // faces re-wound to make orientation consistent
@@ -46,12 +79,25 @@ struct MeshSurface {
   explicit MeshSurface(Prepared&& prepared);
 };
 
+/// The recommended preparation for planning with `orientation`: for kSurface, normals at
+/// the tool's scale and the vertices smoothed over the normal radius (issue 7's
+/// measurement: the path's RMS distance to the true surface falls from ~0.8σ to ~0.26σ of
+/// the scan noise, and a pipe/seabed corner stays sharp; tests/path/noisy_surface_test.cpp);
+/// for kFace and kSmooth, the paper's method, the vertices as measured and no estimation.
+MeshSurfaceOptions mesh_surface_options_for(Orientation orientation);
+
 /// Builds the shared, immutable surface from a raw mesh (see MeshSurface's constructor).
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
                                                      const MeshSurfaceOptions& options = {});
 
+/// The per-vertex value interpolated at p_V on face `triangle` (barycentric, clamped to
+/// the triangle), e.g. an accuracy field. @pre values.size() == mesh.num_vertices().
+double interpolate_at(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
+                      const std::vector<double>& values);
+
 /// Outward unit normal at point p_V on face `triangle`: the face normal (kFace) or the
-/// vertex normals interpolated barycentrically at p_V and renormalised (kSmooth).
+/// vertex normals (kSmooth: mesh.vertex_normals; kSurface: surface_normals) interpolated
+/// barycentrically at p_V and renormalised.
 /// @pre triangle < surface.mesh.num_faces().
 Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
                     Orientation orientation);

@@ -49,7 +49,7 @@ struct TrajectoryDocument {
   std::vector<std::string> warnings;
 };
 
-/// "face" / "smooth" and back (nullopt for any other text).
+/// "face" / "smooth" / "surface" and back (nullopt for any other text).
 std::string to_string(Orientation orientation);
 std::optional<Orientation> orientation_from_string(std::string_view text);
 

@@ -1,0 +1,69 @@
+// Normal estimation speed (issue 7 target: 1M points <= 1 s on two cores), automatic radius
+// on the issue's scan: 1.2 cm spacing, 5 mm noise, 12 m × 12 m seabed.
+//   build/<dir>/bench/cloud/bench_normals
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "aimpath/cloud/knn.hpp"
+#include "aimpath/cloud/normals.hpp"
+
+namespace {
+
+using aimpath::PointCloud;
+using aimpath::Vec3;
+
+PointCloud seabed(std::size_t side) {
+  constexpr double kSpacing = 0.012;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  PointCloud c;
+  c.points.reserve(side * side);
+  for (std::size_t i = 0; i < side; ++i) {
+    for (std::size_t j = 0; j < side; ++j) {
+      const double x = (static_cast<double>(i) + jitter(rng)) * kSpacing;
+      const double y = (static_cast<double>(j) + jitter(rng)) * kSpacing;
+      c.points.emplace_back(x, y, -1.5 + 0.03 * std::sin(5.0 * x) + noise(rng));
+    }
+  }
+  c.width = c.points.size();
+  return c;
+}
+
+// The KD-tree is built once outside the loop (the planner has one already); range(0) = threads.
+void BM_EstimateNormals1M(benchmark::State& state) {
+  const PointCloud c = seabed(1000);
+  const aimpath::cloud::KnnIndex index(c);
+  aimpath::cloud::NormalOptions o;
+  o.threads = static_cast<unsigned>(state.range(0));
+  o.smooth_radius = state.range(1) != 0 ? aimpath::cloud::kSmoothAtNormalRadius : 0.0;
+  double radius = 0.0;
+  for (auto _ : state) {
+    const auto n = aimpath::cloud::estimate_normals(c, index, o);
+    radius = n.radius;
+    benchmark::DoNotOptimize(n.normal.data());
+  }
+  state.counters["radius_cm"] = radius * 100.0;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c.size()));
+}
+BENCHMARK(BM_EstimateNormals1M)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "smooth"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+void BM_KnnBuild1M(benchmark::State& state) {
+  const PointCloud c = seabed(1000);
+  for (auto _ : state) {
+    aimpath::cloud::KnnIndex index(c);
+    benchmark::DoNotOptimize(index.size());
+  }
+}
+BENCHMARK(BM_KnnBuild1M)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
