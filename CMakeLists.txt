@@ -31,6 +31,7 @@ find_package(liblzf REQUIRED)
 find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(urdfdom REQUIRED)  # arm models (liburdfdom-dev)
 
 # Real scans recorded by real sensors (PCL's test data, BSD): tests/data/real.
 set(AIMPATH_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data/real" CACHE PATH "Real scans for reader tests")

@@ -1,0 +1,73 @@
+// Options shared by `aimpath ik` and `aimpath reach`: the arm (URDF, default the paper's
+// built-in arm), its tool link, the mount pose on the vehicle and the current joints.
+// Header-only: parsing only, no geometry.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "aimpath/arm/arm_model.hpp"
+#include "cli_common.hpp"
+
+namespace aimpath::cli {
+
+struct ArmArgs {
+  std::string urdf_path;  // "" = the paper's arm
+  std::string tool_link;
+  std::string mount = arm::kDefaultMountText;
+};
+
+inline void add_arm_options(CLI::App* app, ArmArgs& args) {
+  app->add_option("--arm", args.urdf_path,
+                  "Arm model, URDF (default: the paper's 5-DOF arm, data/arms/paper_5dof.urdf)");
+  app->add_option("--tool-link", args.tool_link, "The URDF link that is the tool (default: the only leaf link)");
+  app->add_option("--mount", args.mount,
+                  "Arm base pose in the vehicle frame: \"x y z roll pitch yaw\" (m, deg; URDF rpy)")
+      ->capture_default_str();
+}
+
+/// Numbers separated by spaces and/or commas; UsageError naming option otherwise.
+inline std::vector<double> parse_numbers(const std::string& text, const std::string& option) {
+  std::string t = text;
+  for (char& c : t)
+    if (c == ',') c = ' ';
+  std::istringstream in(t);
+  std::vector<double> out;
+  std::string word;
+  while (in >> word) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(word, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != word.size() || !std::isfinite(v))
+      throw UsageError(option + ": '" + word + "' is not a finite number");
+    out.push_back(v);
+  }
+  return out;
+}
+
+inline Iso3 parse_mount(const std::string& text) {
+  const std::vector<double> v = parse_numbers(text, "--mount");
+  if (v.size() != 6)
+    throw UsageError("--mount: expected \"x y z roll pitch yaw\" (6 numbers), got '" + text + "'");
+  return arm::mount_pose(v[0], v[1], v[2], v[3], v[4], v[5]);
+}
+
+inline arm::ArmModel load_arm(const ArmArgs& args) {
+  arm::UrdfOptions options;
+  options.tool_link = args.tool_link;
+  if (args.urdf_path.empty()) {
+    if (args.tool_link.empty()) return arm::paper_arm();
+    return arm::parse_urdf(arm::paper_arm_urdf(), "paper_5dof.urdf", options);
+  }
+  return arm::load_urdf(args.urdf_path, options);
+}
+
+}  // namespace aimpath::cli

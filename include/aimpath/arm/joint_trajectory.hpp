@@ -1,0 +1,52 @@
+// The timed tool trajectory turned into joint motion: IK at every controller sample,
+// continuous along the trajectory (each sample seeded by the one before, so the branch
+// never switches), q̇ and q̈ by finite differences on the sample times.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aimpath/arm/arm_model.hpp"
+#include "aimpath/arm/ik.hpp"
+#include "aimpath/motion/timing.hpp"
+
+namespace aimpath::arm {
+
+struct JointSample {
+  double t = 0.0;
+  Eigen::VectorXd q, qd, qdd;  // dof() each: rad (m), rad/s, rad/s²
+  double position_error = 0.0;  // m, FK tool point vs the sample's p
+  double approach_error = 0.0;  // rad, FK a vs the sample's a
+  double roll_residual = 0.0;   // rad, FK n vs the sample's n about a (free for 5-DOF)
+  IkStatus status = IkStatus::kSolved;
+};
+
+struct JointTrajectory {
+  std::vector<std::string> joint_names;
+  std::vector<JointSample> samples;
+};
+
+struct SolveOptions {
+  IkOptions ik;
+  std::optional<Eigen::VectorXd> q_current;  // the arm's joints now: seeds the first sample
+};
+
+/// IK for every sample, each seeded by the previous solution. The first sample: from
+/// q_current when given (the global solve if that fails); else every IK branch of it is
+/// followed and the one fitting the arm best is kept (fewest unreachable samples, then the
+/// lowest limit ratio: away from wrist singularities).
+/// A sample IK cannot solve keeps its best miss and status; nothing is thrown for it
+/// (validate() reports it). Throws InputError if q_current has the wrong size or is not
+/// finite.
+JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
+                                       const motion::TimedTrajectory& timed,
+                                       const SolveOptions& options = {});
+
+/// Fills qd, qdd from q and t: second-order central differences on the non-uniform grid,
+/// one-sided at the ends; a single sample gets zeros.
+void differentiate(JointTrajectory& trajectory);
+
+}  // namespace aimpath::arm

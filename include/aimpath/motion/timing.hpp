@@ -1,0 +1,59 @@
+// Timing of the smoothed path (paper §6: program signals for the drives): constant tool
+// speed along the path, acceleration limited at the start, at the stop and in curves
+// (trapezoidal speed profile with a curvature speed limit), sampled at the controller rate.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "aimpath/core/types.hpp"
+#include "aimpath/motion/smooth.hpp"
+
+namespace aimpath::motion {
+
+struct TimingOptions {
+  double speed = 0.05;  // m/s, the cruise tool speed
+  double accel = 0.1;   // m/s², bound on the tangential acceleration |dv/dt| and on the
+                        // centripetal acceleration v²κ (each)
+  double rate = 100.0;  // Hz, the controller's sample rate
+};
+
+/// One controller sample of the tool (vehicle frame V).
+struct TimedSample {
+  double t = 0.0;         // s, from the start; strictly increasing
+  double s = 0.0;         // m, arc length along the smoothed path
+  Vec3 p = Vec3::Zero();  // p_VT
+  Vec3 v = Vec3::Zero();  // m/s, tool velocity (speed × unit tangent)
+  Vec3 a = Vec3::UnitZ() * -1.0;  // approach
+  Vec3 n = Vec3::UnitX();         // direction of travel
+  Vec3 o = Vec3::UnitY() * -1.0;  // a × n
+  double speed = 0.0;             // m/s, |v|
+};
+
+/// A timed tool trajectory and what it was made with.
+struct TimedTrajectory {
+  std::vector<TimedSample> samples;
+  TimingOptions timing;
+  double tolerance = 0.0;               // smoothing bound used, metres
+  double length = 0.0;                  // m, along the smoothed path
+  double max_deviation = 0.0;           // m, smoothed vs planned polyline
+  double max_approach_deviation = 0.0;  // rad, smoothed vs planned a
+
+  double duration() const { return samples.empty() ? 0.0 : samples.back().t; }
+};
+
+/// Times the path. Samples at t_k = k / rate, plus a last sample at the end time T when T
+/// is not on the grid (then the last step is shorter than 1/rate). Speed starts and ends at
+/// 0, never exceeds options.speed, changes by at most accel·Δt between samples, and v²κ <=
+/// accel (κ the spline's curvature). A single-point path gives one sample at t = 0.
+/// Throws InputError if speed, accel or rate is not finite and > 0; ProcessingError if the
+/// path would need more than 10⁷ samples.
+TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options);
+
+/// The same motion run slower by factor k in (0, 1] (time stretched by 1/k: speeds × k,
+/// accelerations × k²), resampled at the same rate by cubic Hermite interpolation of p
+/// (with v) and of the orientation quaternion (Catmull-Rom tangents, renormalised). Throws InputError if k is not in (0, 1] or the
+/// trajectory is empty.
+TimedTrajectory time_scale(const TimedTrajectory& timed, double k);
+
+}  // namespace aimpath::motion

@@ -1,0 +1,14 @@
+# arm: URDF arm models, kinematics, IK, joint trajectories and their validation (paper §6).
+aimpath_module(arm
+  SOURCES
+    urdf.cpp
+    paper_arm.cpp
+    kinematics.cpp
+    ik.cpp
+    joint_trajectory.cpp
+    validation.cpp
+    reach.cpp
+    joints_io.cpp
+    motion_plan.cpp
+  DEPS aimpath::motion
+  PRIVATE_DEPS urdfdom::urdfdom_model nlohmann_json::nlohmann_json)

@@ -1,0 +1,173 @@
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "aimpath/arm/arm_model.hpp"
+#include "aimpath/core/error.hpp"
+
+namespace aimpath::arm {
+namespace {
+
+// urdfdom reports its errors through console_bridge (to stderr by default); the library
+// never prints, so they are captured here and put into the exception's message.
+class CaptureOutput : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+std::mutex g_console_mutex;  // console_bridge's handler is process-wide
+
+Iso3 to_iso(const urdf::Pose& pose) {
+  Iso3 X = Iso3::Identity();
+  X.translation() = Vec3(pose.position.x, pose.position.y, pose.position.z);
+  const auto& r = pose.rotation;
+  X.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+  return X;
+}
+
+}  // namespace
+
+std::vector<std::string> ArmModel::joint_names() const {
+  std::vector<std::string> names;
+  for (const auto& j : joints) names.push_back(j.name);
+  return names;
+}
+
+Eigen::VectorXd ArmModel::clamp(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd out = q;
+  for (std::size_t i = 0; i < joints.size(); ++i) out[i] = std::clamp(q[i], joints[i].lower, joints[i].upper);
+  return out;
+}
+
+ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const UrdfOptions& options) {
+  const std::string name(name_view);
+  if (!(options.accel_time > 0.0) || !std::isfinite(options.accel_time))
+    throw InputError(name + ": acceleration time must be finite and > 0");
+  urdf::ModelInterfaceSharedPtr model;
+  std::string parser_error;
+  {
+    const std::lock_guard<std::mutex> lock(g_console_mutex);
+    CaptureOutput capture;
+    console_bridge::useOutputHandler(&capture);
+    try {
+      model = urdf::parseURDF(std::string(xml));
+    } catch (const std::exception& e) {
+      capture.first_error = e.what();
+      model.reset();
+    }
+    console_bridge::restorePreviousOutputHandler();
+    parser_error = capture.first_error;
+  }
+  if (!model) {
+    std::string what = parser_error.empty() ? "not a valid URDF robot" : parser_error;
+    for (char& c : what)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw InputError(name + ": " + what);
+  }
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) throw InputError(name + ": no root link");
+
+  // The tip: the requested link, or the only leaf.
+  std::string tip = options.tool_link;
+  if (tip.empty()) {
+    std::vector<urdf::LinkSharedPtr> links;
+    model->getLinks(links);
+    std::vector<std::string> leaves;
+    for (const auto& l : links)
+      if (l->child_joints.empty()) leaves.push_back(l->name);
+    if (leaves.size() != 1) {
+      std::string list;
+      for (const auto& l : leaves) list += (list.empty() ? "" : ", ") + l;
+      throw InputError(name + ": not a serial chain: " + std::to_string(leaves.size()) +
+                       " leaf links (" + list + "); name the tool link");
+    }
+    tip = leaves[0];
+  }
+  urdf::LinkConstSharedPtr link = model->getLink(tip);
+  if (!link) throw InputError(name + ": tool link '" + tip + "' not found");
+
+  // Walk from the tip to the root, then build the chain base → tip.
+  std::vector<urdf::JointConstSharedPtr> chain;
+  for (int guard = 0; link && link->parent_joint; ++guard) {
+    if (guard > 10000) throw InputError(name + ": link tree too deep");
+    chain.push_back(link->parent_joint);
+    link = model->getLink(link->parent_joint->parent_link_name);
+  }
+  std::reverse(chain.begin(), chain.end());
+
+  ArmModel arm;
+  arm.name = model->getName();
+  arm.base_link = root->name;
+  arm.tool_link = tip;
+  Iso3 pending = Iso3::Identity();  // fixed transforms since the last movable joint
+  for (const auto& j : chain) {
+    const std::string where = name + ": joint '" + j->name + "'";
+    const Iso3 X = to_iso(j->parent_to_joint_origin_transform);
+    if (j->type == urdf::Joint::FIXED) {
+      pending = pending * X;
+      continue;
+    }
+    if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS &&
+        j->type != urdf::Joint::PRISMATIC)
+      throw InputError(where + ": type not supported in a serial arm (revolute, continuous, prismatic, fixed)");
+    if (j->mimic) throw InputError(where + ": mimic joints are not supported");
+    ArmJoint aj;
+    aj.name = j->name;
+    aj.type = j->type == urdf::Joint::PRISMATIC ? ArmJoint::Type::kPrismatic : ArmJoint::Type::kRevolute;
+    aj.X_PJ = pending * X;
+    pending = Iso3::Identity();
+    const Vec3 axis(j->axis.x, j->axis.y, j->axis.z);
+    if (!axis.allFinite() || axis.norm() < 1e-9) throw InputError(where + ": axis is zero");
+    aj.axis_J = axis.normalized();
+    if (!j->limits) throw InputError(where + ": no <limit> (velocity limit needed)");
+    if (!(j->limits->velocity > 0.0) || !std::isfinite(j->limits->velocity))
+      throw InputError(where + ": <limit velocity> must be > 0");
+    aj.velocity = j->limits->velocity;
+    aj.acceleration = aj.velocity / options.accel_time;
+    aj.effort = j->limits->effort;
+    if (j->type != urdf::Joint::CONTINUOUS) {
+      aj.lower = j->limits->lower;
+      aj.upper = j->limits->upper;
+      if (!std::isfinite(aj.lower) || !std::isfinite(aj.upper) || aj.lower > aj.upper)
+        throw InputError(where + ": <limit lower upper> must be finite with lower <= upper");
+    }
+    arm.joints.push_back(aj);
+  }
+  arm.X_LT = pending;
+  if (arm.joints.size() > 16) throw InputError(name + ": more than 16 movable joints in the chain");
+  if (arm.joints.empty()) throw InputError(name + ": no movable joint between '" + root->name + "' and '" + tip + "'");
+  return arm;
+}
+
+ArmModel load_urdf(const std::filesystem::path& path, const UrdfOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string() + ": cannot open for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw IoError(path.string() + ": read error");
+  return parse_urdf(text.str(), path.string(), options);
+}
+
+Iso3 mount_pose(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {
+  constexpr double d = M_PI / 180.0;
+  Iso3 X = Iso3::Identity();
+  X.translation() = Vec3(x, y, z);
+  X.linear() = (Eigen::AngleAxisd(yaw_deg * d, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * d, Vec3::UnitY()) *
+                Eigen::AngleAxisd(roll_deg * d, Vec3::UnitX()))
+                   .toRotationMatrix();
+  return X;
+}
+
+Iso3 default_mount() { return mount_pose(0.3, 0.0, -0.8, 180.0, 0.0, 0.0); }
+
+}  // namespace aimpath::arm

@@ -1,0 +1,174 @@
+#include "aimpath/motion/timing.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "aimpath/core/error.hpp"
+
+namespace aimpath::motion {
+namespace {
+
+constexpr double kMaxSamples = 1e7;
+// Arc-length table step: fine enough that the speed profile resolves curves (1 mm), and
+// at least 4 table steps per controller step.
+constexpr double kMaxTableStep = 1e-3;
+
+void check_positive(double v, const char* what) {
+  if (!std::isfinite(v) || v <= 0.0) throw InputError(std::string(what) + " must be finite and > 0");
+}
+
+TimedSample sample_at(const SmoothPath& path, double u, double s, double t, double speed) {
+  const PathPose pose = path.evaluate(u);
+  TimedSample out;
+  out.t = t;
+  out.s = s;
+  out.p = pose.p;
+  const double dn = pose.dp_du.norm();
+  out.v = dn > 0.0 ? Vec3(pose.dp_du * (speed / dn)) : Vec3::Zero();
+  out.a = pose.a;
+  out.n = pose.n;
+  out.o = pose.o;
+  out.speed = speed;
+  return out;
+}
+
+}  // namespace
+
+TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) {
+  check_positive(options.speed, "speed");
+  check_positive(options.accel, "acceleration");
+  check_positive(options.rate, "rate");
+  TimedTrajectory out;
+  out.timing = options;
+  out.tolerance = path.tolerance;
+  out.max_deviation = path.max_deviation;
+  out.max_approach_deviation = path.max_approach_deviation;
+  if (path.single || path.u_max() <= 0.0) {
+    out.samples.push_back(sample_at(path, 0.0, 0.0, 0.0, 0.0));
+    return out;
+  }
+  const double U = path.u_max();
+  const double V = options.speed, A = options.accel;
+  const double step = std::min(kMaxTableStep, 0.25 * V / options.rate);
+  const double count = std::ceil(U / step);
+  if (count > 4.0 * kMaxSamples) throw ProcessingError("timing: the path is too long for the controller rate");
+  const std::size_t M = std::max<std::size_t>(2, static_cast<std::size_t>(count));
+
+  // Table of u, s, speed limit.
+  std::vector<double> uu(M + 1), ss(M + 1), vv(M + 1);
+  Vec3 prev = Vec3::Zero();
+  for (std::size_t j = 0; j <= M; ++j) {
+    const double u = U * double(j) / double(M);
+    double c[9];
+    path.position.evaluate_into(u, 2, c);
+    const Vec3 p(c[0], c[1], c[2]), d1(c[3], c[4], c[5]), d2(c[6], c[7], c[8]);
+    uu[j] = u;
+    ss[j] = j == 0 ? 0.0 : ss[j - 1] + (p - prev).norm();
+    prev = p;
+    const double d1n = d1.norm();
+    const double kappa = d1n > 1e-12 ? d1.cross(d2).norm() / (d1n * d1n * d1n) : 0.0;
+    vv[j] = kappa > 0.0 ? std::min(V, std::sqrt(A / kappa)) : V;
+  }
+  // Forward and backward passes: v² changes by at most 2·A·Δs (constant acceleration
+  // within a table step), starting and ending at rest.
+  vv[0] = 0.0;
+  vv[M] = 0.0;
+  for (std::size_t j = 1; j <= M; ++j)
+    vv[j] = std::min(vv[j], std::sqrt(vv[j - 1] * vv[j - 1] + 2.0 * A * (ss[j] - ss[j - 1])));
+  for (std::size_t j = M; j-- > 0;)
+    vv[j] = std::min(vv[j], std::sqrt(vv[j + 1] * vv[j + 1] + 2.0 * A * (ss[j + 1] - ss[j])));
+  std::vector<double> tt(M + 1, 0.0);
+  for (std::size_t j = 1; j <= M; ++j) {
+    const double ds = ss[j] - ss[j - 1];
+    const double vs = vv[j] + vv[j - 1];
+    tt[j] = tt[j - 1] + (ds > 0.0 && vs > 0.0 ? 2.0 * ds / vs : 0.0);
+  }
+  const double T = tt[M];
+  out.length = ss[M];
+  if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
+
+  const std::size_t K = static_cast<std::size_t>(std::floor(T * options.rate));
+  out.samples.reserve(K + 2);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k <= K; ++k) {
+    const double t = double(k) / options.rate;
+    if (t > T) break;
+    while (j + 1 < M && tt[j + 1] <= t) ++j;
+    const double ds = ss[j + 1] - ss[j];
+    const double acc = ds > 0.0 ? (vv[j + 1] * vv[j + 1] - vv[j] * vv[j]) / (2.0 * ds) : 0.0;
+    const double tau = std::clamp(t - tt[j], 0.0, tt[j + 1] - tt[j]);
+    const double s = std::min(ss[j + 1], ss[j] + vv[j] * tau + 0.5 * acc * tau * tau);
+    const double v = std::max(0.0, vv[j] + acc * tau);
+    const double f = ds > 0.0 ? std::clamp((s - ss[j]) / ds, 0.0, 1.0) : 0.0;
+    out.samples.push_back(sample_at(path, uu[j] + f * (uu[j + 1] - uu[j]), s, t, v));
+  }
+  // The end, at rest. 1 ns: closer than that the last grid sample is the end.
+  if (T - out.samples.back().t > 1e-9) {
+    out.samples.push_back(sample_at(path, U, ss[M], T, 0.0));
+  } else {
+    out.samples.back() = sample_at(path, U, ss[M], out.samples.back().t, 0.0);
+  }
+  return out;
+}
+
+TimedTrajectory time_scale(const TimedTrajectory& timed, double k) {
+  if (!(k > 0.0 && k <= 1.0)) throw InputError("time scale factor must be in (0, 1]");
+  if (timed.samples.empty()) throw InputError("timed trajectory has no samples");
+  TimedTrajectory out = timed;
+  out.timing.speed *= k;
+  out.timing.accel *= k * k;
+  if (k == 1.0 || timed.samples.size() == 1) return out;
+  out.samples.clear();
+  const auto& in = timed.samples;
+  const double T = in.back().t / k;
+  const double rate = timed.timing.rate;
+  const std::size_t K = static_cast<std::size_t>(std::floor(T * rate));
+  // Orientation as sign-aligned quaternion components with Catmull-Rom tangents: C¹, so
+  // the angular velocity does not jump at the old samples (a piecewise slerp would, and
+  // the joints' accelerations would then not fall as k²).
+  std::vector<Eigen::Vector4d> Q(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Quaterniond q = frame_quaternion(in[i].n, in[i].o, in[i].a);
+    Q[i] = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    if (i > 0 && Q[i].dot(Q[i - 1]) < 0.0) Q[i] = -Q[i];
+  }
+  std::vector<Eigen::Vector4d> dQ(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const std::size_t lo = i == 0 ? 0 : i - 1, hi = std::min(i + 1, in.size() - 1);
+    dQ[i] = (Q[hi] - Q[lo]) / (in[hi].t - in[lo].t);
+  }
+  std::size_t j = 0;
+  auto at = [&](double t_new) {
+    const double t = std::min(t_new * k, in.back().t);
+    while (j + 2 < in.size() && in[j + 1].t <= t) ++j;
+    const TimedSample& a = in[j];
+    const TimedSample& b = in[j + 1];
+    const double h = b.t - a.t;
+    const double x = h > 0.0 ? std::clamp((t - a.t) / h, 0.0, 1.0) : 0.0;
+    const double h00 = 2 * x * x * x - 3 * x * x + 1, h10 = x * x * x - 2 * x * x + x;
+    const double h01 = -2 * x * x * x + 3 * x * x, h11 = x * x * x - x * x;
+    TimedSample s;
+    s.t = t_new;
+    s.p = h00 * a.p + h10 * h * a.v + h01 * b.p + h11 * h * b.v;
+    s.s = a.s + x * (b.s - a.s);
+    s.speed = k * (a.speed + x * (b.speed - a.speed));
+    const Vec3 va = a.v, vb = b.v;
+    s.v = k * (va + x * (vb - va));
+    const Eigen::Vector4d qv = h00 * Q[j] + h10 * h * dQ[j] + h01 * Q[j + 1] + h11 * h * dQ[j + 1];
+    const Mat3 R = Eigen::Quaterniond(qv[0], qv[1], qv[2], qv[3]).normalized().toRotationMatrix();
+    s.n = R.col(0);
+    s.o = R.col(1);
+    s.a = R.col(2);
+    return s;
+  };
+  for (std::size_t i = 0; i <= K; ++i) out.samples.push_back(at(double(i) / rate));
+  if (T - out.samples.back().t > 1e-9) out.samples.push_back(at(T));
+  out.samples.back().speed = 0.0;
+  out.samples.back().v = Vec3::Zero();
+  return out;
+}
+
+}  // namespace aimpath::motion
