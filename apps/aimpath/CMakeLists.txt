@@ -7,7 +7,12 @@ add_executable(aimpath
   cmd_plane.cpp
   cmd_plan.cpp
   cmd_mesh.cpp
-  cmd_demo.cpp)
+  cmd_demo.cpp
+  cmd_smooth.cpp
+  cmd_ik.cpp
+  cmd_reach.cpp
+  cmd_send.cpp
+  cmd_listen.cpp)
 target_compile_options(aimpath PRIVATE -Wall -Wextra)
 target_compile_definitions(aimpath PRIVATE AIMPATH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(aimpath PRIVATE aimpath::aimpath CLI11::CLI11 nlohmann_json::nlohmann_json)

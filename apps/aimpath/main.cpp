@@ -14,6 +14,11 @@
   X(plane)                  \
   X(plan)                   \
   X(mesh)                   \
+  X(smooth)                 \
+  X(ik)                     \
+  X(reach)                  \
+  X(send)                   \
+  X(listen)                 \
   X(demo)
 
 namespace aimpath::cli {

@@ -1,0 +1,66 @@
+// The sending side of the link (`aimpath send`, the operator console): uploads a trajectory
+// document in chunks with selective acknowledgement and retransmission, and commands the
+// controller. Every wait is bounded by the call's timeout. Protocol: docs/protocol.md.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <span>
+
+#include "aimpath/link/setpoint.hpp"
+#include "aimpath/link/udp_socket.hpp"
+#include "aimpath/link/wire.hpp"
+
+namespace aimpath::link {
+
+struct SendOptions {
+  /// The whole upload (or command) must be acknowledged within this time.
+  std::chrono::milliseconds timeout{5000};
+  /// Bytes per chunk, 1..kMaxPayload-4 (the default fills a datagram).
+  std::size_t chunk_bytes = kMaxPayload - 4;
+  /// Chunks in flight from the first unacknowledged one, 1..4096.
+  std::size_t window = 128;
+  /// A chunk or control message not acknowledged after this long is sent again.
+  std::chrono::milliseconds retransmit{20};
+};
+
+struct UploadReport {
+  std::uint32_t document_crc = 0;  // crc32 of the document, equal to the controller's
+  std::uint32_t chunks = 0;
+  std::uint64_t datagrams_sent = 0;
+  std::uint64_t retransmissions = 0;  // chunks and control messages sent more than once
+  std::uint64_t replies_dropped = 0;  // replies that failed parsing or matched nothing
+};
+
+class ControllerClient {
+ public:
+  /// Talks to controller from socket. session 0 picks a random non-zero session id.
+  ControllerClient(UdpSocket& socket, Endpoint controller, std::uint32_t session = 0);
+
+  /// Uploads document (1 byte .. 4 GiB) and waits until the controller has acknowledged
+  /// every chunk and accepted the whole document with the same CRC-32.
+  /// Throws ProcessingError (one line naming the controller) when the controller rejects
+  /// it (the reason it gave) or does not answer within options.timeout; InputError when the
+  /// document is empty; std::invalid_argument for options out of range.
+  UploadReport upload(std::span<const std::uint8_t> document, const SendOptions& options = {});
+
+  /// Sends EXECUTE, STOP, ARM or HEARTBEAT and returns the controller's STATUS reply,
+  /// retransmitting until one arrives. Throws ProcessingError on timeout.
+  StatusPayload command(MessageType type, const SendOptions& options = {});
+
+  /// Sends one SETPOINT datagram (176 bytes; no reply, no retransmission: a late setpoint
+  /// is useless). Returns false when the kernel refused it.
+  bool send_setpoint(const Setpoint& setpoint);
+
+  std::uint32_t session() const { return session_; }
+
+ private:
+  void send(MessageType type, std::span<const std::uint8_t> payload, UploadReport& report);
+
+  UdpSocket& socket_;
+  Endpoint controller_;
+  std::uint32_t session_;
+  std::uint32_t sequence_ = 0;
+};
+
+}  // namespace aimpath::link

@@ -1,0 +1,176 @@
+// The link protocol's datagram: one fixed 24-byte little-endian header and a typed payload.
+// Byte layouts, message types and the state machine: docs/protocol.md. Every field is
+// encoded and decoded byte by byte (no memcpy of structs), so the layout is independent of
+// the compiler's padding and the host's byte order.
+//
+//   offset size field
+//        0    4 magic          0x504D4941 ("AIMP" in byte order)
+//        4    1 version        kVersion
+//        5    1 type           MessageType
+//        6    2 flags          0 (reserved)
+//        8    4 session id     chosen by the sender, != 0
+//       12    4 sequence       per sender and session, +1 per datagram
+//       16    4 payload length bytes after the header, <= kMaxPayload
+//       20    4 crc32          CRC-32 of bytes 0..19 followed by the payload
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace aimpath::link {
+
+inline constexpr std::uint32_t kMagic = 0x504D4941u;  // bytes 'A' 'I' 'M' 'P'
+inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::size_t kHeaderBytes = 24;
+/// Largest payload: keeps every datagram under a 1500-byte Ethernet MTU with IPv4/UDP.
+inline constexpr std::size_t kMaxPayload = 1400;
+inline constexpr std::size_t kMaxDatagram = kHeaderBytes + kMaxPayload;
+
+enum class MessageType : std::uint8_t {
+  kBegin = 1,      // sender -> controller: start an upload (BeginPayload)
+  kChunk = 2,      // sender -> controller: one chunk of the document (ChunkPayload)
+  kAck = 3,        // controller -> sender: chunks received (AckPayload)
+  kEnd = 4,        // sender -> controller: all chunks acknowledged, verify (EndPayload)
+  kResult = 5,     // controller -> sender: upload accepted or rejected (ResultPayload)
+  kExecute = 6,    // sender -> controller: start the accepted trajectory (no payload)
+  kStop = 7,       // sender -> controller: stop now, back to READY (no payload)
+  kArm = 8,        // sender -> controller: re-arm after HOLD (no payload)
+  kHeartbeat = 9,  // sender -> controller: the link is alive (no payload)
+  kStatus = 10,    // controller -> sender: state, progress, last error (StatusPayload)
+  kSetpoint = 16,  // either way: one setpoint of the stream (link/setpoint.hpp)
+};
+
+/// True for the values listed in MessageType.
+bool is_known_type(std::uint8_t type);
+
+struct Header {
+  MessageType type = MessageType::kHeartbeat;
+  std::uint32_t session = 0;
+  std::uint32_t sequence = 0;
+};
+
+/// Why a datagram was rejected by parse_datagram.
+enum class ParseError : std::uint8_t {
+  kTooShort,       // fewer than kHeaderBytes
+  kBadMagic,
+  kBadVersion,
+  kBadType,        // not a MessageType
+  kBadLength,      // payload length field != bytes present, or > kMaxPayload
+  kBadCrc,
+  kBadPayload,     // the payload's size or content does not fit its type
+};
+const char* to_string(ParseError error);
+
+/// A datagram that passed every header check; payload points into the parsed buffer.
+struct Datagram {
+  Header header;
+  std::span<const std::uint8_t> payload;
+};
+
+/// Header + payload as one datagram, CRC filled in. Precondition: payload.size() <= kMaxPayload
+/// (throws std::length_error otherwise; a programming error, not input).
+std::vector<std::uint8_t> encode_datagram(const Header& header, std::span<const std::uint8_t> payload);
+
+/// Checks magic, version, type, length and CRC, in that order. Never reads outside bytes.
+/// Returns the error on failure (an expected outcome on a lossy link, not an exception).
+struct ParseResult {
+  std::optional<Datagram> datagram;
+  ParseError error = ParseError::kTooShort;
+};
+ParseResult parse_datagram(std::span<const std::uint8_t> bytes);
+
+// ---- Payloads (all little endian; sizes in docs/protocol.md) --------------------------
+
+/// kBegin, 16 bytes.
+struct BeginPayload {
+  std::uint32_t total_bytes = 0;   // document size, >= 1
+  std::uint32_t chunk_bytes = 0;   // every chunk but the last has exactly this many, 1..kMaxPayload-4
+  std::uint32_t chunk_count = 0;   // ceil(total_bytes / chunk_bytes)
+  std::uint32_t document_crc = 0;  // crc32 of the whole document
+};
+/// kChunk: 4-byte index then the data (1..kMaxPayload-4 bytes).
+struct ChunkPayload {
+  std::uint32_t index = 0;
+  std::span<const std::uint8_t> data;
+};
+/// kAck, 16 bytes: chunks [0, contiguous) are all held; bit i of later says chunk
+/// contiguous + 1 + i is held as well (selective acknowledgement of the next 64).
+struct AckPayload {
+  std::uint32_t contiguous = 0;
+  std::uint32_t received = 0;  // chunks held in total
+  std::uint64_t later = 0;
+};
+/// kEnd, 4 bytes.
+struct EndPayload {
+  std::uint32_t document_crc = 0;
+};
+
+/// Controller errors, as sent in ResultPayload and StatusPayload.
+enum class LinkError : std::uint8_t {
+  kNone = 0,
+  kBusy = 1,              // too many sessions
+  kTooLarge = 2,          // document larger than the controller accepts
+  kBadBegin = 3,          // inconsistent BEGIN fields
+  kChecksumMismatch = 4,  // the reassembled document's CRC differs from BEGIN's
+  kInvalidDocument = 5,   // the document failed validation
+  kIncomplete = 6,        // END before every chunk arrived
+  kNoTrajectory = 7,      // EXECUTE with nothing accepted
+  kHold = 8,              // EXECUTE while in HOLD (ARM first)
+  kWatchdog = 9,          // heartbeats stopped while executing
+  kUnknownSession = 10,   // a message for a session the controller does not hold
+};
+const char* to_string(LinkError error);
+
+/// kResult: 12 bytes then a UTF-8 message of up to kMaxResultMessage bytes.
+inline constexpr std::size_t kMaxResultMessage = 256;
+struct ResultPayload {
+  bool accepted = false;
+  LinkError error = LinkError::kNone;
+  std::uint32_t document_crc = 0;  // of the reassembled document
+  std::uint32_t total_bytes = 0;
+  std::string message;
+};
+
+/// Controller states (docs/protocol.md, state machine).
+enum class ControllerState : std::uint8_t { kIdle = 0, kReady = 1, kExecuting = 2, kHold = 3 };
+const char* to_string(ControllerState state);
+
+/// kStatus, 20 bytes.
+struct StatusPayload {
+  ControllerState state = ControllerState::kIdle;
+  LinkError last_error = LinkError::kNone;
+  std::uint32_t document_crc = 0;  // of the accepted trajectory, 0 if none
+  std::uint32_t dropped = 0;       // datagrams dropped so far (all reasons)
+  double progress = 0.0;           // 0..1 of the accepted trajectory's duration
+};
+
+std::vector<std::uint8_t> encode(const BeginPayload& p);
+std::vector<std::uint8_t> encode(const ChunkPayload& p);
+std::vector<std::uint8_t> encode(const AckPayload& p);
+std::vector<std::uint8_t> encode(const EndPayload& p);
+std::vector<std::uint8_t> encode(const ResultPayload& p);  // message truncated to kMaxResultMessage
+std::vector<std::uint8_t> encode(const StatusPayload& p);
+
+/// Decoders: std::nullopt when the size or a field's value does not fit the type.
+std::optional<BeginPayload> decode_begin(std::span<const std::uint8_t> payload);
+std::optional<ChunkPayload> decode_chunk(std::span<const std::uint8_t> payload);
+std::optional<AckPayload> decode_ack(std::span<const std::uint8_t> payload);
+std::optional<EndPayload> decode_end(std::span<const std::uint8_t> payload);
+std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> payload);
+std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> payload);
+
+// ---- Little-endian primitives (used by setpoint.cpp too) ------------------------------
+void put_u16(std::vector<std::uint8_t>& out, std::uint16_t v);
+void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v);
+void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v);
+void put_f64(std::vector<std::uint8_t>& out, double v);  // IEEE 754 binary64
+std::uint16_t get_u16(std::span<const std::uint8_t> in, std::size_t at);  // pre: at + 2 <= size
+std::uint32_t get_u32(std::span<const std::uint8_t> in, std::size_t at);  // pre: at + 4 <= size
+std::uint64_t get_u64(std::span<const std::uint8_t> in, std::size_t at);  // pre: at + 8 <= size
+double get_f64(std::span<const std::uint8_t> in, std::size_t at);         // pre: at + 8 <= size
+
+}  // namespace aimpath::link

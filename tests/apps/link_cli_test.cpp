@@ -1,0 +1,202 @@
+// `aimpath send` and `aimpath listen` end to end on loopback: listen --once stores the
+// identical document; send's exit codes and one-line errors; the receiving side runs the
+// document checks again and refuses what they reject.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "aimpath/link/udp_socket.hpp"
+#include "aimpath/motion/timed_io.hpp"
+
+extern char** environ;
+
+namespace aimpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr auto kTimeout = std::chrono::seconds(60);  // a hung command is killed and fails
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// A port that was free a moment ago (the kernel picks it; the socket is then closed).
+std::uint16_t free_udp_port() {
+  link::UdpSocket probe(0, "127.0.0.1");
+  return probe.local_port();
+}
+
+// A straight timed pass at 0.05 m/s, 100 Hz, tool pointing down (-z), travel along +x.
+std::string timed_json(int samples, double approach_length = 1.0) {
+  motion::TimedTrajectory timed;
+  for (int k = 0; k < samples; ++k) {
+    motion::TimedSample s;
+    s.t = k / 100.0;
+    s.s = 0.05 * s.t;
+    s.p = Vec3(s.s, 0.0, -1.0);
+    s.v = Vec3(0.05, 0.0, 0.0);
+    s.a = Vec3(0.0, 0.0, -approach_length);
+    s.speed = 0.05;
+    timed.samples.push_back(s);
+  }
+  timed.length = timed.samples.back().s;
+  timed.tolerance = 0.001;
+  return motion::timed_to_json(timed);
+}
+
+class LinkCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("aimpath_link_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  struct Process {
+    pid_t pid = -1;
+    fs::path out, err;
+  };
+  // Starts the aimpath binary with args; stdout and stderr go to files named after tag.
+  Process start(const std::vector<std::string>& args, const std::string& tag) {
+    Process p{-1, dir_ / ("." + tag + ".stdout"), dir_ / ("." + tag + ".stderr")};
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, p.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, p.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    std::vector<std::string> storage{AIMPATH_CLI};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& s : storage) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&p.pid, AIMPATH_CLI, &actions, nullptr, argv.data(), environ) != 0) {
+      ADD_FAILURE() << "cannot start " << AIMPATH_CLI;
+      p.pid = -1;
+    }
+    posix_spawn_file_actions_destroy(&actions);
+    return p;
+  }
+  Outcome wait(const Process& p) {
+    Outcome result;
+    if (p.pid < 0) return result;
+    int status = 0;
+    const auto deadline = std::chrono::steady_clock::now() + kTimeout;
+    while (::waitpid(p.pid, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        ::kill(p.pid, SIGKILL);
+        ::waitpid(p.pid, &status, 0);
+        ADD_FAILURE() << "timed out";
+        return result;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    result.out = slurp(p.out);
+    result.err = slurp(p.err);
+    fs::remove(p.out);
+    fs::remove(p.err);
+    return result;
+  }
+  Outcome run(const std::vector<std::string>& args) { return wait(start(args, "run")); }
+
+  void expect_error(const Outcome& r, int code, const std::string& mention) {
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(r.err.rfind("aimpath: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << "expected '" << mention << "' in: " << r.err;
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(LinkCliTest, ListenOnceStoresTheIdenticalDocument) {
+  const std::string text = timed_json(2000);  // ~1 MB: hundreds of chunks
+  spit(path("timed.json"), text);
+  const std::string port = std::to_string(free_udp_port());
+  const Process listener =
+      start({"listen", "--port", port, "--bind", "127.0.0.1", "--once", "-o", path("got.json"), "--duration", "20"},
+            "listen");
+  // send retransmits BEGIN until the listener is up, so no start-up sleep is needed.
+  const Outcome sent = run({"send", path("timed.json"), "--to", "127.0.0.1:" + port, "--timeout", "10"});
+  EXPECT_EQ(sent.exit_code, 0) << sent.err;
+  EXPECT_NE(sent.err.find("accepted by 127.0.0.1:" + port), std::string::npos) << sent.err;
+  const Outcome listened = wait(listener);
+  EXPECT_EQ(listened.exit_code, 0) << listened.err;
+  EXPECT_NE(listened.err.find("accepted aimpath.timed/1, 2000 samples"), std::string::npos) << listened.err;
+  EXPECT_EQ(slurp(path("got.json")), text);
+}
+
+TEST_F(LinkCliTest, ReceivingSideRefusesWhatTheMotionChecksReject) {
+  // Structurally a timed document, but a is not a unit vector: only the motion parser,
+  // run again by the controller, sees it.
+  spit(path("bad_a.json"), timed_json(50, 2.0));
+  const std::string port = std::to_string(free_udp_port());
+  const Process listener = start(
+      {"listen", "--port", port, "--bind", "127.0.0.1", "--once", "-o", path("got.json"), "--duration", "1.5"},
+      "listen");
+  const Outcome sent = run({"send", path("bad_a.json"), "--to", "127.0.0.1:" + port, "--timeout", "5"});
+  expect_error(sent, 5, "rejected the trajectory");
+  const Outcome listened = wait(listener);
+  EXPECT_EQ(listened.exit_code, 5) << listened.err;
+  EXPECT_NE(listened.err.find("listen: rejected an upload"), std::string::npos) << listened.err;
+  EXPECT_FALSE(fs::exists(path("got.json")));
+}
+
+TEST_F(LinkCliTest, NobodyListeningIsExit5WithinTheTimeout) {
+  spit(path("timed.json"), timed_json(10));
+  const auto start_time = std::chrono::steady_clock::now();
+  const Outcome r = run({"send", path("timed.json"), "--to", "127.0.0.1:" + std::to_string(free_udp_port()),
+                         "--timeout", "0.3"});
+  expect_error(r, 5, "did not answer");
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, std::chrono::seconds(5));  // bounded, not a speed claim
+}
+
+TEST_F(LinkCliTest, BadInputsHaveTheirExitCodes) {
+  spit(path("traj.json"), "{\"format\": \"aimpath.trajectory/1\", \"points\": []}");
+  expect_error(run({"send", path("traj.json"), "--to", "127.0.0.1:9"}), 3, "format");
+  spit(path("broken.json"), "{\"format\": ");
+  expect_error(run({"send", path("broken.json"), "--to", "127.0.0.1:9"}), 3, "broken.json");
+  expect_error(run({"send", path("missing.json"), "--to", "127.0.0.1:9"}), 4, "missing.json");
+  spit(path("timed.json"), timed_json(3));
+  expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1"}), 2, "--to");
+  expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:70000"}), 2, "--to");
+  expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:9", "--timeout", "-1"}), 2, "--timeout");
+  expect_error(run({"listen", "--port", "70000"}), 2, "--port");
+}
+
+}  // namespace
+}  // namespace aimpath

@@ -1,0 +1,392 @@
+// The reference controller's protocol logic, driven without sockets and with explicit
+// time: uploads in any order, every rejection path, garbage, bounded sessions and memory,
+// and the watchdog with its re-arm.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <stdexcept>
+
+#include "aimpath/link/controller.hpp"
+#include "aimpath/link/crc32.hpp"
+
+namespace aimpath::link {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::vector<std::uint8_t> random_document(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint8_t> d(n);
+  for (auto& b : d) b = static_cast<std::uint8_t>(rng());
+  return d;
+}
+
+// Builds a sender's datagrams for one session and feeds them to a controller.
+struct Peer {
+  Peer(Controller& c, std::uint32_t id) : controller(c), session(id) {}
+  Controller& controller;
+  std::uint32_t session;
+  Endpoint from = loopback(40000);
+  std::uint32_t sequence = 0;
+  Clock::time_point now = Clock::time_point{} + 1h;
+  std::vector<Outgoing> out;
+
+  std::vector<std::uint8_t> datagram(MessageType type, const std::vector<std::uint8_t>& payload) {
+    return encode_datagram({type, session, ++sequence}, payload);
+  }
+  void feed(const std::vector<std::uint8_t>& d) { controller.handle(d, from, now, out); }
+  void send(MessageType type, const std::vector<std::uint8_t>& payload = {}) { feed(datagram(type, payload)); }
+  void begin(const std::vector<std::uint8_t>& doc, std::uint32_t chunk, std::uint32_t crc) {
+    send(MessageType::kBegin,
+         encode(BeginPayload{static_cast<std::uint32_t>(doc.size()), chunk,
+                             static_cast<std::uint32_t>((doc.size() + chunk - 1) / chunk), crc}));
+  }
+  void chunk(const std::vector<std::uint8_t>& doc, std::uint32_t chunk_bytes, std::uint32_t i) {
+    const std::size_t at = std::size_t{i} * chunk_bytes;
+    const std::size_t n = std::min<std::size_t>(chunk_bytes, doc.size() - at);
+    send(MessageType::kChunk, encode(ChunkPayload{i, std::span(doc).subspan(at, n)}));
+  }
+  // The last reply of type, decoded by parse_datagram; fails the test if none.
+  std::optional<Datagram> last(MessageType type) {
+    for (auto it = out.rbegin(); it != out.rend(); ++it) {
+      const auto r = parse_datagram(it->bytes);
+      if (r.datagram && r.datagram->header.type == type) return r.datagram;
+    }
+    return std::nullopt;
+  }
+  ResultPayload result() {
+    const auto d = last(MessageType::kResult);
+    EXPECT_TRUE(d);
+    return d ? *decode_result(d->payload) : ResultPayload{};
+  }
+  StatusPayload status() {
+    const auto d = last(MessageType::kStatus);
+    EXPECT_TRUE(d);
+    return d ? *decode_status(d->payload) : StatusPayload{};
+  }
+  void upload(const std::vector<std::uint8_t>& doc, std::uint32_t chunk_bytes) {
+    const std::uint32_t crc = crc32(doc);
+    begin(doc, chunk_bytes, crc);
+    const auto n = static_cast<std::uint32_t>((doc.size() + chunk_bytes - 1) / chunk_bytes);
+    for (std::uint32_t i = 0; i < n; ++i) chunk(doc, chunk_bytes, i);
+    send(MessageType::kEnd, encode(EndPayload{crc}));
+  }
+};
+
+TEST(LinkController, ChunksInAnyOrderReassembleTheIdenticalDocument) {
+  Controller c;
+  Peer p(c, 11);
+  const auto doc = random_document(5000, 1);
+  p.begin(doc, 1000, crc32(doc));
+  ASSERT_TRUE(p.last(MessageType::kAck));
+  for (std::uint32_t i : {4u, 2u, 0u, 3u, 1u}) p.chunk(doc, 1000, i);
+  c.flush(p.out);
+  const auto ack = decode_ack(p.last(MessageType::kAck)->payload);
+  EXPECT_EQ(ack->contiguous, 5u);
+  EXPECT_EQ(ack->received, 5u);
+  p.send(MessageType::kEnd, encode(EndPayload{crc32(doc)}));
+  const auto r = p.result();
+  EXPECT_TRUE(r.accepted) << r.message;
+  EXPECT_EQ(r.document_crc, crc32(doc));
+  EXPECT_EQ(c.accepted_document(), doc);
+  EXPECT_EQ(c.state(), ControllerState::kReady);
+  EXPECT_EQ(c.buffered_bytes(), 0u);  // released at the verdict
+  // A retransmitted END (the RESULT was lost) gets the same verdict, once counted.
+  p.send(MessageType::kEnd, encode(EndPayload{crc32(doc)}));
+  EXPECT_TRUE(p.result().accepted);
+  EXPECT_EQ(c.accepted_count(), 1u);
+}
+
+TEST(LinkController, SelectiveAckReportsHeldChunksBeyondAGap) {
+  Controller c;
+  Peer p(c, 12);
+  const auto doc = random_document(1000, 2);
+  p.begin(doc, 100, crc32(doc));
+  for (std::uint32_t i : {0u, 1u, 3u, 5u}) p.chunk(doc, 100, i);
+  c.flush(p.out);
+  const auto ack = decode_ack(p.last(MessageType::kAck)->payload);
+  EXPECT_EQ(ack->contiguous, 2u);
+  EXPECT_EQ(ack->received, 4u);
+  EXPECT_EQ(ack->later, 0b101u);  // bit 0 = chunk 3, bit 2 = chunk 5
+}
+
+TEST(LinkController, DuplicateAndStaleSequencesAreDroppedAndCounted) {
+  Controller c;
+  Peer p(c, 13);
+  const auto doc = random_document(300, 3);
+  p.begin(doc, 100, crc32(doc));
+  const auto d = p.datagram(MessageType::kChunk, encode(ChunkPayload{0, std::span(doc).first(100)}));
+  p.feed(d);
+  p.feed(d);  // the network duplicated it
+  EXPECT_EQ(c.counters().duplicate, 1u);
+  EXPECT_EQ(c.counters().chunks, 1u);
+  p.chunk(doc, 100, 0);  // the sender retransmitted it (new sequence)
+  EXPECT_EQ(c.counters().duplicate_chunks, 1u);
+  p.sequence = 200;
+  p.send(MessageType::kHeartbeat);
+  const auto old = encode_datagram({MessageType::kHeartbeat, 13, 100}, {});
+  p.feed(old);
+  EXPECT_EQ(c.counters().stale, 1u);
+}
+
+TEST(LinkController, EndBeforeEveryChunkIsRefused) {
+  Controller c;
+  Peer p(c, 14);
+  const auto doc = random_document(300, 4);
+  p.begin(doc, 100, crc32(doc));
+  p.chunk(doc, 100, 0);
+  p.chunk(doc, 100, 2);
+  p.send(MessageType::kEnd, encode(EndPayload{crc32(doc)}));
+  EXPECT_FALSE(p.result().accepted);
+  EXPECT_EQ(p.result().error, LinkError::kIncomplete);
+  EXPECT_TRUE(c.accepted_document().empty());
+  EXPECT_EQ(c.state(), ControllerState::kIdle);
+}
+
+TEST(LinkController, ChecksumMismatchIsRefused) {
+  Controller c;
+  Peer p(c, 15);
+  const auto doc = random_document(250, 5);
+  p.begin(doc, 100, crc32(doc) ^ 1u);  // the sender's claim differs from what arrives
+  for (std::uint32_t i = 0; i < 3; ++i) p.chunk(doc, 100, i);
+  p.send(MessageType::kEnd, encode(EndPayload{crc32(doc) ^ 1u}));
+  EXPECT_EQ(p.result().error, LinkError::kChecksumMismatch);
+  EXPECT_TRUE(c.accepted_document().empty());
+}
+
+TEST(LinkController, ValidatorRejectionIsReportedWithItsMessage) {
+  ControllerOptions o;
+  o.validate = [](std::span<const std::uint8_t>) -> DocumentInfo {
+    throw std::runtime_error("doc: samples[2].t: not strictly increasing");
+  };
+  Controller c(o);
+  Peer p(c, 16);
+  p.upload(random_document(500, 6), 200);
+  const auto r = p.result();
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.error, LinkError::kInvalidDocument);
+  EXPECT_EQ(r.message, "doc: samples[2].t: not strictly increasing");
+  EXPECT_EQ(c.state(), ControllerState::kIdle);
+  EXPECT_EQ(c.counters().uploads_rejected, 1u);
+}
+
+TEST(LinkController, GarbageNeverChangesStateAndIsCounted) {
+  Controller c;
+  Peer p(c, 17);
+  std::mt19937 rng(7);
+  constexpr int kGarbage = 5000;
+  for (int i = 0; i < kGarbage; ++i) {
+    std::vector<std::uint8_t> g(rng() % 200);
+    for (auto& b : g) b = static_cast<std::uint8_t>(rng());
+    if (i % 2 && g.size() >= 4) { g[0] = 'A'; g[1] = 'I'; g[2] = 'M'; g[3] = 'P'; }  // past the magic
+    p.feed(g);
+  }
+  // Valid datagrams that must not act: chunks of no session, the controller's own types,
+  // and an inconsistent BEGIN (answered with a refusal, nothing allocated).
+  const std::vector<std::uint8_t> data(10, 1);
+  p.session = 999;
+  p.send(MessageType::kChunk, encode(ChunkPayload{0, data}));
+  p.send(MessageType::kStatus, encode(StatusPayload{}));
+  p.send(MessageType::kBegin, encode(BeginPayload{100, 10, 3, 0}));
+  EXPECT_EQ(c.counters().datagrams, kGarbage + 3u);
+  EXPECT_EQ(c.counters().dropped(), kGarbage + 3u);
+  EXPECT_EQ(c.counters().unknown_session, 1u);
+  EXPECT_EQ(c.counters().wrong_direction, 1u);
+  EXPECT_EQ(c.state(), ControllerState::kIdle);
+  EXPECT_TRUE(c.accepted_document().empty());
+  EXPECT_EQ(c.buffered_bytes(), 0u);
+  EXPECT_EQ(p.result().error, LinkError::kBadBegin);
+}
+
+TEST(LinkController, SessionsAndMemoryAreBounded) {
+  ControllerOptions o;
+  o.max_sessions = 2;
+  o.max_document_bytes = 10'000;
+  o.session_idle = 1s;
+  Controller c(o);
+  Peer a(c, 1), b{c, 2}, d{c, 3};
+  const auto doc = random_document(10'000, 8);
+  a.begin(doc, 1000, crc32(doc));
+  b.begin(doc, 1000, crc32(doc));
+  d.begin(doc, 1000, crc32(doc));
+  EXPECT_EQ(c.session_count(), 2u);
+  EXPECT_EQ(d.result().error, LinkError::kBusy);
+  EXPECT_EQ(c.counters().busy, 1u);
+  EXPECT_LE(c.buffered_bytes(), 2 * o.max_document_bytes);
+  // Too large for the controller: refused before any allocation.
+  const auto big = random_document(10'001, 9);
+  Peer e(c, 1);
+  e.sequence = 100;
+  e.begin(big, 1000, crc32(big));
+  EXPECT_EQ(e.result().error, LinkError::kTooLarge);
+  // Idle sessions are freed; then a new one fits.
+  c.tick(a.now + 2s);
+  EXPECT_EQ(c.session_count(), 0u);
+  EXPECT_EQ(c.buffered_bytes(), 0u);
+  d.now += 2s;
+  d.upload(doc, 1000);
+  EXPECT_TRUE(d.result().accepted);
+  // A judged session gives way to a new one when the table is full; uploads in progress do not.
+  Peer f(c, 4), g(c, 5), h(c, 6);
+  f.now = g.now = h.now = d.now;
+  f.begin(doc, 1000, crc32(doc));
+  EXPECT_EQ(c.session_count(), 2u);  // d (judged) and f
+  g.begin(doc, 1000, crc32(doc));    // replaces d
+  EXPECT_TRUE(g.last(MessageType::kAck));
+  h.begin(doc, 1000, crc32(doc));    // f and g are mid-upload
+  EXPECT_EQ(h.result().error, LinkError::kBusy);
+  EXPECT_EQ(c.session_count(), 2u);
+}
+
+TEST(LinkController, WatchdogHoldsUntilExplicitReArm) {
+  ControllerOptions o;
+  o.watchdog = 50ms;
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0}; };
+  Controller c(o);
+  Peer p(c, 21);
+  p.send(MessageType::kExecute);
+  EXPECT_EQ(p.status().last_error, LinkError::kNoTrajectory);
+  p.upload(random_document(400, 10), 100);
+  ASSERT_TRUE(p.result().accepted);
+
+  const auto t0 = p.now;
+  p.send(MessageType::kExecute);
+  EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  // Heartbeats every 40 ms keep it running.
+  for (int i = 1; i <= 5; ++i) {
+    p.now = t0 + i * 40ms;
+    p.send(MessageType::kHeartbeat);
+    EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  }
+  EXPECT_NEAR(p.status().progress, 0.2 / 10.0, 1e-9);  // 200 ms of a 10 s trajectory
+  // Silence: 50 ms is still inside the limit, 51 ms trips it.
+  c.tick(t0 + 200ms + 50ms);
+  EXPECT_EQ(c.state(), ControllerState::kExecuting);
+  c.tick(t0 + 200ms + 51ms);
+  EXPECT_EQ(c.state(), ControllerState::kHold);
+  EXPECT_EQ(c.last_error(), LinkError::kWatchdog);
+  EXPECT_EQ(c.counters().watchdog_trips, 1u);
+  // HOLD ignores EXECUTE and heartbeats; only ARM leaves it.
+  p.now = t0 + 300ms;
+  p.send(MessageType::kHeartbeat);
+  p.send(MessageType::kExecute);
+  EXPECT_EQ(p.status().state, ControllerState::kHold);
+  EXPECT_EQ(p.status().last_error, LinkError::kHold);
+  p.send(MessageType::kArm);
+  EXPECT_EQ(p.status().state, ControllerState::kReady);
+  EXPECT_EQ(p.status().last_error, LinkError::kNone);
+  p.send(MessageType::kExecute);
+  EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  p.send(MessageType::kStop);
+  EXPECT_EQ(p.status().state, ControllerState::kReady);
+}
+
+TEST(LinkController, ExecutionFinishesAtTheDocumentsDuration) {
+  ControllerOptions o;
+  o.watchdog = 50ms;
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{0.1}; };
+  Controller c(o);
+  Peer p(c, 22);
+  p.upload(random_document(100, 11), 100);
+  const auto t0 = p.now;
+  p.send(MessageType::kExecute);
+  p.now = t0 + 40ms;
+  p.send(MessageType::kHeartbeat);
+  EXPECT_NEAR(p.status().progress, 0.4, 1e-9);
+  p.now = t0 + 80ms;
+  p.send(MessageType::kHeartbeat);
+  p.now = t0 + 120ms;
+  p.send(MessageType::kHeartbeat);
+  EXPECT_EQ(p.status().state, ControllerState::kReady);
+  EXPECT_EQ(p.status().progress, 1.0);
+}
+
+TEST(LinkController, SetpointStreamCountsGapsAndFeedsTheWatchdog) {
+  ControllerOptions o;
+  o.watchdog = 50ms;
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0}; };
+  Controller c(o);
+  Peer p(c, 23);
+  p.upload(random_document(100, 13), 100);
+  const auto t0 = p.now;
+  p.send(MessageType::kExecute);
+  // 1 kHz setpoints for 200 ms, with indices 50..59 lost and one sent twice out of order.
+  for (std::uint32_t k = 0; k < 200; ++k) {
+    p.now = t0 + std::chrono::milliseconds(k + 1);
+    if (k >= 50 && k < 60) continue;
+    Setpoint sp;
+    sp.index = k;
+    sp.t = k * 1e-3;
+    p.send(MessageType::kSetpoint, encode(sp));
+  }
+  Setpoint old;
+  old.index = 10;
+  p.send(MessageType::kSetpoint, encode(old));
+  EXPECT_EQ(c.counters().setpoints, 190u);
+  EXPECT_EQ(c.counters().setpoints_missed, 10u);
+  EXPECT_EQ(c.counters().setpoints_late, 1u);
+  EXPECT_EQ(c.last_setpoint()->index, 199u);
+  c.tick(t0 + 240ms);  // no HEARTBEAT at all, but the stream was alive until 200 ms
+  EXPECT_EQ(c.state(), ControllerState::kExecuting);
+  c.tick(t0 + 260ms);
+  EXPECT_EQ(c.state(), ControllerState::kHold);
+}
+
+// Stateful fuzz: uploads from many sessions whose datagrams are swapped, duplicated,
+// dropped and mutated with the CRC recomputed (so the mutation reaches the protocol logic,
+// past the CRC), interleaved with commands and idle time. Whatever happens, sessions and
+// memory stay within their bounds and an accepted document is exactly the one sent.
+TEST(LinkController, FuzzedValidDatagramsNeverBreakTheBoundsOrAcceptAForgery) {
+  std::mt19937 rng(4242);
+  const auto doc = random_document(3000, 12);
+  const std::uint32_t crc = crc32(doc);
+  ControllerOptions o;
+  o.max_sessions = 3;
+  o.max_document_bytes = 4000;
+  Controller c(o);
+  std::vector<Outgoing> out;
+  auto now = Clock::time_point{} + 1h;
+  auto mutate = [&](std::vector<std::uint8_t> d) {
+    const std::size_t at = 5 + rng() % (d.size() - 5);  // past magic and version
+    if (at < 20 || at >= 24) d[at] = static_cast<std::uint8_t>(rng());
+    std::vector<std::uint8_t> payload(d.begin() + 24, d.end());
+    if (!is_known_type(d[5])) return d;  // dropped as a bad type
+    return encode_datagram({static_cast<MessageType>(d[5]), get_u32(d, 8), get_u32(d, 12)}, payload);
+  };
+  constexpr int kEpisodes = 2000;  // ~20k datagrams, ~1.5 s under ASan
+  for (int e = 0; e < kEpisodes; ++e) {
+    Peer p(c, static_cast<std::uint32_t>(1 + rng() % 64));  // ids recur: old sessions get stale traffic
+    p.sequence = rng() % 1000;
+    std::vector<std::vector<std::uint8_t>> stream;
+    stream.push_back(p.datagram(MessageType::kBegin, encode(BeginPayload{3000, 500, 6, crc})));
+    for (std::uint32_t i = 0; i < 6; ++i)
+      stream.push_back(p.datagram(MessageType::kChunk, encode(ChunkPayload{i, std::span(doc).subspan(i * 500, 500)})));
+    stream.push_back(p.datagram(MessageType::kEnd, encode(EndPayload{crc})));
+    const MessageType commands[] = {MessageType::kExecute, MessageType::kHeartbeat, MessageType::kStop,
+                                    MessageType::kArm};
+    stream.push_back(p.datagram(commands[rng() % 4], {}));
+    for (std::size_t i = 0; i + 1 < stream.size(); ++i)
+      if (rng() % 10 == 0) std::swap(stream[i], stream[i + 1]);
+    for (const auto& d : stream) {
+      const int copies = rng() % 20 == 0 ? 0 : (rng() % 10 == 0 ? 2 : 1);
+      for (int k = 0; k < copies; ++k) {
+        c.handle(rng() % 8 == 0 ? mutate(d) : d, loopback(static_cast<std::uint16_t>(40000 + rng() % 3)), now, out);
+        now += std::chrono::microseconds(rng() % 3000);
+      }
+    }
+    c.flush(out);
+    c.tick(now);
+    out.clear();
+    ASSERT_LE(c.session_count(), o.max_sessions);
+    ASSERT_LE(c.buffered_bytes(), o.max_sessions * o.max_document_bytes);
+    if (!c.accepted_document().empty()) {
+      ASSERT_EQ(c.accepted_document(), doc);
+    }
+  }
+  EXPECT_GT(c.counters().dropped(), 0u);
+  EXPECT_GT(c.accepted_count(), 0u);  // the forgery check above was exercised
+  EXPECT_GT(c.counters().uploads_rejected, 0u);
+}
+
+}  // namespace
+}  // namespace aimpath::link
