@@ -2,7 +2,8 @@
 // sonar and by a dense mosaic, the seabed plane fitted, both scans meshed, and the meshes
 // compared with the analytic ground truth; then an operator aims the pan/tilt camera at
 // targets and the three trajectory modes (flat, transect, template) are planned, written
-// and checked against the exact geometry. Writes its files into --out.
+// and checked against the exact geometry; last, each path is smoothed, timed and solved
+// for the paper's arm (§6), and validated. Writes its files into --out.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,9 +12,13 @@
 #include <string>
 #include <system_error>
 
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/arm/motion_plan.hpp"
+#include "aimpath/arm/reach.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/mesh_io.hpp"
+#include "aimpath/motion/timed_io.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/trajectory_io.hpp"
 #include "aimpath/scene/sampling.hpp"
@@ -160,6 +165,41 @@ TruthCheck check_against_truth(const scene::Scene& truth, const path::Trajectory
   return c;
 }
 
+// The tool's speed along the path in the demo, m/s (a cleaning brush's pace).
+constexpr double kToolSpeed = 0.05;
+
+// §6 for one planned trajectory on the paper's arm at its default mount: reach of every
+// point, then smoothing, timing, IK and validation (slowing down where the limits ask).
+// Writes timed_<op>.json and, when the arm can do it, joints_<op>.json; returns the
+// summary's "motion" entry.
+nlohmann::json carry_to_the_arm(const fs::path& dir, const std::string& stem, const path::Trajectory& trajectory) {
+  const arm::ArmModel& model = arm::paper_arm();
+  arm::MotionRequest request;
+  request.timing.speed = kToolSpeed;
+  const arm::ReachReport reach = arm::check_reach(model, request.X_VB, trajectory);
+  const arm::MotionPlan motion = arm::plan_motion(trajectory, model, request);
+  std::vector<std::pair<std::string, std::string>> outputs = {
+      {(dir / ("timed_" + stem + ".json")).string(), motion::timed_to_json(motion.timed)}};
+  if (motion.ok())
+    outputs.emplace_back((dir / ("joints_" + stem + ".json")).string(),
+                         arm::joints_to_json(model, request.X_VB, motion.joints, motion.slow_down_factor,
+                                             motion.timed.timing.speed));
+  write_all(outputs);
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& [file, text] : outputs) files.push_back(fs::path(file).filename().string());
+  return {{"arm", "paper_5dof"},
+          {"reachable_points", reach.reachable},
+          {"points", reach.points.size()},
+          {"max_miss", reach.max_miss},
+          {"valid", motion.ok()},
+          {"problem", motion.ok() ? std::string() : motion.issue->message()},
+          {"speed", motion.timed.timing.speed},
+          {"slow_down_factor", motion.slow_down_factor},
+          {"duration", motion.timed.duration()},
+          {"samples", motion.timed.samples.size()},
+          {"files", files}};
+}
+
 // Plans every demo operation on the fitted plane / the mosaic's mesh, writes targets,
 // trajectory (JSON, CSV) and picture per operation, and returns the summary's "plans".
 nlohmann::json plan_operations(const fs::path& dir, const scene::Scene& truth,
@@ -204,7 +244,9 @@ nlohmann::json plan_operations(const fs::path& dir, const scene::Scene& truth,
                {(dir / ("traj_" + stem + ".csv")).string(), path::trajectory_to_csv(result.trajectory)},
                {(dir / ("traj_" + stem + ".svg")).string(), plan_svg(request, result, title)}});
 
+    nlohmann::json arm_motion = carry_to_the_arm(dir, stem, result.trajectory);
     plans.push_back({{"name", stem},
+                     {"motion", arm_motion},
                      {"mode", path::to_string(result.mode)},
                      {"what", op.what},
                      {"surface", result.on_mesh ? mesh_file : std::string("fitted plane")},
@@ -384,6 +426,23 @@ int run_demo(const DemoArgs& args) {
               << fixed(truth_check["angle_mean_deg"], 1) << " deg mean (max "
               << fixed(truth_check["angle_max_deg"], 1) << " deg) off the normal\n";
   }
+  for (const nlohmann::json& plan : summary["plans"]) {
+    const nlohmann::json& m = plan["motion"];
+    std::cout << "  arm, " << plan["name"].get<std::string>() << ": " << m["reachable_points"].get<std::size_t>()
+              << " of " << m["points"].get<std::size_t>() << " points in reach";
+    if (m["reachable_points"] != m["points"]) std::cout << " (misses by up to " << mm(m["max_miss"]) << ")";
+    if (m["valid"].get<bool>()) {
+      std::cout << "; valid: " << m["samples"].get<std::size_t>() << " samples, "
+                << fixed(m["duration"].get<double>(), 1) << " s at " << fixed(m["speed"].get<double>() * 1e3, 1)
+                << " mm/s";
+      if (m["slow_down_factor"].get<double>() < 1.0)
+        std::cout << " (slowed to " << fixed(100.0 * m["slow_down_factor"].get<double>(), 0)
+                  << " % for the joint limits)";
+      std::cout << " -> joints_" << plan["name"].get<std::string>() << ".json\n";
+    } else {
+      std::cout << "; NOT valid, nothing for the controller: " << m["problem"].get<std::string>() << "\n";
+    }
+  }
   std::cout << "  auto would choose " << auto_mode << " (" << auto_reason << ")\n";
   std::cout << "  summary.json\n" << std::flush;
   return kExitOk;
@@ -395,8 +454,9 @@ Command make_demo_command(CLI::App& parent) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* app = parent.add_subcommand(
       "demo", "Scan the built-in seabed scene (with a pipe), fit the plane, mesh both scans, aim "
-              "the camera at targets, plan the flat, transect and template paths, and compare "
-              "everything with the ground truth");
+              "the camera at targets, plan the flat, transect and template paths, compare "
+              "everything with the ground truth, and carry each path to the paper's 5-DOF arm "
+              "(smooth, time, IK, validate)");
   app->add_option("--out", args->out_dir, "Output directory (created if missing)")->capture_default_str();
   app->add_option("--seed", args->seed, "Seed of the scene's rough patch and of the scans' noise")
       ->capture_default_str();

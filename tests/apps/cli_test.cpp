@@ -350,6 +350,22 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
     EXPECT_TRUE(fs::exists(d / ("traj_" + mode + ".csv")));
     EXPECT_EQ(slurp(d / ("traj_" + mode + ".svg")).rfind("<?xml", 0), 0u);
   }
+  // §6 on the paper's arm: the pass in front of the pipe lies within the arm's reach and
+  // limits, so its joint motion is written; a plan the arm cannot do gets no joints file.
+  for (const auto& plan : summary.at("plans")) {
+    const auto& m = plan.at("motion");
+    const std::string name = plan.at("name");
+    const fs::path joints = d / ("joints_" + name + ".json");
+    EXPECT_TRUE(fs::exists(d / ("timed_" + name + ".json"))) << name;
+    EXPECT_EQ(fs::exists(joints), m.at("valid").get<bool>()) << name;
+    if (m.at("valid").get<bool>()) {
+      const auto j = nlohmann::json::parse(slurp(joints));
+      EXPECT_EQ(j.at("format"), "aimpath.joints/1");
+      EXPECT_EQ(j.at("samples").size(), m.at("samples").get<std::size_t>()) << name;
+    }
+  }
+  EXPECT_TRUE(summary.at("plans").at(0).at("motion").at("valid").get<bool>());
+
   // The same operation through the command, from the demo's files.
   const Outcome again = run({"plan", "--surface", (d / "mesh.ply").string(), "--targets",
                              (d / "targets_transect.json").string(), "--mode", "transect",
