@@ -121,9 +121,10 @@ Command make_listen_command(CLI::App& parent) {
   app->add_flag("--once", args->once, "Exit 0 after the first accepted trajectory");
   app->add_option("-o,--output", args->output_path, "Store each accepted document here (atomically)");
   app->add_option("--watchdog-ms", args->watchdog_ms,
-                  "Heartbeat timeout while executing, ms (then HOLD until re-armed)")
+                  "Heartbeat timeout while executing, ms (then HOLD until re-armed; at most 60000)")
       ->capture_default_str()
-      ->check(positive_finite());
+      ->check(positive_finite())
+      ->check(CLI::Range(1.0, 60000.0));
   app->add_option("--duration", args->duration_s, "Stop after this many seconds (default: run until stopped)")
       ->check(positive_finite());
   return Command{app, [args]() -> int { return run_listen(*args); }};

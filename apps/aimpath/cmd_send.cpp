@@ -69,9 +69,10 @@ Command make_send_command(CLI::App& parent) {
               "exit 0 only when it acknowledged the whole document, identical by checksum");
   app->add_option("document", args->document_path, "TIMED.json or JOINTS.json")->required();
   app->add_option("--to", args->to, "The controller, HOST:PORT")->required();
-  app->add_option("--timeout", args->timeout_s, "Give up after this many seconds")
+  app->add_option("--timeout", args->timeout_s, "Give up after this many seconds (at most 3600)")
       ->capture_default_str()
-      ->check(positive_finite());
+      ->check(positive_finite())
+      ->check(CLI::Range(0.0, 3600.0));
   return Command{app, [args]() -> int { return run_send(*args); }};
 }
 

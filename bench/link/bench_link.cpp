@@ -84,46 +84,38 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(retransmissions));
   }
 
-  // Setpoint stream: 1000 datagrams paced at 1 ms; the receiver counts valid ones in order.
-  link::UdpSocket rx(0, "127.0.0.1"), tx(0, "127.0.0.1");
-  std::atomic<int> received{0}, out_of_order{0};
-  std::atomic<bool> done{false};
-  std::thread receiver([&] {
-    std::vector<std::uint8_t> buffer(link::kMaxDatagram + 1);
-    std::int64_t last = -1;
-    const auto end = Clock::now() + std::chrono::seconds(5);
-    while (!done && Clock::now() < end) {
-      const auto got = rx.receive(buffer, std::chrono::milliseconds(2));
-      if (!got) continue;
-      const auto p = link::parse_datagram(std::span(buffer.data(), got->size));
-      if (!p.datagram) continue;
-      const auto s = link::decode_setpoint(p.datagram->payload);
-      if (!s) continue;
-      if (static_cast<std::int64_t>(s->index) <= last) ++out_of_order;
-      last = s->index;
-      ++received;
+  // Setpoint stream: 1000 setpoints paced at 1 ms from a ControllerClient to a serving
+  // controller; its counters give what arrived, what was skipped and what came late.
+  {
+    link::UdpSocket server_socket(0, "127.0.0.1");
+    link::Controller controller;
+    std::atomic<bool> stop{false};
+    std::thread server(
+        [&] { controller.serve(server_socket, std::chrono::seconds(30), [&] { return stop.load(); }); });
+    link::UdpSocket socket(0, "127.0.0.1");
+    link::ControllerClient client(socket, link::loopback(server_socket.local_port()));
+    constexpr int kSetpoints = 1000;
+    const auto start = Clock::now();
+    double worst_late_ms = 0.0;
+    for (int k = 0; k < kSetpoints; ++k) {
+      const auto due = start + std::chrono::microseconds(1000 * k);
+      std::this_thread::sleep_until(due);
+      worst_late_ms = std::max(worst_late_ms, ms(Clock::now() - due));
+      link::Setpoint sp;
+      sp.index = static_cast<std::uint32_t>(k);
+      sp.joint_count = 5;
+      sp.t = k * 1e-3;
+      client.send_setpoint(sp);
     }
-  });
-  constexpr int kSetpoints = 1000;
-  const auto start = Clock::now();
-  double worst_late_ms = 0.0;
-  for (int k = 0; k < kSetpoints; ++k) {
-    const auto due = start + std::chrono::microseconds(1000 * k);
-    std::this_thread::sleep_until(due);
-    worst_late_ms = std::max(worst_late_ms, ms(Clock::now() - due));
-    link::Setpoint sp;
-    sp.index = static_cast<std::uint32_t>(k);
-    sp.joint_count = 5;
-    sp.t = k * 1e-3;
-    tx.send_to(link::encode_datagram({link::MessageType::kSetpoint, 1, static_cast<std::uint32_t>(k + 1)},
-                                     link::encode(sp)),
-               link::loopback(rx.local_port()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    stop = true;
+    server.join();
+    const auto& k = controller.counters();
+    std::printf("setpoint stream at 1 kHz, %d setpoints: %llu received, %llu lost, %llu late, "
+                "worst send lateness %.3f ms\n",
+                kSetpoints, static_cast<unsigned long long>(k.setpoints),
+                static_cast<unsigned long long>(kSetpoints - k.setpoints),
+                static_cast<unsigned long long>(k.setpoints_late), worst_late_ms);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  done = true;
-  receiver.join();
-  std::printf("setpoint stream at 1 kHz for %d datagrams: %d received, %d lost, %d out of order, "
-              "worst send lateness %.3f ms\n",
-              kSetpoints, received.load(), kSetpoints - received.load(), out_of_order.load(), worst_late_ms);
   return 0;
 }

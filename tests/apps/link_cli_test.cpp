@@ -195,7 +195,9 @@ TEST_F(LinkCliTest, BadInputsHaveTheirExitCodes) {
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1"}), 2, "--to");
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:70000"}), 2, "--to");
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:9", "--timeout", "-1"}), 2, "--timeout");
+  expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:9", "--timeout", "1e30"}), 2, "--timeout");
   expect_error(run({"listen", "--port", "70000"}), 2, "--port");
+  expect_error(run({"listen", "--port", "0", "--watchdog-ms", "1e30"}), 2, "--watchdog-ms");
 }
 
 }  // namespace
