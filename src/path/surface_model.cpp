@@ -208,6 +208,7 @@ MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
 MeshSurface::MeshSurface(Prepared&& prepared)
     : mesh(std::move(prepared.mesh)),
       bvh(mesh),
+      vertical(mesh),
       topology(surface::build_topology(mesh)),
       surface_normals(std::move(prepared.surface_normals)),
       accuracy(std::move(prepared.accuracy)),
@@ -289,7 +290,7 @@ std::optional<raycast::Hit> vertical_hit(const MeshSurface& surface, double x, d
                     direction_z < 0 ? surface.bounds.max().z() + margin
                                     : surface.bounds.min().z() - margin);
   ray.direction = Vec3(0.0, 0.0, direction_z);
-  return surface.bvh.first_hit(ray);
+  return surface.vertical.first_hit(ray);  // equal to surface.bvh.first_hit(ray)
 }
 
 const std::vector<Vec3>& vertex_normals(const MeshSurface& surface, Orientation orientation) {

@@ -103,6 +103,38 @@ TEST(MeshSurface, TopmostAndBottommostOnAPipe) {
   EXPECT_FALSE(topmost_hit(*surface, NAN, 0.0));
 }
 
+// topmost_hit/bottommost_hit go through the vertical grid; the BVH gives the same hit for
+// the same ray, bit for bit, on a pipe lying on a seabed (two surfaces over the pipe).
+TEST(MeshSurface, VerticalHitsEqualTheBvhs) {
+  CylinderSpec c;
+  c.around = 48;
+  GridSpec g;
+  g.x0 = g.y0 = -1.2;
+  g.x1 = g.y1 = 1.2;
+  g.nx = g.ny = 30;
+  const auto surface = make_mesh_surface(testing::concatenate(
+      testing::grid_mesh(g, [](double x, double y) { return -0.5 + 0.05 * std::sin(3 * x + y); }),
+      testing::cylinder_mesh(c)));
+  const double above = surface->bounds.max().z() + 1.0 + surface->bounds.sizes().maxCoeff();
+  int hits = 0;
+  for (int i = 0; i <= 60; ++i) {
+    for (int j = 0; j <= 60; ++j) {
+      const double x = -1.2 + 0.04 * i, y = -1.2 + 0.04 * j;
+      raycast::Ray ray;
+      ray.origin = Vec3(x, y, above);
+      ray.direction = -Vec3::UnitZ();
+      const auto expected = surface->bvh.first_hit(ray);
+      const auto got = topmost_hit(*surface, x, y);
+      ASSERT_EQ(got.has_value(), expected.has_value()) << x << ", " << y;
+      if (!got) continue;
+      ++hits;
+      EXPECT_EQ(got->triangle, expected->triangle);
+      EXPECT_EQ(got->point, expected->point);
+    }
+  }
+  EXPECT_GT(hits, 1000);
+}
+
 TEST(MeshSurface, SmoothNormalInterpolatesVertexNormals) {
   CylinderSpec c;
   c.closed = false;

@@ -18,21 +18,9 @@ namespace aimpath::raycast {
 namespace {
 
 using testing::cube_mesh;
+using testing::expect_same;
 using testing::grid_mesh;
 using testing::random_soup;
-
-// The BVH and the reference run the same double arithmetic and break ties at equal t by
-// the lowest triangle index, so they must agree exactly — no tolerance needed.
-void expect_same(const std::optional<Hit>& a, const std::optional<Hit>& b,
-                 const std::string& where) {
-  ASSERT_EQ(a.has_value(), b.has_value()) << where;
-  if (!a) return;
-  EXPECT_EQ(a->triangle, b->triangle) << where;
-  EXPECT_EQ(a->t, b->t) << where;
-  EXPECT_EQ(a->u, b->u) << where;
-  EXPECT_EQ(a->v, b->v) << where;
-  EXPECT_EQ(a->point, b->point) << where;
-}
 
 Vec3 unit_vector(std::mt19937& rng) {
   std::normal_distribution<double> g;

@@ -3,11 +3,28 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
+#include <string>
+
+#include <gtest/gtest.h>
 
 #include "aimpath/core/types.hpp"
+#include "aimpath/raycast/ray.hpp"
 
 namespace aimpath::raycast::testing {
+
+// The BVH, the vertical grid and the reference run the same double arithmetic and break
+// ties at equal t by the lowest triangle index, so they must agree exactly — no tolerance.
+inline void expect_same(const std::optional<Hit>& a, const std::optional<Hit>& b, const std::string& where) {
+  ASSERT_EQ(a.has_value(), b.has_value()) << where;
+  if (!a) return;
+  EXPECT_EQ(a->triangle, b->triangle) << where;
+  EXPECT_EQ(a->t, b->t) << where;
+  EXPECT_EQ(a->u, b->u) << where;
+  EXPECT_EQ(a->v, b->v) << where;
+  EXPECT_EQ(a->point, b->point) << where;
+}
 
 /// Heightfield over an nx × ny grid of vertices at (i·spacing, j·spacing, height(i, j)),
 /// two triangles per cell (split along the diagonal (i,j)–(i+1,j+1)), counter-clockwise

@@ -11,6 +11,7 @@
 #include "aimpath/cloud/normals.hpp"
 #include "aimpath/core/types.hpp"
 #include "aimpath/raycast/bvh.hpp"
+#include "aimpath/raycast/vertical_grid.hpp"
 #include "aimpath/raycast/ray.hpp"
 #include "aimpath/surface/topology.hpp"
 
@@ -65,6 +66,7 @@ struct MeshSurface {
 
   TriangleMesh mesh;                 // p_V; faces CCW seen from the outward side
   raycast::Bvh bvh;                  // over mesh.faces (same face indices)
+  raycast::VerticalGrid vertical;    // the same faces, for vertical rays (topmost_hit)
   surface::MeshTopology topology;    // neighbour[f][e] across edge e of face f
   std::vector<Vec3> face_normals;    // unit, outward (sensor side), one per face
   std::vector<Vec3> surface_normals; // unit, outward, per vertex, at the tool's scale
