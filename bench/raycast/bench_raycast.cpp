@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "aimpath/raycast/bvh.hpp"
+#include "aimpath/raycast/vertical_grid.hpp"
 
 namespace {
 
@@ -170,6 +171,20 @@ int main(int argc, char** argv) {
   report("vertical rays, 1 thread", vertical.size(), run_single(*bvh, vertical, false, repeats));
   report("vertical rays, 1 thread, hint", vertical.size(),
          run_single(*bvh, vertical, true, repeats));
+
+  // The 2.5D structure of a seabed scan: a grid over (x, y) for vertical rays.
+  std::optional<aimpath::raycast::VerticalGrid> grid;
+  const Timing grid_build = best_of(repeats, [&] { grid.emplace(mesh); });
+  std::printf("%-44s %8.3f s CPU, %zu cells, %.1f MB\n", "vertical grid build (1 thread)", grid_build.cpu,
+              grid->num_cells(), grid->memory_bytes() / 1e6);
+  {
+    std::size_t hits = 0;
+    const double s = best_of(repeats, [&] {
+                       hits = 0;
+                       for (const Ray& ray : vertical) hits += grid->first_hit(ray).has_value();
+                     }).cpu;
+    report("vertical rays, 1 thread, vertical grid", vertical.size(), {s, hits});
+  }
 
   for (const auto* set : {&camera, &vertical}) {
     const char* name = set == &camera ? "camera" : "vertical";
