@@ -7,16 +7,16 @@
 
 #include "cli_common.hpp"
 
-// The commands, in the order `aimpath --help` lists them. Adding a command: one X(name)
+// The commands, in pipeline order, as `aimpath --help` lists them. Adding a command: one X(name)
 // here (its factory make_<name>_command lives in cmd_<name>.cpp) and its source file in
 // apps/aimpath/CMakeLists.txt.
 #define AIMPATH_COMMANDS(X) \
   X(plane)                  \
-  X(plan)                   \
   X(mesh)                   \
+  X(plan)                   \
+  X(reach)                  \
   X(smooth)                 \
   X(ik)                     \
-  X(reach)                  \
   X(send)                   \
   X(listen)                 \
   X(demo)
