@@ -162,4 +162,11 @@ void write_json_file(const std::string& path, const nlohmann::json& json) {
       path, [&](std::ostream& out) { out << json.dump(2) << '\n'; }, /*binary=*/false);
 }
 
+void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::vector<AtomicOutput> files;
+  for (const auto& [file, text] : outputs)
+    if (!file.empty()) files.push_back({file, [&text = text](std::ostream& out) { out << text; }});
+  write_files_atomic(files);
+}
+
 }  // namespace aimpath::cli

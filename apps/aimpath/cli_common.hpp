@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -79,6 +80,10 @@ nlohmann::json to_json(const Vec3& v);
 
 /// Writes json to out, pretty-printed (indent 2), followed by a newline.
 void print_json(std::ostream& out, const nlohmann::json& json);
+
+/// Writes every (file, text) or none (write_files_atomic), skipping empty file names: a
+/// failure leaves every existing file as it was. Throws IoError.
+void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 /// Writes json to path atomically (indent 2, trailing newline). Throws IoError.
 void write_json_file(const std::string& path, const nlohmann::json& json);

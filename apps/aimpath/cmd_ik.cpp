@@ -10,7 +10,6 @@
 
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/validation.hpp"
-#include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/motion/timed_io.hpp"
 #include "arm_options.hpp"
@@ -58,17 +57,7 @@ int run_ik(const IkArgs& args) {
   outputs.emplace_back(args.output_path,
                        arm::joints_to_json(model, X_VB, result.joints, result.factor, result.timed.timing.speed));
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, arm::joints_to_csv(result.joints));
-  std::vector<std::string> written;
-  try {
-    for (const auto& [file, text] : outputs) {
-      write_file_atomic(file, [&text = text](std::ostream& out) { out << text; });
-      written.push_back(file);
-    }
-  } catch (...) {
-    std::error_code ignored;
-    for (const auto& file : written) std::filesystem::remove(file, ignored);
-    throw;
-  }
+  write_all(outputs);  // all or nothing
   double max_p = 0, max_a = 0, max_r = 0;
   for (const auto& s : result.joints.samples) {
     max_p = std::max(max_p, s.position_error);

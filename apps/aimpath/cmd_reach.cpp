@@ -9,7 +9,6 @@
 
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/reach.hpp"
-#include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/path/trajectory_io.hpp"
 #include "arm_options.hpp"
@@ -37,17 +36,7 @@ int run_reach(const ReachArgs& args) {
   std::vector<std::pair<std::string, std::string>> outputs;
   if (!args.output_path.empty()) outputs.emplace_back(args.output_path, json);
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, arm::reach_to_csv(report));
-  std::vector<std::string> written;
-  try {
-    for (const auto& [file, text] : outputs) {
-      write_file_atomic(file, [&text = text](std::ostream& out) { out << text; });
-      written.push_back(file);
-    }
-  } catch (...) {
-    std::error_code ignored;
-    for (const auto& file : written) std::filesystem::remove(file, ignored);
-    throw;
-  }
+  write_all(outputs);  // all or nothing
   if (args.output_path.empty()) std::cout << json << std::flush;
   std::ostringstream summary;
   summary.precision(1);

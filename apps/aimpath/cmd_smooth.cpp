@@ -7,7 +7,6 @@
 #include <sstream>
 #include <string>
 
-#include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/motion/smooth.hpp"
 #include "aimpath/motion/timed_io.hpp"
@@ -49,17 +48,7 @@ int run_smooth(const SmoothArgs& args) {
   std::vector<std::pair<std::string, std::string>> outputs;
   outputs.emplace_back(args.output_path, motion::timed_to_json(timed));
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, motion::timed_to_csv(timed));
-  std::vector<std::string> written;
-  try {
-    for (const auto& [file, text] : outputs) {
-      write_file_atomic(file, [&text = text](std::ostream& out) { out << text; });
-      written.push_back(file);
-    }
-  } catch (...) {
-    std::error_code ignored;
-    for (const auto& file : written) std::filesystem::remove(file, ignored);
-    throw;
-  }
+  write_all(outputs);  // all or nothing
   std::ostringstream summary;
   summary.precision(3);
   summary << std::fixed << "smooth: " << document.trajectory.points.size() << " points ("

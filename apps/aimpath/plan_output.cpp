@@ -5,7 +5,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aimpath/core/atomic_file.hpp"
 #include "aimpath/path/trajectory_svg.hpp"
 
 namespace aimpath::cli {
@@ -94,13 +93,6 @@ std::string quality_summary(const path::PlanResult& result) {
       << " mm mean " << result.quality.mean_distance * 1e3 << " mm, angle to the normal max "
       << result.quality.max_angle_deg << " deg mean " << result.quality.mean_angle_deg << " deg";
   return out.str();
-}
-
-void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) {
-  std::vector<AtomicOutput> files;
-  for (const auto& [file, text] : outputs)
-    if (!file.empty()) files.push_back({file, [&text = text](std::ostream& out) { out << text; }});
-  write_files_atomic(files);
 }
 
 }  // namespace aimpath::cli

@@ -1,6 +1,5 @@
 // What `aimpath plan` and `aimpath demo` both do with a planner result: the TRAJ.json
-// document, the SVG picture, the one-line quality summary, and writing every output
-// file or none.
+// document, the SVG picture and the one-line quality summary.
 #pragma once
 
 #include <string>
@@ -36,9 +35,5 @@ std::string plan_svg(const path::PlanRequest& request, const path::PlanResult& r
 
 /// "quality: N points, distance to the mesh max … mm mean … mm, angle to the normal …".
 std::string quality_summary(const path::PlanResult& result);
-
-/// Writes every (file, text) or none (write_files_atomic), skipping empty file names: a
-/// failure leaves every existing file as it was.
-void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 }  // namespace aimpath::cli
