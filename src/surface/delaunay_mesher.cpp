@@ -14,6 +14,7 @@
 #include "aimpath/core/error.hpp"
 #include "aimpath/surface/mesh_ops.hpp"
 #include "aimpath/surface/topology.hpp"
+#include "hilbert_order.hpp"
 #include "mesh_detail.hpp"
 
 namespace aimpath::surface {
@@ -21,24 +22,13 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-// Per triangulation vertex: its input point, its height along the view axis (so 3D
-// lengths come from the vertex itself, not from a random access into the cloud) and its
-// index in the output mesh once a kept face uses it.
-struct VertexInfo {
-  std::uint32_t source = 0;
-  std::int32_t out = -1;
-  double z_P = 0.0;
-};
-
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<VertexInfo, Kernel>;
+// A triangulation vertex's info is its place in the Hilbert order: the index of its
+// height and source point in the sorted arrays (4 bytes per vertex, and lookups that
+// follow the triangulation's own memory order).
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, Kernel>;
 using FaceBase = CGAL::Triangulation_face_base_with_info_2<std::int32_t, Kernel>;  // kept face or -1
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
-
-Vec3 point_P(const Delaunay::Vertex_handle& v) {
-  const Kernel::Point_2& q = v->point();
-  return {q.x(), q.y(), v->info().z_P};
-}
 
 void check_options(const DelaunayMeshOptions& options) {
   detail::require_positive("--max-edge", options.max_edge);
@@ -66,46 +56,80 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   const Mat3 R_PV = Eigen::Quaterniond::FromTwoVectors(up_V, Vec3::UnitZ()).toRotationMatrix();
   const bool identity = up_V == Vec3::UnitZ();
 
-  std::vector<std::pair<Kernel::Point_2, VertexInfo>> projected;
-  projected.reserve(cloud.size());
+  // The finite points, inserted in Hilbert order. CGAL's range insertion sorts too, but
+  // through an index array into the points (a cache miss per comparison); a radix sort on
+  // the curve index is several times faster. Nothing but indices is copied: on a machine
+  // where first touching memory is slow, every megabyte not allocated counts.
+  std::vector<std::uint32_t> finite;
+  finite.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3& p_V = cloud.points[i];
-    if (!p_V.allFinite()) continue;
-    const Vec3 p_P = identity ? p_V : Vec3(R_PV * p_V);
-    projected.emplace_back(Kernel::Point_2(p_P.x(), p_P.y()), VertexInfo{static_cast<std::uint32_t>(i), -1, p_P.z()});
+    if (cloud.points[i].allFinite()) finite.push_back(static_cast<std::uint32_t>(i));
   }
-  stats.points_invalid = cloud.size() - projected.size();
-  if (projected.size() < 3) {
-    throw ProcessingError("delaunay meshing: " + std::to_string(projected.size()) + " finite points of " +
+  const std::size_t n_finite = finite.size();
+  stats.points_invalid = cloud.size() - n_finite;
+  if (n_finite < 3) {
+    throw ProcessingError("delaunay meshing: " + std::to_string(n_finite) + " finite points of " +
                           std::to_string(cloud.size()) + ", need at least 3");
   }
+  auto to_P = [&](std::uint32_t i) -> Vec3 { return identity ? cloud.points[i] : Vec3(R_PV * cloud.points[i]); };
+  std::vector<std::uint32_t> order = detail::hilbert_order(n_finite, [&](std::size_t k) {
+    const Vec3 p_P = to_P(finite[k]);
+    return std::pair(p_P.x(), p_P.y());
+  });
+  for (std::uint32_t& i : order) i = finite[i];  // place -> source point
+  finite = {};
 
-  // Range insertion: CGAL sorts the points along a Hilbert curve first.
-  Delaunay dt(projected.begin(), projected.end());
-  projected.clear();
-  projected.shrink_to_fit();
+  // Each point is located from the face of the one inserted before. Of points with the
+  // same projection the last one inserted is kept. A vertex's info is its place k in
+  // this order, which indexes its height and its source point. Every stride-th vertex is
+  // kept as a sample for the default max edge (insertion never removes a vertex, so the
+  // handles stay valid).
+  constexpr std::size_t kMaxSampleVertices = 10000;
+  const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
+  std::vector<Delaunay::Vertex_handle> samples;
+  samples.reserve(n_finite / sample_stride + 1);
+  std::vector<double> sorted_z(n_finite);
+  std::vector<std::uint32_t> sorted_source(n_finite);
+  Delaunay dt;
+  Delaunay::Face_handle hint;
+  constexpr std::size_t kPrefetch = 8;  // the source points are read in random order
+  for (std::uint32_t k = 0; k < n_finite; ++k) {
+    if (k + kPrefetch < n_finite) __builtin_prefetch(&cloud.points[order[k + kPrefetch]]);
+    const std::uint32_t source = order[k];
+    const Vec3 p_P = to_P(source);
+    sorted_z[k] = p_P.z();
+    sorted_source[k] = source;
+    const Delaunay::Vertex_handle v = dt.insert(Kernel::Point_2(p_P.x(), p_P.y()), hint);
+    v->info() = k;
+    hint = v->face();
+    if (k % sample_stride == 0) samples.push_back(v);
+  }
+  order = {};
   if (dt.dimension() < 2) {
-    throw ProcessingError("delaunay meshing: all " + std::to_string(stats.points_in - stats.points_invalid) +
+    throw ProcessingError("delaunay meshing: all " + std::to_string(n_finite) +
                           " points are collinear seen along the view direction");
   }
+  auto point_P = [&](const Delaunay::Vertex_handle& v) {
+    const Kernel::Point_2& q = v->point();
+    return Vec3(q.x(), q.y(), sorted_z[v->info()]);
+  };
 
   double max_edge = 0.0;
   if (options.max_edge) {
     max_edge = *options.max_edge;
   } else {
-    // Median over the edges of an evenly spread sample of faces: within a fraction of a
-    // percent of the full median, at a fraction of its cost.
-    constexpr std::size_t kMaxSamples = 200000;
-    const std::size_t stride = std::max<std::size_t>(1, dt.number_of_faces() / kMaxSamples);
+    // Median over the edges at an evenly spread sample of vertices (each edge is met from
+    // either end, as it is from either face): within a fraction of a percent of the full
+    // median, without a pass over every face.
     std::vector<double> length2;
-    length2.reserve(3 * (dt.number_of_faces() / stride + 1));
-    std::size_t i = 0;
-    for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh, ++i) {
-      if (i % stride) continue;
-      const Vec3 a = point_P(fh->vertex(0)), b = point_P(fh->vertex(1)), c = point_P(fh->vertex(2));
-      length2.push_back((b - a).squaredNorm());
-      length2.push_back((c - b).squaredNorm());
-      length2.push_back((a - c).squaredNorm());
+    length2.reserve(8 * samples.size());
+    for (const Delaunay::Vertex_handle& v : samples) {
+      const Vec3 p = point_P(v);
+      Delaunay::Vertex_circulator neighbour = dt.incident_vertices(v), done = neighbour;
+      if (neighbour == nullptr) continue;
+      do {
+        if (!dt.is_infinite(neighbour)) length2.push_back((point_P(neighbour) - p).squaredNorm());
+      } while (++neighbour != done);
     }
     auto mid = length2.begin() + static_cast<std::ptrdiff_t>(length2.size() / 2);
     std::nth_element(length2.begin(), mid, length2.end());
@@ -120,8 +144,11 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   TriangleMesh& mesh = result.mesh;
   mesh.faces.reserve(dt.number_of_faces());
   result.source_index.reserve(dt.number_of_vertices());
-  std::vector<Vec3> normals_P;
+  // Area-weighted vertex normals, summed in P (a rotation commutes with the sum), then
+  // normalized and turned to V in place.
+  std::vector<Vec3>& normals_P = mesh.vertex_normals;
   normals_P.reserve(dt.number_of_vertices());
+  std::vector<std::int32_t> out_index(n_finite, -1);  // output vertex by sorted place
   for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh) {
     fh->info() = -1;
     const Vec3 a = point_P(fh->vertex(0)), b = point_P(fh->vertex(1)), c = point_P(fh->vertex(2));
@@ -139,14 +166,13 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     fh->info() = static_cast<std::int32_t>(mesh.faces.size());
     Face face;
     for (int k = 0; k < 3; ++k) {
-      VertexInfo& info = fh->vertex(k)->info();
-      if (info.out < 0) {
-        info.out = static_cast<std::int32_t>(result.source_index.size());
-        result.source_index.push_back(info.source);
+      const std::uint32_t place = fh->vertex(k)->info();
+      if (out_index[place] < 0) {
+        out_index[place] = static_cast<std::int32_t>(result.source_index.size());
+        result.source_index.push_back(sorted_source[place]);
         normals_P.push_back(Vec3::Zero());
       }
-      face[k] = static_cast<std::uint32_t>(info.out);
-      // Area-weighted vertex normals, summed in P (a rotation commutes with the sum).
+      face[k] = static_cast<std::uint32_t>(out_index[place]);
       normals_P[face[k]] += normal_P;
     }
     mesh.faces.push_back(face);
@@ -164,8 +190,8 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
       for (int k = 0; k < 3; ++k) {
         const auto nb = fh->neighbor(k);
         if (!dt.is_infinite(nb) && nb->info() >= 0) continue;
-        border.push_back({static_cast<std::uint32_t>(fh->vertex(Delaunay::ccw(k))->info().out),
-                          static_cast<std::uint32_t>(fh->vertex(Delaunay::cw(k))->info().out)});
+        border.push_back({static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::ccw(k))->info()]),
+                          static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::cw(k))->info()])});
       }
     }
     stats.boundary_loops = count_edge_loops(border);
@@ -174,11 +200,8 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
 
   mesh.vertices.resize(result.source_index.size());
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) mesh.vertices[v] = cloud.points[result.source_index[v]];
-  mesh.vertex_normals.resize(normals_P.size());
   const Mat3 R_VP = R_PV.transpose();
-  for (std::size_t v = 0; v < normals_P.size(); ++v) {
-    mesh.vertex_normals[v] = identity ? normals_P[v].normalized() : Vec3(R_VP * normals_P[v].normalized());
-  }
+  for (Vec3& normal : mesh.vertex_normals) normal = identity ? normal.normalized() : Vec3(R_VP * normal.normalized());
 
   stats.triangles = mesh.faces.size();
   stats.points_used = mesh.vertices.size();

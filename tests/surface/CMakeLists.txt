@@ -7,4 +7,7 @@ aimpath_test(surface_tests
     organized_mesher_test.cpp
     delaunay_mesher_test.cpp
     mesher_test.cpp
+    hilbert_order_test.cpp
   DEPS aimpath::surface)
+# hilbert_order_test checks a private helper of the Delaunay mesher.
+target_include_directories(surface_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/surface)

@@ -1,0 +1,89 @@
+// The private Hilbert ordering used for Delaunay insertion, against the curve's defining
+// properties: it visits every cell of a 2^k × 2^k corner square in the first 4^k steps,
+// each step to an edge neighbour; and the ordering is a stable sort by that index.
+#include "hilbert_order.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <numeric>
+#include <random>
+
+namespace aimpath::surface::detail {
+namespace {
+
+TEST(HilbertOrder, CornerSquareIsAContinuousPath) {
+  constexpr std::uint32_t kSide = 256;  // the first 4^8 steps of the order-16 curve
+  std::vector<std::array<std::uint32_t, 2>> cell_at(kSide * kSide, {UINT32_MAX, UINT32_MAX});
+  for (std::uint32_t y = 0; y < kSide; ++y) {
+    for (std::uint32_t x = 0; x < kSide; ++x) {
+      const std::uint32_t d = hilbert_index(x, y);
+      ASSERT_LT(d, kSide * kSide) << "cell " << x << ", " << y;
+      ASSERT_EQ(cell_at[d][0], UINT32_MAX) << "index " << d << " visited twice";
+      cell_at[d] = {x, y};
+    }
+  }
+  EXPECT_EQ(cell_at[0], (std::array<std::uint32_t, 2>{0, 0}));
+  for (std::size_t d = 1; d < cell_at.size(); ++d) {
+    const long dx = std::labs(static_cast<long>(cell_at[d][0]) - static_cast<long>(cell_at[d - 1][0]));
+    const long dy = std::labs(static_cast<long>(cell_at[d][1]) - static_cast<long>(cell_at[d - 1][1]));
+    ASSERT_EQ(dx + dy, 1) << "step " << d;
+  }
+}
+
+TEST(HilbertOrder, WholeCurveStepsToNeighbours) {
+  // Across the full grid, sampled: consecutive indices d, d+1 are edge neighbours. The
+  // index is a bijection, so walk it by inverting on random 4×4 blocks' cells.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::uint32_t> coord(0, 65535);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::uint32_t x = coord(rng), y = coord(rng);
+    const std::uint32_t d = hilbert_index(x, y);
+    if (d == UINT32_MAX) continue;
+    // The successor is one of the four neighbours.
+    int found = 0;
+    const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& s : steps) {
+      const long nx = static_cast<long>(x) + s[0], ny = static_cast<long>(y) + s[1];
+      if (nx < 0 || ny < 0 || nx > 65535 || ny > 65535) continue;
+      found += hilbert_index(static_cast<std::uint32_t>(nx), static_cast<std::uint32_t>(ny)) == d + 1;
+    }
+    ASSERT_EQ(found, 1) << "cell " << x << ", " << y;
+  }
+}
+
+TEST(HilbertOrder, OrderIsAStableSortByIndex) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-3.0, 7.0);
+  std::vector<Vec3> points(20000);
+  for (Vec3& p : points) p = Vec3(u(rng), 0.25 * u(rng), u(rng));
+  points[17] = points[3];  // a duplicate keeps its input order
+  const std::vector<std::uint32_t> order = hilbert_order_xy(points);
+  ASSERT_EQ(order.size(), points.size());
+  std::vector<std::uint32_t> seen(order);
+  std::sort(seen.begin(), seen.end());
+  std::vector<std::uint32_t> all(points.size());
+  std::iota(all.begin(), all.end(), 0u);
+  ASSERT_EQ(seen, all);  // a permutation
+
+  // The reference: a stable sort by the curve index over the same bounding square.
+  double x0 = points[0].x(), x1 = x0, y0 = points[0].y(), y1 = y0;
+  for (const Vec3& p : points) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+  const double scale = 65535.0 / std::max(x1 - x0, y1 - y0);
+  auto key = [&](std::uint32_t i) {
+    return hilbert_index(static_cast<std::uint32_t>((points[i].x() - x0) * scale), static_cast<std::uint32_t>((points[i].y() - y0) * scale));
+  };
+  std::vector<std::uint32_t> reference = all;
+  std::stable_sort(reference.begin(), reference.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+  EXPECT_EQ(order, reference);
+}
+
+TEST(HilbertOrder, DegenerateInputs) {
+  EXPECT_TRUE(hilbert_order_xy({}).empty());
+  const std::vector<Vec3> same(5, Vec3(1, 2, 3));
+  EXPECT_EQ(hilbert_order_xy(same), (std::vector<std::uint32_t>{0, 1, 2, 3, 4}));
+}
+
+}  // namespace
+}  // namespace aimpath::surface::detail
