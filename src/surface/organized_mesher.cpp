@@ -42,17 +42,16 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
   // Range and its inverse per grid place (rays are rebuilt from them: less memory to
   // touch than storing unit rays); a point at the sensor origin has no ray.
   const std::size_t n = cloud.size();
-  std::vector<double> range(n, std::nan(""));
-  std::vector<double> inv_range(n, 0.0);
+  std::vector<double> range, inv_range;  // NaN and 0 where there is no point
+  range.reserve(n);
+  inv_range.reserve(n);
   std::size_t n_valid = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& p = cloud.points[i];
-    if (!p.allFinite()) continue;
-    const double r = (p - options.p_VS).norm();
-    if (!(r > 0.0)) continue;
-    range[i] = r;
-    inv_range[i] = 1.0 / r;
-    ++n_valid;
+  for (const Vec3& p : cloud.points) {
+    const double r = p.allFinite() ? (p - options.p_VS).norm() : 0.0;
+    const bool ok = r > 0.0;
+    range.push_back(ok ? r : std::nan(""));
+    inv_range.push_back(ok ? 1.0 / r : 0.0);
+    n_valid += ok;
   }
   stats.points_invalid = n - n_valid;
   if (n_valid < 3) {
@@ -63,13 +62,22 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
   const double k2 = options.discontinuity_k * options.discontinuity_k;
   const bool limit_edge = options.max_edge.has_value();
   const double max2 = limit_edge ? *options.max_edge * *options.max_edge : 0.0;
-  auto edge_ok = [&](std::size_t a, std::size_t b) {
-    // Squared both sides; |u_a − u_b| = 2 sin(θ/2) ≈ θ spares an acos per edge.
+  const bool sensor_at_origin = options.p_VS.isZero();
+  auto no_step = [&](std::size_t a, std::size_t b) {
+    // Squared both sides; the chord between the unit rays, |u_a − u_b| = 2 sin(θ/2) ≈ θ,
+    // spares an acos per edge, and |u_a − u_b|² = 2 (1 − u_a·u_b) spares forming them.
     const double dr = range[a] - range[b];
     const double r = std::min(range[a], range[b]);
-    const Vec3 chord = (cloud.points[a] - options.p_VS) * inv_range[a] - (cloud.points[b] - options.p_VS) * inv_range[b];
-    if (dr * dr > k2 * r * r * chord.squaredNorm()) return false;
-    return !limit_edge || (cloud.points[a] - cloud.points[b]).squaredNorm() <= max2;
+    const double cos_angle = sensor_at_origin ? cloud.points[a].dot(cloud.points[b]) * inv_range[a] * inv_range[b]
+                                              : (cloud.points[a] - options.p_VS).dot(cloud.points[b] - options.p_VS) * inv_range[a] * inv_range[b];
+    return !(dr * dr > k2 * r * r * 2.0 * std::max(0.0, 1.0 - cos_angle));
+  };
+  auto edge_ok = [&](std::size_t a, std::size_t b) {
+    return no_step(a, b) && (!limit_edge || (cloud.points[a] - cloud.points[b]).squaredNorm() <= max2);
+  };
+  // The same for a cell's diagonal, whose squared length is known.
+  auto diagonal_ok = [&](std::size_t a, std::size_t b, double length2) {
+    return no_step(a, b) && (!limit_edge || length2 <= max2);
   };
   auto valid = [&](std::size_t i) { return !std::isnan(range[i]); };
 
@@ -107,9 +115,10 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
       return false;
     }
     // Grid order says nothing about which side the sensor is on: wind each face by it.
-    const Vec3 to_sensor = options.p_VS - (pa + pb + pc) / 3.0;
+    // Every point of the face's plane gives the same side (n·(S − x) does not depend on
+    // x in the plane): a corner will do for the centroid.
     Face face;
-    if (normal.dot(to_sensor) >= 0.0) {
+    if (normal.dot(options.p_VS - pa) >= 0.0) {
       face = {out(a), out(b), out(c)};
     } else {
       face = {out(a), out(c), out(b)};
@@ -131,14 +140,21 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
     }
   }
 
-  // Per cell, which of its sides a kept face covers (a border edge is a covered side
-  // whose neighbouring cell does not cover it) and its diagonal when only one face has it.
+  // Per cell, which of its sides a kept face covers. A side is a border edge when exactly
+  // one of the two cells on it covers it (the grid's outer sides have one cell), and a
+  // cell's diagonal when only one face has it. Border edges are found as the cells are
+  // made, from the coverage of the cell to the left and of the row above.
   enum : std::uint8_t { kTop = 1, kBottom = 2, kLeft = 4, kRight = 8 };
   const std::size_t cw = w - 1;
-  std::vector<std::uint8_t> covered(cw * (h - 1), 0);
+  const bool want_border = options.compute_boundary_loops;
+  std::vector<std::uint8_t> row_above(cw, 0), this_row(cw, 0);
   std::vector<std::array<std::uint32_t, 2>> border;  // grid indices until renumbered
+  auto add_border = [&](std::size_t a, std::size_t b) {
+    border.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)});
+  };
 
   for (std::size_t row = 0; row + 1 < h; ++row) {
+    std::uint8_t left_cell = 0;
     for (std::size_t col = 0; col + 1 < w; ++col) {
       const std::size_t i00 = row * w + col;
       const std::size_t i01 = i00 + 1;
@@ -146,48 +162,58 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
       const std::size_t i11 = i10 + 1;
       const bool v00 = valid(i00), v01 = valid(i01), v10 = valid(i10), v11 = valid(i11);
       const int n_corners = v00 + v01 + v10 + v11;
-      if (n_corners < 3) continue;
-      const bool top = right_ok[i00], bottom = right_ok[i10], left = down_ok[i00], right = down_ok[i01];
-      std::uint8_t& cell = covered[row * cw + col];
-      std::size_t da = 0, db = 0;  // the cell's diagonal
-      int diagonal_faces = 0;
-      auto cover = [&](std::uint8_t sides) {
-        cell |= sides;
-        ++diagonal_faces;
-      };
-      if (n_corners == 3) {
-        if (!v00) {
-          da = i01, db = i10;
-          if (try_face(i01, i10, i11, bottom && right && edge_ok(i01, i10))) cover(kBottom | kRight);
-        } else if (!v01) {
-          da = i00, db = i11;
-          if (try_face(i00, i10, i11, left && bottom && edge_ok(i00, i11))) cover(kLeft | kBottom);
-        } else if (!v10) {
-          da = i00, db = i11;
-          if (try_face(i00, i11, i01, top && right && edge_ok(i00, i11))) cover(kTop | kRight);
+      std::uint8_t cell = 0;
+      if (n_corners >= 3) {
+        const bool top = right_ok[i00], bottom = right_ok[i10], left = down_ok[i00], right = down_ok[i01];
+        std::size_t da = 0, db = 0;  // the cell's diagonal
+        int diagonal_faces = 0;
+        auto cover = [&](std::uint8_t sides) {
+          cell |= sides;
+          ++diagonal_faces;
+        };
+        if (n_corners == 3) {
+          if (!v00) {
+            da = i01, db = i10;
+            if (try_face(i01, i10, i11, bottom && right && edge_ok(i01, i10))) cover(kBottom | kRight);
+          } else if (!v01) {
+            da = i00, db = i11;
+            if (try_face(i00, i10, i11, left && bottom && edge_ok(i00, i11))) cover(kLeft | kBottom);
+          } else if (!v10) {
+            da = i00, db = i11;
+            if (try_face(i00, i11, i01, top && right && edge_ok(i00, i11))) cover(kTop | kRight);
+          } else {
+            da = i01, db = i10;
+            if (try_face(i00, i10, i01, top && left && edge_ok(i01, i10))) cover(kTop | kLeft);
+          }
         } else {
-          da = i01, db = i10;
-          if (try_face(i00, i10, i01, top && left && edge_ok(i01, i10))) cover(kTop | kLeft);
+          // The shorter diagonal gives the better-shaped pair (and follows a ridge or a
+          // trough instead of cutting across it).
+          const double d0 = (cloud.points[i00] - cloud.points[i11]).squaredNorm();
+          const double d1 = (cloud.points[i01] - cloud.points[i10]).squaredNorm();
+          if (d0 <= d1) {
+            da = i00, db = i11;
+            const bool diagonal = diagonal_ok(i00, i11, d0);
+            if (try_face(i00, i10, i11, left && bottom && diagonal)) cover(kLeft | kBottom);
+            if (try_face(i00, i11, i01, right && top && diagonal)) cover(kRight | kTop);
+          } else {
+            da = i01, db = i10;
+            const bool diagonal = diagonal_ok(i01, i10, d1);
+            if (try_face(i00, i10, i01, left && top && diagonal)) cover(kLeft | kTop);
+            if (try_face(i01, i10, i11, bottom && right && diagonal)) cover(kBottom | kRight);
+          }
         }
-      } else {
-        // The shorter diagonal gives the better-shaped pair (and follows a ridge or a
-        // trough instead of cutting across it).
-        const double d0 = (cloud.points[i00] - cloud.points[i11]).squaredNorm();
-        const double d1 = (cloud.points[i01] - cloud.points[i10]).squaredNorm();
-        if (d0 <= d1) {
-          da = i00, db = i11;
-          const bool diagonal = edge_ok(i00, i11);
-          if (try_face(i00, i10, i11, left && bottom && diagonal)) cover(kLeft | kBottom);
-          if (try_face(i00, i11, i01, right && top && diagonal)) cover(kRight | kTop);
-        } else {
-          da = i01, db = i10;
-          const bool diagonal = edge_ok(i01, i10);
-          if (try_face(i00, i10, i01, left && top && diagonal)) cover(kLeft | kTop);
-          if (try_face(i01, i10, i11, bottom && right && diagonal)) cover(kBottom | kRight);
-        }
+        if (want_border && diagonal_faces == 1) add_border(da, db);
       }
-      if (diagonal_faces == 1) border.push_back({static_cast<std::uint32_t>(da), static_cast<std::uint32_t>(db)});
+      if (want_border) {
+        if (bool(cell & kTop) != bool(row_above[col] & kBottom)) add_border(i00, i01);
+        if (bool(cell & kLeft) != bool(left_cell & kRight)) add_border(i00, i10);
+        if (col + 2 == w && (cell & kRight)) add_border(i01, i11);
+        if (row + 2 == h && (cell & kBottom)) add_border(i10, i11);
+      }
+      this_row[col] = cell;
+      left_cell = cell;
     }
+    std::swap(row_above, this_row);
   }
   if (mesh.faces.empty()) {
     throw ProcessingError("organized meshing: no triangle survives (" + std::to_string(n_valid) +
@@ -201,19 +227,7 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
   stats.triangles = mesh.faces.size();
   stats.points_used = mesh.vertices.size();
   stats.points_dropped = stats.points_in - stats.points_used;
-  if (options.compute_boundary_loops) {
-    for (std::size_t row = 0; row + 1 < h; ++row) {
-      for (std::size_t col = 0; col + 1 < w; ++col) {
-        const std::uint8_t cell = covered[row * cw + col];
-        if (!cell) continue;
-        const auto i00 = static_cast<std::uint32_t>(row * w + col);
-        const auto i01 = i00 + 1, i10 = static_cast<std::uint32_t>(i00 + w), i11 = i10 + 1;
-        if ((cell & kTop) && !(row > 0 && (covered[(row - 1) * cw + col] & kBottom))) border.push_back({i00, i01});
-        if ((cell & kBottom) && !(row + 2 < h && (covered[(row + 1) * cw + col] & kTop))) border.push_back({i10, i11});
-        if ((cell & kLeft) && !(col > 0 && (covered[row * cw + col - 1] & kRight))) border.push_back({i00, i10});
-        if ((cell & kRight) && !(col + 2 < w && (covered[row * cw + col + 1] & kLeft))) border.push_back({i01, i11});
-      }
-    }
+  if (want_border) {
     for (auto& edge : border) edge = {static_cast<std::uint32_t>(out_index[edge[0]]), static_cast<std::uint32_t>(out_index[edge[1]])};
     stats.boundary_loops = count_edge_loops(border);
   }
