@@ -5,11 +5,13 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <random>
+#include <ranges>
 #include <string>
 #include <thread>
 
@@ -22,6 +24,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kTukey = 4.685;         // 95 % efficiency at Gaussian noise
 constexpr double kMadToSigma = 1.4826;   // median |e| of N(0, σ) is σ / 1.4826
 constexpr int kRobustIterations = 3;
+// A reweighting step that turns the normal by less than this (radians) and changes the
+// scale by less than this fraction ends the iterations early.
+constexpr double kConvergedTurn = 1e-3;
+constexpr double kConvergedScale = 0.02;
 constexpr int kQuadraticIterations = 2;
 // Predicted RMS approach error = kAngleFactor · σ / (r² √ρ) for the Epanechnikov weight
 // (see the header; from the weighted least-squares slope variance over a uniform disc).
@@ -32,21 +38,43 @@ constexpr int kPilotRounds = 4;
 // neighbourhood is wider): a fit far wider than the tool is not the surface under it.
 constexpr double kCapFactor = 4.0;
 constexpr std::size_t kChunk = 1024;
+// Seeds: one per sub-cube of edge r / kSeedsPerRadius; a point blends the seeds within
+// kBlendRadius · r (about 7 on a surface sampled finely) when it has kMinBlendSeeds.
+constexpr int kSeedsPerRadius = 2;
+constexpr double kBlendRadius = 0.75;
+constexpr std::size_t kMinBlendSeeds = 3;
+// Seeds that disagree by more than this are not blended (an edge, or noise too large for
+// the radius): well below any crease, well above the fits' own scatter at the radius.
+constexpr double kBlendAgreementDeg = 5.0;
 // Nearest neighbours whose distances to a candidate plane decide an edge point's side.
 constexpr std::size_t kSideProbe = 8;
 // Tukey-weighted residuals of N(0, σ) have RMS 0.910 σ (numerical integral at 4.685):
 // the noise estimate is divided by it.
 constexpr double kTukeyRms = 0.910;  // points per work item between the threads
 
+// A plane fit at a point. The default constructor leaves it uninitialized, so that the
+// per-point array of fits is first touched by the threads that fill it (on a machine
+// where a page fault is dear, a serial zero-fill of 80 MB costs more than the fits);
+// none() is the fit that failed.
 struct Fit {
-  Vec3 normal = Vec3::UnitZ();
-  Vec3 centroid = Vec3::Zero();
-  Vec3 e1 = Vec3::UnitX(), e2 = Vec3::UnitY();
-  double noise = 0.0;
-  double angle_sigma = 0.0;
-  double position_sigma = 0.0;  // of the plane at the query's projection
-  std::uint32_t used = 0;
-  bool ok = false;
+  Vec3 normal;
+  Vec3 centroid;
+  double noise;
+  double angle_sigma;
+  double position_sigma;  // of the plane at the query's projection
+  std::uint32_t used;
+  bool ok;
+
+  Fit() {}  // NOLINT: deliberately uninitialized (above)
+  static Fit none() {
+    Fit f;
+    f.normal = Vec3::UnitZ();
+    f.centroid = Vec3::Zero();
+    f.noise = f.angle_sigma = f.position_sigma = 0.0;
+    f.used = 0;
+    f.ok = false;
+    return f;
+  }
 };
 
 // Scratch per thread: the neighbourhood and its weights.
@@ -61,37 +89,72 @@ struct Work {
 
 // A uniform grid of cubes of edge `cell` over the finite points, for the radius queries of
 // the main passes (radius <= cell): a query reads the 3 × 3 columns of 3 cells around it,
-// contiguous in memory, with no tree descent and no sorting. Cell keys pack 21 bits per
-// axis; a cloud wider than 2^21 cells falls back to the KD-tree (usable() false).
+// contiguous in memory, with no tree descent. Where the box holds at most a few cells per
+// point (a scan, whatever its shape, at the tool's radius) the cells are a dense array,
+// filled by a counting sort, and a column is one offset; otherwise the occupied cells are
+// sorted keys found by binary search. Keys pack 21 bits per axis; a cloud wider than 2^21
+// cells falls back to the KD-tree (usable() false).
 class Grid {
  public:
-  Grid(const std::vector<Vec3>& points, double cell) : inv_(1.0 / cell) {
+  /// Over every finite point, or only those listed in subset (finite cloud indices).
+  Grid(const std::vector<Vec3>& points, double cell, const std::vector<std::uint32_t>* subset = nullptr)
+      : inv_(1.0 / cell) {
     Eigen::AlignedBox3d box;
     box.setEmpty();
     for (const Vec3& p : points) {
       if (p.allFinite()) box.extend(p);
     }
     if (box.isEmpty()) return;
-    origin_ = box.min() - Vec3::Constant(cell);  // one empty cell of margin
-    const Vec3 cells = (box.max() - origin_) * inv_ + Vec3::Constant(2.0);
+    // A margin of 1.5 cells: every point's cell and its neighbours are inside the grid
+    // whatever the rounding of (p − origin) / cell.
+    origin_ = box.min() - Vec3::Constant(1.5 * cell);
+    const Vec3 cells = ((box.max() - origin_) * inv_).array().floor() + 2.0;
     if (!(cells.maxCoeff() < static_cast<double>(kAxis - 1))) return;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
-    keyed.reserve(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (points[i].allFinite()) keyed.emplace_back(key_of(points[i]), static_cast<std::uint32_t>(i));
-    }
-    std::sort(keyed.begin(), keyed.end());
-    order_.reserve(keyed.size());
-    sorted_.reserve(keyed.size());
-    for (std::size_t k = 0; k < keyed.size(); ++k) {
-      if (k == 0 || keyed[k].first != keyed[k - 1].first) {
-        keys_.push_back(keyed[k].first);
-        start_.push_back(static_cast<std::uint32_t>(k));
+    ny_ = static_cast<std::int64_t>(cells.y());
+    nz_ = static_cast<std::int64_t>(cells.z());
+    std::vector<std::uint32_t> members;  // the cloud indices gridded
+    if (subset != nullptr) {
+      members = *subset;
+    } else {
+      members.reserve(points.size());
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (points[i].allFinite()) members.push_back(static_cast<std::uint32_t>(i));
       }
-      order_.push_back(keyed[k].second);
-      sorted_.push_back(points[keyed[k].second]);
     }
-    start_.push_back(static_cast<std::uint32_t>(keyed.size()));
+    const double n_cells = cells.x() * cells.y() * cells.z();
+    dense_ = n_cells <= kDenseCellsPerPoint * static_cast<double>(members.size()) + 1024.0;
+    if (dense_) {
+      // Counting sort by cell; within a cell the cloud order stays.
+      std::vector<std::uint32_t> cell_of(members.size());
+      start_.assign(static_cast<std::size_t>(n_cells) + 1, 0);
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        cell_of[k] = static_cast<std::uint32_t>(linear(cell_coords(points[members[k]])));
+        ++start_[cell_of[k] + 1];
+      }
+      for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+      std::vector<std::uint32_t> cursor(start_.begin(), start_.end() - 1);
+      order_.resize(members.size());
+      for (std::size_t k = 0; k < members.size(); ++k) order_[cursor[cell_of[k]]++] = members[k];
+    } else {
+      std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+      keyed.reserve(members.size());
+      for (std::uint32_t i : members) {
+        const auto c = cell_coords(points[i]);
+        keyed.emplace_back(pack(c[0], c[1], c[2]), i);
+      }
+      std::sort(keyed.begin(), keyed.end());
+      order_.reserve(keyed.size());
+      for (std::size_t k = 0; k < keyed.size(); ++k) {
+        if (k == 0 || keyed[k].first != keyed[k - 1].first) {
+          keys_.push_back(keyed[k].first);
+          start_.push_back(static_cast<std::uint32_t>(k));
+        }
+        order_.push_back(keyed[k].second);
+      }
+      start_.push_back(static_cast<std::uint32_t>(keyed.size()));
+    }
+    sorted_.resize(order_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k) sorted_[k] = points[order_[k]];
     usable_ = true;
   }
 
@@ -101,44 +164,79 @@ class Grid {
   void radius(const Vec3& q, double r, std::vector<Neighbour>& out) const {
     out.clear();
     const double r_sq = r * r;
-    const Eigen::Vector3d c = ((q - origin_) * inv_).array().floor();
-    const std::int64_t cx = static_cast<std::int64_t>(c.x()), cy = static_cast<std::int64_t>(c.y()),
-                       cz = static_cast<std::int64_t>(c.z());
+    const auto [cx, cy, cz] = cell_coords(q);
+    const auto scan = [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t j = begin; j < end; ++j) {
+        const double d_sq = (sorted_[j] - q).squaredNorm();
+        if (d_sq <= r_sq) out.push_back({order_[j], d_sq});
+      }
+    };
     for (std::int64_t x = cx - 1; x <= cx + 1; ++x) {
-      for (std::int64_t y = cy - 1; y <= cy + 1; ++y) {
-        // the column's three cells are consecutive keys
-        const std::uint64_t lo = pack(x, y, cz - 1), hi = pack(x, y, cz + 1);
-        auto it = std::lower_bound(keys_.begin(), keys_.end(), lo);
-        for (; it != keys_.end() && *it <= hi; ++it) {
-          const std::size_t k = static_cast<std::size_t>(it - keys_.begin());
-          for (std::uint32_t j = start_[k]; j < start_[k + 1]; ++j) {
-            const double d_sq = (sorted_[j] - q).squaredNorm();
-            if (d_sq <= r_sq) out.push_back({order_[j], d_sq});
-          }
+      if (dense_) {
+        // each column's three cells are consecutive
+        for (std::int64_t y = cy - 1; y <= cy + 1; ++y) {
+          const auto c = static_cast<std::size_t>(linear({x, y, cz - 1}));
+          scan(start_[c], start_[c + 3]);
         }
+        continue;
+      }
+      // The keys of the columns (x, cy − 1 … cy + 1) are one run, sorted by y then z: one
+      // search, then a scan that skips the cells outside z's three (few on a 2.5D scan).
+      const auto z_lo = static_cast<std::uint64_t>(cz - 1), z_hi = static_cast<std::uint64_t>(cz + 1);
+      const std::uint64_t lo = pack(x, cy - 1, cz - 1), hi = pack(x, cy + 1, cz + 1);
+      auto it = std::lower_bound(keys_.begin(), keys_.end(), lo);
+      for (; it != keys_.end() && *it <= hi; ++it) {
+        const std::uint64_t z = *it & (kAxis - 1);
+        if (z < z_lo || z > z_hi) continue;
+        const std::size_t k = static_cast<std::size_t>(it - keys_.begin());
+        scan(start_[k], start_[k + 1]);
       }
     }
   }
 
+  /// One point per sub-cube of edge cell / per_axis that holds any: the lowest cloud
+  /// index in it. Sorted by cell, so neighbouring seeds are near in the list.
+  std::vector<std::uint32_t> lattice_sample(int per_axis) const {
+    std::vector<std::uint32_t> seeds;
+    std::vector<std::uint8_t> taken(static_cast<std::size_t>(per_axis * per_axis * per_axis));
+    const double inv_sub = inv_ * per_axis;
+    for (std::size_t k = 0; k + 1 < start_.size(); ++k) {
+      if (start_[k] == start_[k + 1]) continue;
+      std::fill(taken.begin(), taken.end(), 0);
+      for (std::uint32_t j = start_[k]; j < start_[k + 1]; ++j) {
+        const Vec3 c = ((sorted_[j] - origin_) * inv_sub).array().floor();
+        const auto sub = [per_axis](double v) { return static_cast<int>(static_cast<std::int64_t>(v) % per_axis); };
+        const int slot = (sub(c.x()) * per_axis + sub(c.y())) * per_axis + sub(c.z());
+        if (taken[slot]) continue;
+        taken[slot] = 1;
+        seeds.push_back(order_[j]);
+      }
+    }
+    return seeds;
+  }
+
  private:
   static constexpr std::int64_t kAxis = std::int64_t{1} << 21;
+  static constexpr double kDenseCellsPerPoint = 4.0;
 
   static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-    // cells are >= 1 inside the margin, so x, y, z − 1 >= 0 for every query of a point
+    // a point's cell is >= 1 (the margin), so x, y, z − 1 >= 0 for every query of a point
     return (static_cast<std::uint64_t>(x) << 42) | (static_cast<std::uint64_t>(y) << 21) |
            static_cast<std::uint64_t>(z);
   }
-  std::uint64_t key_of(const Vec3& p) const {
+  std::array<std::int64_t, 3> cell_coords(const Vec3& p) const {
     const Vec3 c = ((p - origin_) * inv_).array().floor();
-    return pack(static_cast<std::int64_t>(c.x()), static_cast<std::int64_t>(c.y()),
-                static_cast<std::int64_t>(c.z()));
+    return {static_cast<std::int64_t>(c.x()), static_cast<std::int64_t>(c.y()), static_cast<std::int64_t>(c.z())};
   }
+  std::int64_t linear(const std::array<std::int64_t, 3>& c) const { return (c[0] * ny_ + c[1]) * nz_ + c[2]; }
 
   double inv_;
   Vec3 origin_ = Vec3::Zero();
+  std::int64_t ny_ = 0, nz_ = 0;  // cells along y and z, margins included
   bool usable_ = false;
-  std::vector<std::uint64_t> keys_;   // sorted, unique
-  std::vector<std::uint32_t> start_;  // keys_.size() + 1 offsets into order_
+  bool dense_ = false;
+  std::vector<std::uint64_t> keys_;   // sparse: the occupied cells, sorted
+  std::vector<std::uint32_t> start_;  // offsets into order_ per cell (dense) or per key, + end
   std::vector<std::uint32_t> order_;  // cloud indices by cell
   std::vector<Vec3> sorted_;          // their points
 };
@@ -162,7 +260,8 @@ double gather(const KnnIndex& index, const Vec3& q, double r, std::size_t min_k,
 
 // The plane of weighted sums about origin (the query, within r of every point: one pass
 // of sums, no cancellation to fear): weighted centroid and least-eigenvalue eigenvector.
-bool plane_from_sums(double sw, const Vec3& sum, const Mat3& outer, const Vec3& origin, Fit& fit) {
+// e1 is set to the direction of the largest spread (in the plane).
+bool plane_from_sums(double sw, const Vec3& sum, const Mat3& outer, const Vec3& origin, Fit& fit, Vec3& e1) {
   if (!(sw > 0.0)) return false;
   const Vec3 mean = sum / sw;
   const Mat3 cov = outer / sw - mean * mean.transpose();
@@ -173,8 +272,7 @@ bool plane_from_sums(double sw, const Vec3& sum, const Mat3& outer, const Vec3& 
   // eigenvalues ascending: 0 = normal; a line (two tiny eigenvalues) has no plane
   if (!(eig.eigenvalues()[1] > 1e-9)) return false;
   fit.normal = eig.eigenvectors().col(0).normalized();
-  fit.e1 = eig.eigenvectors().col(2).normalized();
-  fit.e2 = fit.normal.cross(fit.e1);
+  e1 = eig.eigenvectors().col(2).normalized();
   fit.centroid = origin + mean;
   return fit.normal.allFinite();
 }
@@ -195,10 +293,10 @@ struct Sums {
     yz += wy * d.z();
     zz += wz * d.z();
   }
-  bool plane(const Vec3& origin, Fit& fit) const {
+  bool plane(const Vec3& origin, Fit& fit, Vec3& e1) const {
     Mat3 outer;
     outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-    return plane_from_sums(sw, Vec3(x, y, z), outer, origin, fit);
+    return plane_from_sums(sw, Vec3(x, y, z), outer, origin, fit, e1);
   }
 };
 
@@ -209,13 +307,14 @@ double tukey(double t) { return std::abs(t) < 1.0 ? (1.0 - t * t) * (1.0 - t * t
 // the current scale, the sums of the next plane, and the next scale (the new weights' RMS
 // residual / 0.910). The first scale is 1.4826 · median|e| to the spatial PCA's plane.
 Fit robust_fit(Work& w, const Vec3& q, double r) {
-  Fit fit;
+  Fit fit = Fit::none();
+  Vec3 e1 = Vec3::UnitX();  // in-plane axis of the largest spread
   const std::size_t n = w.d.size();
   w.weight.resize(n);
   {
     Sums sums;
     for (std::size_t j = 0; j < n; ++j) sums.add(w.spatial[j], w.d[j]);
-    if (!sums.plane(q, fit)) return fit;
+    if (!sums.plane(q, fit, e1)) return fit;
   }
   const double floor_scale = 1e-6 * r;  // exact data: residuals are rounding
   double scale = 0.0;
@@ -247,11 +346,18 @@ Fit robust_fit(Work& w, const Vec3& q, double r) {
       sums.add(wj, d);
     }
     Fit next = fit;
-    if (!sums.plane(q, next)) break;
+    Vec3 next_e1;
+    if (!sums.plane(q, next, next_e1)) break;
+    const double turn = next.normal.cross(fit.normal).norm();  // sin of the step's angle
+    const double next_scale = std::sqrt(swe2 / sums.sw) / kTukeyRms;
+    const bool converged = turn < kConvergedTurn && std::abs(next_scale - scale) <= kConvergedScale * scale;
     fit = next;
-    scale = std::sqrt(swe2 / sums.sw) / kTukeyRms;
+    e1 = next_e1;
+    scale = next_scale;
+    if (converged) break;  // another pass would move the plane by less than rounding matters
   }
   // Final pass: the weights that belong to the final plane, and the header's statistics.
+  const Vec3 e2 = fit.normal.cross(e1);
   const Vec3 offset = fit.centroid - q;
   const double c = kTukey * std::max(scale, floor_scale);
   double sw = 0.0, sw2 = 0.0, swe2 = 0.0, su = 0.0, sv = 0.0, su2 = 0.0, sv2 = 0.0;
@@ -263,7 +369,7 @@ Fit robust_fit(Work& w, const Vec3& q, double r) {
     w.weight[j] = wj;
     if (wj <= 0.0) continue;
     ++used;
-    const double u = fit.e1.dot(d), v = fit.e2.dot(d);
+    const double u = e1.dot(d), v = e2.dot(d);
     sw += wj;
     sw2 += wj * wj;
     swe2 += wj * e * e;
@@ -282,7 +388,7 @@ Fit robust_fit(Work& w, const Vec3& q, double r) {
   const double var_u = su > 0.0 ? s2 * su2 / (su * su) : 0.0;
   const double var_v = sv > 0.0 ? s2 * sv2 / (sv * sv) : 0.0;
   fit.angle_sigma = std::sqrt(var_u + var_v);
-  const double uq = -fit.e1.dot(offset), vq = -fit.e2.dot(offset);  // q from the centroid
+  const double uq = -e1.dot(offset), vq = -e2.dot(offset);  // q from the centroid
   fit.position_sigma = std::sqrt(s2 * sw2 / (sw * sw) + uq * uq * var_u + vq * vq * var_v);
   return fit;
 }
@@ -351,13 +457,14 @@ std::optional<Projection> quadratic(const std::vector<Vec3>& points, Work& w, co
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   const std::size_t n = w.nbrs.size();
   if (n < 12) return std::nullopt;
+  const Vec3 e1 = fit.normal.unitOrthogonal(), e2 = fit.normal.cross(e1);  // any in-plane frame
   thread_local std::vector<Vec6> rows;
   thread_local std::vector<double> h, weight;
   rows.resize(n);
   h.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     const Vec3 d = points[w.nbrs[j].index] - q;
-    const double u = fit.e1.dot(d), v = fit.e2.dot(d);
+    const double u = e1.dot(d), v = e2.dot(d);
     rows[j] << 1.0, u, v, u * u, u * v, v * v;
     h[j] = fit.normal.dot(d);
   }
@@ -483,8 +590,10 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   }
   out.smooth_radius = options.smooth_radius < 0.0 ? out.radius : options.smooth_radius;
   const std::size_t n = cloud.size();
-  out.normal.assign(n, Vec3::Constant(kNaN));
-  out.position.assign(n, Vec3::Constant(kNaN));
+  // Vec3's default constructor leaves memory untouched: the results pass fills every
+  // normal and position from the worker threads.
+  out.normal.resize(n);
+  out.position.resize(n);
   out.noise.assign(n, 0.0);
   out.position_sigma.assign(n, 0.0);
   out.angle_sigma_rad.assign(n, 0.0);
@@ -508,27 +617,95 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   const Grid grid_storage(points, r);
   const Grid* grid = grid_storage.usable() ? &grid_storage : nullptr;
 
-  // Pass 1: robust fits everywhere.
+  // Pass 1: robust fits. By default at seeds (one per r/2 sub-cube of the grid) only, and
+  // every other point blends the fits of the seeds within kBlendRadius · r: the fits of
+  // points r/2 apart share most of their neighbours, so the blend is as good a fit at a
+  // fraction of the cost. A point whose seeds disagree by more than the crease angle (or
+  // with too few seeds around) gets its own fit.
   std::vector<Fit> fits(n);
-  parallel_for(n, options.threads, [&](std::size_t i) {
-    if (!points[i].allFinite()) return;
+  const auto fit_at = [&](std::size_t i) {
     thread_local Work w;
     const double ri = gather(index, points[i], r, options.min_neighbours, w, grid);
     set_spatial(points, points[i], w, ri);
     fits[i] = robust_fit(w, points[i], ri);
     if (fits[i].ok) fits[i].normal = orient(i, fits[i].normal);
-  });
+  };
+  const double cos_edge = std::cos(options.crease_angle_deg * std::numbers::pi / 180.0);
+  // The scan's noise (the median σ_q of the fits made: the seeds, an even sample) and the
+  // noise above which a fit straddles an edge.
+  double scan_noise = 0.0, edge_noise = 0.0;
+  const auto set_edge_noise = [&](auto&& indices) {
+    std::vector<double> noises;
+    for (std::size_t i : indices) {
+      if (fits[i].ok) noises.push_back(fits[i].noise);
+    }
+    scan_noise = median(std::move(noises));
+    edge_noise = options.crease_ratio * std::max(scan_noise, 0.02 * r);
+  };
+  if (options.every_point || grid == nullptr) {
+    parallel_for(n, options.threads, [&](std::size_t i) {
+      if (!points[i].allFinite()) {
+        fits[i] = Fit::none();
+      } else {
+        fit_at(i);
+      }
+    });
+    set_edge_noise(std::views::iota(std::size_t{0}, n));
+  } else {
+    const std::vector<std::uint32_t> seeds = grid->lattice_sample(kSeedsPerRadius);
+    parallel_for(seeds.size(), options.threads, [&](std::size_t k) { fit_at(seeds[k]); });
+    set_edge_noise(seeds);
+    std::vector<std::uint8_t> is_seed(n, 0);
+    for (std::uint32_t i : seeds) is_seed[i] = 1;
+    const Grid seed_grid(points, r, &seeds);
+    const double blend_r = kBlendRadius * r;
+    const double cos_agree = std::cos(kBlendAgreementDeg * std::numbers::pi / 180.0);
+    const auto blend = [&](std::size_t i) {
+      thread_local std::vector<Neighbour> near;
+      seed_grid.radius(points[i], blend_r, near);
+      if (near.size() < kMinBlendSeeds) return false;
+      Vec3 normal_sum = Vec3::Zero(), centroid_sum = Vec3::Zero();
+      double weight_sum = 0.0, noise = 0.0, angle_sigma = 0.0, position_sigma = 0.0, used = 0.0;
+      for (Neighbour& nb : near) {
+        const Fit& fs = fits[nb.index];
+        if (!fs.ok || fs.noise > edge_noise) return false;  // an edge: fit this point itself
+        const double t = 1.0 - nb.distance_sq / (blend_r * blend_r);
+        const double weight = t * t;
+        nb.distance_sq = weight;  // kept for the agreement test below
+        normal_sum += weight * orient(i, fs.normal);
+        centroid_sum += weight * fs.centroid;
+        noise += weight * fs.noise;
+        angle_sigma += weight * fs.angle_sigma;
+        position_sigma += weight * fs.position_sigma;
+        used += weight * fs.used;
+        weight_sum += weight;
+      }
+      if (!(weight_sum > 0.0) || !(normal_sum.squaredNorm() > 0.0)) return false;
+      Fit f;
+      f.normal = normal_sum.normalized();
+      for (const Neighbour& nb : near) {
+        if (nb.distance_sq > 0.0 && orient(i, fits[nb.index].normal).dot(f.normal) < cos_agree) return false;
+      }
+      f.centroid = centroid_sum / weight_sum;
+      f.noise = noise / weight_sum;
+      f.angle_sigma = angle_sigma / weight_sum;
+      f.position_sigma = position_sigma / weight_sum;
+      f.used = static_cast<std::uint32_t>(std::lround(used / weight_sum));
+      f.ok = true;
+      fits[i] = f;
+      return true;
+    };
+    parallel_for(n, options.threads, [&](std::size_t i) {
+      if (!points[i].allFinite()) {
+        fits[i] = Fit::none();
+      } else if (!is_seed[i] && !blend(i)) {
+        fit_at(i);
+      }
+    });
+  }
 
   // Pass 2: edges. A fit whose residuals are well above the scan's noise straddles an
   // edge; refit it with the neighbours on its own side (normal-difference rejection).
-  std::vector<double> noises;
-  noises.reserve(n);
-  for (const Fit& f : fits) {
-    if (f.ok) noises.push_back(f.noise);
-  }
-  const double scan_noise = median(noises);
-  const double edge_noise = options.crease_ratio * std::max(scan_noise, 0.02 * r);
-  const double cos_edge = std::cos(options.crease_angle_deg * std::numbers::pi / 180.0);
   std::vector<std::uint8_t> at_edge(n, 0);
   for (std::size_t i = 0; i < n; ++i) at_edge[i] = fits[i].ok && fits[i].noise > edge_noise;
   // the edge points, refitted into their own slots (few: no full-size copy of the fits)
@@ -536,7 +713,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   for (std::size_t i = 0; i < n; ++i) {
     if (at_edge[i]) edge_points.push_back(i);
   }
-  std::vector<Fit> refits(edge_points.size());
+  std::vector<Fit> refits(edge_points.size(), Fit::none());
   parallel_for(edge_points.size(), options.threads, [&](std::size_t k) {
     const std::size_t i = edge_points[k];
     thread_local Work w;
@@ -570,7 +747,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
       if (!same_side && w.nbrs[j].index != i) w.spatial[j] = 0.0;
       if (w.spatial[j] > 0.0) ++kept;
     }
-    Fit f;
+    Fit f = Fit::none();
     if (kept >= 3) f = robust_fit(w, points[i], ri);
     if (!f.ok) {
       f = *ref;  // too few on this side: take the side's normal as it is
@@ -589,7 +766,10 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   // Results, then the optional projection onto a local quadratic.
   const bool smooth = out.smooth_radius > 0.0;
   parallel_for(n, options.threads, [&](std::size_t i) {
-    if (!points[i].allFinite()) return;
+    if (!points[i].allFinite()) {
+      out.normal[i] = out.position[i] = Vec3::Constant(kNaN);
+      return;
+    }
     const Fit& f = fits[i];
     out.position[i] = points[i];
     if (!f.ok) {

@@ -233,6 +233,30 @@ TEST(Normals, RadiusFollowsNoiseAndIsHonouredWhenGiven) {
   EXPECT_EQ(estimate_normals(a.cloud, wide).radius, 0.1);
 }
 
+// The default fits at seeds r/2 apart and blends between them; fitting every point is the
+// reference. Against the exact normals the blend is no worse (it averages the seeds' noise),
+// and it stays within a few degrees of the reference fits, also across the valley's edge.
+TEST(Normals, SeedBlendIsAsGoodAsFittingEveryPoint) {
+  for (const auto& [surface, outliers] : {std::pair{sinusoid(), 0.05}, std::pair{valley(), 0.0}}) {
+    const Sampled s = sample(surface, 0.4, kSpacing, kSigma, outliers, 8);
+    NormalOptions every;
+    every.every_point = true;
+    const PointNormals blend = estimate_normals(s.cloud), full = estimate_normals(s.cloud, every);
+    ASSERT_EQ(blend.radius, full.radius);
+    const Errors eb = errors(s, blend, 0.4, blend.radius), ef = errors(s, full, 0.4, full.radius);
+    EXPECT_LE(quantile(eb.angle_deg, 0.5), quantile(ef.angle_deg, 0.5) * 1.05);
+    // the worst: within the goal, or (at the valley's edge itself, where no normal is
+    // right) no worse than the reference's
+    EXPECT_LE(quantile(eb.angle_deg, 1.0), std::max(kWorstGoalDeg, quantile(ef.angle_deg, 1.0)));
+    std::vector<double> apart_deg;
+    for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+      if (s.truth[i].allFinite()) apart_deg.push_back(angle(blend.normal[i], full.normal[i]) / kDeg);
+    }
+    EXPECT_LT(quantile(apart_deg, 0.5), 2.0);
+    EXPECT_LT(quantile(apart_deg, 0.99), 6.0);
+  }
+}
+
 TEST(Normals, ThreadsGiveTheSameResult) {
   const Sampled s = sample(sinusoid(), 0.3, kSpacing, kSigma, 0.02, 6);
   NormalOptions one, two;

@@ -25,6 +25,13 @@
 //   approach 1σ      sqrt(σ_q² Σw²u²/(Σwu²)² + σ_q² Σw²v²/(Σwv²)²), (u, v) in-plane
 //   position 1σ      σ_q for a point not smoothed; for a smoothed one the 1σ of the
 //                    quadratic's value at q (from the weighted least-squares covariance).
+//   seeds            the fits above are made at seeds, one point per cube of edge r/2
+//                    that holds any; every other point blends the fits of the seeds within
+//                    0.75 r (weights (1 − d²/(0.75 r)²)², the normals normalized, the
+//                    statistics averaged). Neighbouring points' fits share most of their
+//                    neighbours, so the blend loses nothing measurable; a point whose seeds
+//                    disagree by more than crease_angle, or that has fewer than 3, is
+//                    fitted itself. NormalOptions::every_point fits every point.
 // Automatic radius: the predicted RMS approach error of that fit is about
 // 1.95 σ / (r² √ρ) for noise σ and point density ρ (points per m²), so
 //   r = max(min_radius, sqrt(1.95 σ / (θ √ρ)), sqrt(3 · min_neighbours / (π ρ)))
@@ -69,6 +76,9 @@ struct NormalOptions {
   double crease_ratio = 1.5;      // edge test (above)
   double crease_angle_deg = 25.0; // normal-difference rejection at an edge
   unsigned threads = 2;           // worker threads (1 = this thread only)
+  /// Fit at every point rather than at seeds r/2 apart blended between (above): slower
+  /// (every point is a full robust fit), for reference.
+  bool every_point = false;
 };
 
 /// What the automatic radius was chosen from.
