@@ -26,7 +26,10 @@ test-asan: deps
 
 bench: build
 	@scripts/install-deps --bench
+	cmake -S . -B build/release -DAIMPATH_BUILD_BENCH=ON
+	cmake --build --preset release
 	scripts/run-bench
+	scripts/bench-peers
 
 install: build
 	cmake --install build/release --prefix $(or $(PREFIX),/usr/local)

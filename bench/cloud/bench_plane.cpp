@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "../common/inputs.hpp"
 #include "aimpath/surface/dvl_plane.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 
@@ -13,24 +14,8 @@ namespace {
 using aimpath::PointCloud;
 using aimpath::Vec3;
 
-// A 20°-tilted bottom 2 m below, 10 m × 10 m, sigma 5 mm, 20 % outliers in a 2 m slab;
-// optionally translated 500 km (georeferenced).
-PointCloud bottom(std::size_t n, bool georeferenced) {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-5.0, 5.0), slab(-1.0, 1.0), unit(0.0, 1.0);
-  std::normal_distribution<double> noise(0.0, 0.005);
-  const Vec3 m = Vec3(std::sin(0.35), 0.0, -std::cos(0.35));
-  const Vec3 e1 = m.unitOrthogonal(), e2 = m.cross(e1);
-  const Vec3 offset = georeferenced ? Vec3(500000.0, 4000000.0, 0.0) : Vec3::Zero();
-  PointCloud c;
-  c.points.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double along = unit(rng) < 0.2 ? slab(rng) : noise(rng);
-    c.points.push_back(offset + 2.0 * m + u(rng) * e1 + u(rng) * e2 + along * m);
-  }
-  c.width = n;
-  return c;
-}
+// The tilted bottom with outliers: bench/common/inputs.hpp (shared with bench/peers).
+using aimpath::bench::bottom;
 
 void BM_FitPlane(benchmark::State& state) {
   const PointCloud c = bottom(static_cast<std::size_t>(state.range(0)), state.range(1) != 0);

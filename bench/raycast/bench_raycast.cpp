@@ -13,6 +13,7 @@
 #include <ctime>
 #include <vector>
 
+#include "../common/inputs.hpp"
 #include "aimpath/raycast/bvh.hpp"
 #include "aimpath/raycast/vertical_grid.hpp"
 
@@ -25,31 +26,11 @@ using aimpath::raycast::Hit;
 using aimpath::raycast::Ray;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kSide = 10.0;  // m
-
-// A seabed: long swell, ripples and seeded roughness of a few centimetres.
-TriangleMesh seabed(int n) {
-  std::mt19937 rng(42);
-  std::normal_distribution<double> rough(0.0, 0.01);
-  TriangleMesh mesh;
-  mesh.vertices.reserve(static_cast<std::size_t>(n) * n);
-  const double h = kSide / (n - 1);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const double x = i * h, y = j * h;
-      mesh.vertices.emplace_back(
-          x, y, -20.0 + 0.3 * std::sin(0.6 * x) * std::cos(0.4 * y) + 0.05 * std::sin(5.0 * x + 3.0 * y) + rough(rng));
-    }
-  }
-  mesh.faces.reserve(2 * static_cast<std::size_t>(n - 1) * (n - 1));
-  auto id = [n](int i, int j) { return static_cast<std::uint32_t>(j * n + i); };
-  for (int j = 0; j + 1 < n; ++j)
-    for (int i = 0; i + 1 < n; ++i) {
-      mesh.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      mesh.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return mesh;
-}
+// The seabed mesh and the rays: bench/common/inputs.hpp (shared with bench/peers).
+using aimpath::bench::camera_rays;
+using aimpath::bench::lawnmower_rays;
+using aimpath::bench::seabed;
+using aimpath::bench::shuffled;
 
 double cpu_seconds() {
   timespec ts{};
@@ -75,46 +56,6 @@ Timing best_of(int repeats, const std::function<void()>& f) {
     best.wall = std::min(best.wall, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   return best;
-}
-
-// Rays from one point 2 m above the seabed's centre, in a 60° cone (a 1000 × 1000 image,
-// row by row).
-std::vector<Ray> camera_rays(int side) {
-  std::vector<Ray> rays;
-  rays.reserve(static_cast<std::size_t>(side) * side);
-  const double half = std::tan(30.0 * M_PI / 180.0);
-  for (int r = 0; r < side; ++r)
-    for (int c = 0; c < side; ++c) {
-      Ray ray;
-      ray.origin = Vec3(0.5 * kSide, 0.5 * kSide, -18.0);
-      ray.direction =
-          Vec3(half * (2.0 * (c + 0.5) / side - 1.0), half * (2.0 * (r + 0.5) / side - 1.0), -1.0)
-              .normalized();
-      rays.push_back(ray);
-    }
-  return rays;
-}
-
-// The same rays shuffled: no coherence between neighbours.
-std::vector<Ray> shuffled(std::vector<Ray> rays) {
-  std::mt19937 rng(7);
-  std::shuffle(rays.begin(), rays.end(), rng);
-  return rays;
-}
-
-// Straight down from 2 m above, a boustrophedon raster over the seabed.
-std::vector<Ray> lawnmower_rays(int side) {
-  std::vector<Ray> rays;
-  rays.reserve(static_cast<std::size_t>(side) * side);
-  for (int r = 0; r < side; ++r)
-    for (int k = 0; k < side; ++k) {
-      const int c = (r % 2 == 0) ? k : side - 1 - k;
-      Ray ray;
-      ray.origin = Vec3(kSide * (c + 0.5) / side, kSide * (r + 0.5) / side, -18.0);
-      ray.direction = Vec3(0.0, 0.0, -1.0);
-      rays.push_back(ray);
-    }
-  return rays;
 }
 
 struct RunResult {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <random>
 
+#include "../common/inputs.hpp"
 #include "aimpath/surface/delaunay_mesher.hpp"
 #include "aimpath/surface/organized_mesher.hpp"
 #include "aimpath/surface/topology.hpp"
@@ -20,7 +21,8 @@ namespace {
 using aimpath::PointCloud;
 using aimpath::Vec3;
 
-double seabed_z(double x, double y) { return -2.0 + 0.1 * std::sin(2.0 * x) * std::cos(3.0 * y); }
+using aimpath::bench::unorganized;  // bench/common/inputs.hpp (shared with bench/peers)
+double seabed_z(double x, double y) { return aimpath::bench::mesh_seabed_z(x, y); }
 
 // A multibeam-like range image: 256 pings × 512 beams over ±60° across, ±10° along, of the
 // seabed (ranges solved along each ray by fixed-point iteration), 1% of returns missing.
@@ -41,26 +43,6 @@ PointCloud range_image(std::size_t rows, std::size_t cols) {
       cloud.points.push_back(u(rng) < 0.01 ? Vec3::Constant(std::nan("")) : Vec3(t * d));
     }
   }
-  return cloud;
-}
-
-// n points of the seabed on a jittered square grid, in random order (no scan coherence).
-PointCloud unorganized(std::size_t n) {
-  std::mt19937 rng(2);
-  const auto side = static_cast<std::size_t>(std::sqrt(static_cast<double>(n)));
-  const double h = 10.0 / side;
-  std::uniform_real_distribution<double> jitter(-0.3 * h, 0.3 * h);
-  PointCloud cloud;
-  cloud.points.reserve(side * side);
-  for (std::size_t j = 0; j < side; ++j) {
-    for (std::size_t i = 0; i < side; ++i) {
-      const double x = i * h + jitter(rng);
-      const double y = j * h + jitter(rng);
-      cloud.points.emplace_back(x, y, seabed_z(x, y));
-    }
-  }
-  std::shuffle(cloud.points.begin(), cloud.points.end(), rng);
-  cloud.width = cloud.points.size();
   return cloud;
 }
 
