@@ -1,7 +1,10 @@
 // aimpath listen: the reference controller endpoint (docs/protocol.md). It receives
-// uploads, verifies them (complete, CRC-32, the document checks and, for TIMED.json, the
-// motion stage's parser run again), stores each accepted document atomically with -o and
-// reports status on stderr. --once exits 0 after the first accepted document.
+// uploads, verifies them (complete, CRC-32, then link::check_trajectory: for JOINTS.json
+// the arm stage's validation against this controller's arm (--arm, --mount), for
+// TIMED.json the motion stage's checks and the speeds), stores each accepted document
+// atomically with -o, executes it on EXECUTE (setpoints at their times, to --stream) and
+// reports status on stderr. --once exits 0 after the first accepted document (and its
+// execution, when one starts right after it).
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -12,9 +15,9 @@
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/controller.hpp"
-#include "aimpath/link/document.hpp"
+#include "aimpath/link/trajectory.hpp"
 #include "aimpath/link/udp_socket.hpp"
-#include "aimpath/motion/timed_io.hpp"
+#include "arm_options.hpp"
 #include "cli_common.hpp"
 
 namespace aimpath::cli {
@@ -27,61 +30,65 @@ struct ListenArgs {
   std::string output_path;
   double watchdog_ms = 50.0;
   double duration_s = 0.0;
+  std::string stream_to;
+  ArmArgs arm;
 };
 
 // After --once accepts, keep answering this long: a lost RESULT is asked for again.
 constexpr auto kLinger = std::chrono::milliseconds(300);
 
-// The receiving side's checks: TIMED.json through the motion stage's own parser (once),
-// JOINTS.json through the link's structural checks. Throws InputError to reject.
-link::DocumentSummary validate(std::span<const std::uint8_t> document) {
-  constexpr std::string_view kName = "received document";
-  const std::string_view text(reinterpret_cast<const char*>(document.data()), document.size());
-  if (text.find(link::kTimedFormat) != std::string_view::npos) {
-    try {
-      const motion::TimedTrajectory timed = motion::parse_timed_json(text, kName);
-      return link::DocumentSummary{std::string(link::kTimedFormat), timed.samples.size(), 0, timed.duration()};
-    } catch (const InputError&) {
-      // Not a timed document after all (the tag string appears elsewhere): judge it below
-      // so the message names what it is; a real timed document's error is rethrown there.
-      const link::DocumentSummary summary = link::inspect_document(document, kName);
-      if (summary.format == link::kTimedFormat) throw;
-      return summary;
-    }
-  }
-  return link::inspect_document(document, kName);
-}
-
 int run_listen(const ListenArgs& args) {
   link::ControllerOptions options;
   options.watchdog = std::chrono::milliseconds(static_cast<long long>(args.watchdog_ms));
-  link::DocumentSummary last_summary;  // of the document being judged, for the status line
-  options.validate = [&last_summary](std::span<const std::uint8_t> document) {
-    last_summary = validate(document);
-    return link::DocumentInfo{last_summary.duration_s};
+  if (!args.stream_to.empty()) {
+    try {
+      options.stream_to = link::parse_endpoint(args.stream_to);
+    } catch (const InputError& e) {
+      throw UsageError(std::string("--stream: ") + e.what());
+    }
+  }
+  const arm::ArmModel model = load_arm(args.arm);
+  link::TrajectoryChecks checks;
+  checks.arm = &model;
+  checks.X_VB = parse_mount(args.arm.mount);
+  struct Summary {
+    std::string format;
+    std::size_t samples = 0;
+  } last_summary;  // of the document being judged, for the status line
+  options.validate = [&](std::span<const std::uint8_t> document) {
+    link::ReceivedTrajectory received = link::check_trajectory(document, "received document", checks);
+    last_summary = {received.format, received.setpoints.size()};
+    return link::DocumentInfo{received.duration_s, std::move(received.setpoints)};
   };
   link::Controller controller(options);
   link::UdpSocket socket(static_cast<std::uint16_t>(args.port), args.bind);
-  std::cerr << "listen: on " << args.bind << ":" << socket.local_port() << '\n' << std::flush;
+  std::cerr << "listen: on " << args.bind << ":" << socket.local_port() << ", arm '" << model.name << "' ("
+            << model.dof() << " joints)"
+            << (options.stream_to ? "; setpoints to " + options.stream_to->to_string() : std::string()) << '\n'
+            << std::flush;
 
   const auto start = link::Clock::now();
   std::uint64_t stored = 0, rejected = 0;
   std::optional<link::Clock::time_point> done_at;
+  link::ControllerState reported = controller.state();
   auto finished = [&] {
     const auto now = link::Clock::now();
-    if (done_at) return now - *done_at > kLinger;
-    return args.duration_s > 0.0 && now - start > std::chrono::duration<double>(args.duration_s);
+    if (args.duration_s > 0.0 && now - start > std::chrono::duration<double>(args.duration_s)) return true;
+    // --once: linger after the verdict (and after a run that started within it).
+    return done_at && controller.state() != link::ControllerState::kExecuting && now - *done_at > kLinger;
   };
   // Bounded by --duration (or, with --once, by the first accepted document); without
   // either it serves until the process is stopped.
   while (!finished()) {
     controller.serve(socket, std::chrono::milliseconds(100), [&] {
       return controller.accepted_count() != stored || controller.counters().uploads_rejected != rejected ||
-             finished();
+             controller.state() != reported || finished();
     });
     if (controller.counters().uploads_rejected != rejected) {
       rejected = controller.counters().uploads_rejected;
-      std::cerr << "listen: rejected an upload (" << rejected << " so far)\n" << std::flush;
+      std::cerr << "listen: rejected an upload (" << rejected << " so far): " << link::to_string(controller.last_error())
+                << (controller.last_error_message().empty() ? "" : ": " + controller.last_error_message()) << '\n'
+                << std::flush;
     }
     if (controller.accepted_count() != stored) {
       stored = controller.accepted_count();
@@ -95,6 +102,21 @@ int run_listen(const ListenArgs& args) {
                 << (args.output_path.empty() ? "" : "; wrote " + args.output_path) << '\n'
                 << std::flush;
       if (args.once && !done_at) done_at = link::Clock::now();
+      // The accepted line names the state an upload leads to; later changes get their own.
+      if (controller.state() == link::ControllerState::kReady) reported = controller.state();
+    }
+    if (controller.state() != reported) {
+      reported = controller.state();
+      const auto& k = controller.counters();
+      std::cerr << "listen: state " << link::to_string(reported);
+      if (reported == link::ControllerState::kExecuting)
+        std::cerr << " (" << controller.trajectory().size() << " setpoints)";
+      if (reported == link::ControllerState::kDone || reported == link::ControllerState::kHold)
+        std::cerr << " after " << controller.setpoints_emitted() << " of " << controller.trajectory().size()
+                  << " setpoints (" << k.stream_late << " late, worst " << k.stream_max_lateness_s * 1e3 << " ms)";
+      if (controller.last_error() != link::LinkError::kNone) std::cerr << ": " << controller.last_error_message();
+      std::cerr << '\n' << std::flush;
+      if (done_at && reported != link::ControllerState::kExecuting) done_at = link::Clock::now();
     }
   }
   const auto& k = controller.counters();
@@ -112,13 +134,19 @@ int run_listen(const ListenArgs& args) {
 Command make_listen_command(CLI::App& parent) {
   auto args = std::make_shared<ListenArgs>();
   CLI::App* app = parent.add_subcommand(
-      "listen", "Reference controller endpoint: receive, verify and store trajectories sent by "
-                "`aimpath send` (UDP, docs/protocol.md); status on stderr");
+      "listen", "Reference controller endpoint: receive, verify (the arm's limits for JOINTS.json, "
+                "time and speeds for TIMED.json), store and execute trajectories sent by `aimpath send` "
+                "(UDP, docs/protocol.md); status on stderr");
+  app->footer("Exit codes: 0 clean end (--duration elapsed; --once: after the first accepted trajectory and its run), "
+              "1 internal error, 2 usage, 3 the --arm URDF is not a valid arm, 4 the port cannot be bound, the URDF "
+              "cannot be read or -o cannot be written, 5 --once and nothing accepted within --duration. "
+              "See docs/protocol.md.\n");
   app->add_option("--port", args->port, "UDP port to listen on (0: any free port, printed)")
       ->required()
       ->check(CLI::Range(0, 65535));
   app->add_option("--bind", args->bind, "Local IPv4 address to bind")->capture_default_str();
-  app->add_flag("--once", args->once, "Exit 0 after the first accepted trajectory");
+  app->add_flag("--once", args->once,
+                "Exit 0 after the first accepted trajectory (and its execution, if EXECUTE follows at once)");
   app->add_option("-o,--output", args->output_path, "Store each accepted document here (atomically)");
   app->add_option("--watchdog-ms", args->watchdog_ms,
                   "Heartbeat timeout while executing, ms (then HOLD until re-armed; at most 60000)")
@@ -127,6 +155,9 @@ Command make_listen_command(CLI::App& parent) {
       ->check(CLI::Range(1.0, 60000.0));
   app->add_option("--duration", args->duration_s, "Stop after this many seconds (default: run until stopped)")
       ->check(positive_finite());
+  app->add_option("--stream", args->stream_to,
+                  "While executing, send the setpoints (176-byte datagrams, docs/protocol.md) to HOST:PORT");
+  add_arm_options(app, args->arm);
   return Command{app, [args]() -> int { return run_listen(*args); }};
 }
 

@@ -1,7 +1,11 @@
 // aimpath send: uploads TIMED.json or JOINTS.json to the arm's controller over the link
-// protocol (docs/protocol.md). Exit 0 only when the controller acknowledged the whole
-// document, identical by CRC-32; 3 when the file is not a trajectory document, 4 when it
-// cannot be read, 5 when the controller rejected it or did not answer within --timeout.
+// protocol (docs/protocol.md), and with --execute runs it and waits for the end. Exit 0
+// only when the controller acknowledged the whole document, identical by CRC-32 (and,
+// with --execute, reported DONE); 2 usage; 3 when the file is not a trajectory document;
+// 4 when it cannot be read; 5 when the controller did not answer within --timeout or the
+// run did not finish (HOLD: watchdog, STOP; or the timeout); 6 when the controller
+// refused the trajectory (its reason, e.g. a joint outside the arm's limits).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -25,7 +29,10 @@ struct SendArgs {
   std::string document_path;
   std::string to;
   double timeout_s = 5.0;
+  bool execute = false;
 };
+
+constexpr int kExitRefused = 6;  // the controller answered and refused (docs/protocol.md)
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -45,11 +52,26 @@ int run_send(const SendArgs& args) {
   const std::vector<std::uint8_t> document = read_bytes(args.document_path);
   const link::DocumentSummary summary = link::inspect_document(document, args.document_path);
 
+  const auto timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(args.timeout_s * 1000.0)));
+  if (args.execute && summary.duration_s >= args.timeout_s) {
+    std::ostringstream why;
+    why << "--timeout " << args.timeout_s << " s is not longer than the trajectory (" << summary.duration_s
+        << " s): --execute waits for its end";
+    throw UsageError(why.str());
+  }
+
   link::UdpSocket socket(0);
   link::ControllerClient client(socket, to);
   link::SendOptions options;
-  options.timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(args.timeout_s * 1000.0)));
-  const link::UploadReport report = client.upload(document, options);
+  options.timeout = timeout;
+  const auto start = link::Clock::now();
+  link::UploadReport report;
+  try {
+    report = client.upload(document, options);
+  } catch (const link::ControllerRefused& e) {
+    print_error(e.what());
+    return kExitRefused;
+  }
 
   std::ostringstream line;
   line << "send: " << args.document_path << " (" << summary.format << ", " << summary.samples << " samples, "
@@ -57,6 +79,31 @@ int run_send(const SendArgs& args) {
        << ") accepted by " << to.to_string() << " in " << report.chunks << " chunks, "
        << report.retransmissions << " retransmitted\n";
   std::cerr << line.str() << std::flush;
+  if (!args.execute) return kExitOk;
+
+  link::ExecuteOptions run;
+  run.timeout = std::max(std::chrono::milliseconds(1),
+                         timeout - std::chrono::duration_cast<std::chrono::milliseconds>(link::Clock::now() - start));
+  int reported_tenths = -1;
+  auto progress = [&](const link::StatusPayload& s) {
+    const int tenths = static_cast<int>(std::floor(std::clamp(s.progress, 0.0, 1.0) * 10.0));
+    if (tenths == reported_tenths) return;
+    reported_tenths = tenths;
+    std::ostringstream p;
+    p << "send: " << link::to_string(s.state) << ' ' << tenths * 10 << " % of " << summary.duration_s << " s\n";
+    std::cerr << p.str() << std::flush;
+  };
+  link::ExecutionReport done;
+  try {
+    done = client.execute(report.document_crc, run, progress);
+  } catch (const link::ControllerRefused& e) {
+    print_error(e.what());
+    return kExitRefused;
+  }
+  std::ostringstream end;
+  end << "send: executed by " << to.to_string() << " in " << done.elapsed_s << " s (" << done.heartbeats
+      << " heartbeats); state " << link::to_string(done.final_status.state) << '\n';
+  std::cerr << end.str() << std::flush;
   return kExitOk;
 }
 
@@ -66,10 +113,19 @@ Command make_send_command(CLI::App& parent) {
   auto args = std::make_shared<SendArgs>();
   CLI::App* app = parent.add_subcommand(
       "send", "Upload TIMED.json or JOINTS.json to the arm's controller (UDP, docs/protocol.md); "
-              "exit 0 only when it acknowledged the whole document, identical by checksum");
+              "exit 0 only when it acknowledged the whole document, identical by checksum (5: no answer "
+              "or the run failed, 6: the controller refused it); --execute also runs it to the end");
+  app->footer("Exit codes: 0 accepted, identical by CRC-32 (with --execute: and run to DONE), 1 internal error, "
+              "2 usage, 3 not a TIMED.json/JOINTS.json document, 4 cannot read the file, 5 no answer within "
+              "--timeout or the run did not reach DONE (HOLD: watchdog, STOP), 6 the controller refused the "
+              "trajectory (its reason follows). See docs/protocol.md.\n");
   app->add_option("document", args->document_path, "TIMED.json or JOINTS.json")->required();
   app->add_option("--to", args->to, "The controller, HOST:PORT")->required();
-  app->add_option("--timeout", args->timeout_s, "Give up after this many seconds (at most 3600)")
+  app->add_flag("--execute", args->execute,
+                "Then execute it and wait until the controller reports DONE (progress on stderr; heartbeats "
+                "keep its watchdog fed)");
+  app->add_option("--timeout", args->timeout_s,
+                  "Give up after this many seconds, upload and (--execute) run together (at most 3600)")
       ->capture_default_str()
       ->check(positive_finite())
       ->check(CLI::Range(0.0, 3600.0));

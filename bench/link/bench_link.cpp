@@ -1,8 +1,16 @@
-// Upload of a 10,000-sample TIMED.json over loopback (the target: ≤ 50 ms),
-// sender and reference controller in one process on two threads, with the controller's
-// document checks on; then a setpoint stream paced at 1 kHz for 1 s, counting losses.
-// Plain main: prints one line per figure (best of the repeats).
-//   bench_link [samples=10000] [repeats=5]
+// The link's figures, all in one run so they compare on a shared machine (the issue's
+// targets: upload of a 10,000-sample trajectory over loopback ≤ 50 ms including the
+// receiver's checks; a setpoint stream sustained at 1 kHz with no loss on loopback).
+// Sender and reference controller in one process on two threads. Plain main: one line
+// per figure (best of the repeats for the uploads).
+//   bench_link [samples=10000] [repeats=5] [stream_seconds=3]
+//  1. upload of TIMED.json: transport only; with link::check_trajectory (what `aimpath
+//     listen` runs); with the motion stage's DOM parser (the previous check) for comparison;
+//  2. upload of JOINTS.json with check_trajectory (the arm's limits, forward kinematics);
+//  3. the controller executing a 1 kHz trajectory, streaming its setpoints to a subscriber
+//     (StreamMonitor: loss, order, lateness, period jitter) while ControllerClient::execute
+//     keeps it alive with heartbeats;
+//  4. the sender's stream_setpoints at 1 kHz to a StreamMonitor.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -11,9 +19,11 @@
 #include <string>
 #include <thread>
 
+#include "aimpath/arm/joints_io.hpp"
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/sender.hpp"
-#include "aimpath/link/setpoint.hpp"
+#include "aimpath/link/stream.hpp"
+#include "aimpath/link/trajectory.hpp"
 #include "aimpath/motion/timed_io.hpp"
 
 namespace {
@@ -23,15 +33,17 @@ using link::Clock;
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-// A sinuous 100 Hz pass, tool pointing down: the size of a real TIMED.json.
-std::string timed_document(int n) {
+// A sinuous pass at the cruise speed 0.05 m/s, tool pointing down: the size of a real
+// TIMED.json at `rate` Hz.
+std::string timed_document(int n, double rate = 100.0) {
   motion::TimedTrajectory timed;
+  timed.timing.rate = rate;
   for (int k = 0; k < n; ++k) {
     motion::TimedSample s;
-    s.t = k / 100.0;
-    s.s = 0.05 * s.t;
+    s.t = k / rate;
+    s.s = 0.04 * s.t;
     s.p = Vec3(0.6 + s.s, 0.1 * std::sin(3.0 * s.s), -1.2);
-    s.v = Vec3(0.05, 0.015 * std::cos(3.0 * s.s), 0.0);
+    s.v = Vec3(0.04, 0.012 * std::cos(3.0 * s.s), 0.0);  // |v| <= 0.0418 < 0.05
     s.speed = s.v.norm();
     s.n = s.v.normalized();
     s.a = Vec3(0.0, 0.0, -1.0);
@@ -42,80 +54,173 @@ std::string timed_document(int n) {
   return motion::timed_to_json(timed);
 }
 
+// A slow swing of every joint of the paper's arm, inside its limits, at 100 Hz.
+std::string joints_document(int n) {
+  const arm::ArmModel& model = arm::paper_arm();
+  arm::JointTrajectory jt;
+  jt.joint_names = model.joint_names();
+  for (int k = 0; k < n; ++k) {
+    arm::JointSample s;
+    s.t = k / 100.0;
+    const double w = 0.5;
+    s.q = Eigen::VectorXd::Constant(5, -0.3 + 0.2 * std::sin(w * s.t));
+    s.qd = Eigen::VectorXd::Constant(5, 0.2 * w * std::cos(w * s.t));
+    s.qdd = Eigen::VectorXd::Constant(5, -0.2 * w * w * std::sin(w * s.t));
+    jt.samples.push_back(s);
+  }
+  return arm::joints_to_json(model, arm::default_mount(), jt, 1.0, 0.05);
+}
+
+struct Served {
+  explicit Served(link::ControllerOptions options) : socket(0, "127.0.0.1"), controller(std::move(options)) {
+    thread = std::thread([this] { controller.serve(socket, std::chrono::seconds(120), [this] { return stop.load(); }); });
+  }
+  ~Served() { halt(); }
+  void halt() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+  link::UdpSocket socket;
+  link::Controller controller;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+};
+
+void bench_upload(const char* what, const std::string& text, const link::DocumentValidator& validate, int repeats) {
+  const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+  link::ControllerOptions options;
+  options.validate = validate;
+  double best = 1e300, total = 0.0;
+  std::uint64_t retransmissions = 0;
+  std::uint32_t chunks = 0;
+  {
+    Served server(options);
+    link::UdpSocket socket(0, "127.0.0.1");
+    for (int r = 0; r < repeats; ++r) {
+      link::ControllerClient client(socket, link::loopback(server.socket.local_port()));
+      const auto t0 = Clock::now();
+      const link::UploadReport report = client.upload(doc);
+      const double t = ms(Clock::now() - t0);
+      best = std::min(best, t);
+      total += t;
+      retransmissions += report.retransmissions;
+      chunks = report.chunks;
+    }
+  }
+  std::printf("upload %s (%zu bytes, %u chunks) over loopback: best %.2f ms, mean %.2f ms of %d "
+              "(%llu retransmissions in all; target <= 50 ms)\n",
+              what, text.size(), chunks, best, total / repeats, repeats,
+              static_cast<unsigned long long>(retransmissions));
+}
+
+void print_monitor(const char* what, std::size_t expected, const link::StreamMonitor& m) {
+  const auto& k = m.counters();
+  std::printf("%s: %zu setpoints expected, %llu received in order, %llu lost, %llu out of order, %llu late "
+              "(> 1 ms behind schedule); period jitter max %.3f ms, RMS %.3f ms; worst lateness %.3f ms\n",
+              what, expected, static_cast<unsigned long long>(k.received), static_cast<unsigned long long>(k.missed),
+              static_cast<unsigned long long>(k.out_of_order), static_cast<unsigned long long>(k.late),
+              k.max_period_error_s * 1e3, k.rms_period_error_s * 1e3, k.max_lateness_s * 1e3);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int samples = argc > 1 ? std::atoi(argv[1]) : 10000;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
-  const std::string text = timed_document(samples);
-  const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+  const double stream_seconds = argc > 3 ? std::atof(argv[3]) : 3.0;
 
-  for (const bool checks : {false, true}) {
-    link::ControllerOptions options;
-    if (checks)
-      options.validate = [](std::span<const std::uint8_t> d) {
-        // What `aimpath listen` runs on a TIMED.json: the motion stage's parser.
-        const std::string_view text(reinterpret_cast<const char*>(d.data()), d.size());
-        return link::DocumentInfo{motion::parse_timed_json(text, "bench").duration()};
-      };
-    link::UdpSocket server_socket(0, "127.0.0.1");
-    link::Controller controller(options);
-    std::atomic<bool> stop{false};
-    std::thread server(
-        [&] { controller.serve(server_socket, std::chrono::seconds(120), [&] { return stop.load(); }); });
-    link::UdpSocket socket(0, "127.0.0.1");
-    double best = 1e300;
-    std::uint64_t retransmissions = 0;
-    std::uint32_t chunks = 0;
+  const std::string timed = timed_document(samples);
+  const std::string joints = joints_document(samples);
+  auto link_checks = [](std::span<const std::uint8_t> d) {
+    link::ReceivedTrajectory r = link::check_trajectory(d, "bench");
+    return link::DocumentInfo{r.duration_s, std::move(r.setpoints)};
+  };
+  auto motion_parser = [](std::span<const std::uint8_t> d) {
+    const std::string_view text(reinterpret_cast<const char*>(d.data()), d.size());
+    return link::DocumentInfo{motion::parse_timed_json(text, "bench").duration(), {}};
+  };
+  const std::string n = std::to_string(samples);
+  // The receiver's check alone, in process (best of the repeats).
+  for (const std::string* text : {&timed, &joints}) {
+    const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text->data()), text->size());
+    double best_link = 1e300, best_motion = 1e300;
     for (int r = 0; r < repeats; ++r) {
-      link::ControllerClient client(socket, link::loopback(server_socket.local_port()));
-      const auto t0 = Clock::now();
-      const link::UploadReport report = client.upload(doc);
-      best = std::min(best, ms(Clock::now() - t0));
-      retransmissions += report.retransmissions;
-      chunks = report.chunks;
+      auto t0 = Clock::now();
+      (void)link::check_trajectory(doc, "bench");
+      best_link = std::min(best_link, ms(Clock::now() - t0));
+      if (text == &timed) {
+        t0 = Clock::now();
+        (void)motion::parse_timed_json(*text, "bench");
+        best_motion = std::min(best_motion, ms(Clock::now() - t0));
+      }
     }
-    stop = true;
-    server.join();
-    std::printf("upload %d samples (%zu bytes, %u chunks) over loopback, %s: %.2f ms "
-                "(best of %d; %llu retransmissions in all; target <= 50 ms)\n",
-                samples, text.size(), chunks,
-                checks ? "receiver's document checks on" : "transport only (CRC-verified)", best, repeats,
-                static_cast<unsigned long long>(retransmissions));
+    std::printf("receiver's check alone, %s, %s samples (%zu bytes): check_trajectory %.2f ms%s\n",
+                text == &timed ? "TIMED.json" : "JOINTS.json", n.c_str(), text->size(), best_link,
+                text == &timed ? (", motion::parse_timed_json " + std::to_string(best_motion) + " ms").c_str() : "");
+  }
+  bench_upload(("TIMED.json, " + n + " samples, transport only (CRC-verified)").c_str(), timed, {}, repeats);
+  bench_upload(("TIMED.json, " + n + " samples, receiver's checks (link::check_trajectory)").c_str(), timed,
+               link_checks, repeats);
+  bench_upload(("TIMED.json, " + n + " samples, receiver's checks by the motion DOM parser (previous)").c_str(),
+               timed, motion_parser, repeats);
+  bench_upload(("JOINTS.json, " + n + " samples, receiver's checks (arm limits + FK)").c_str(), joints,
+               link_checks, repeats);
+
+  // 3. The controller plays a 1 kHz trajectory to a subscriber.
+  const int stream_samples = static_cast<int>(stream_seconds * 1000.0) + 1;
+  {
+    const std::string text = timed_document(stream_samples, 1000.0);
+    const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    link::UdpSocket subscriber(0, "127.0.0.1");
+    link::ControllerOptions options;
+    options.validate = link_checks;
+    options.stream_to = link::loopback(subscriber.local_port());
+    Served server(options);
+    link::StreamMonitor monitor;
+    std::thread receiver([&] {
+      monitor.receive(subscriber, static_cast<std::size_t>(stream_samples),
+                      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stream_seconds + 10.0)));
+    });
+    link::UdpSocket socket(0, "127.0.0.1");
+    link::ControllerClient client(socket, link::loopback(server.socket.local_port()));
+    const auto report = client.upload(doc);
+    link::ExecuteOptions run;
+    run.timeout = std::chrono::milliseconds(static_cast<long long>(stream_seconds * 1000.0) + 10000);
+    const auto done = client.execute(report.document_crc, run);
+    receiver.join();
+    print_monitor(("controller executing a 1 kHz trajectory for " + std::to_string(stream_seconds) + " s").c_str(),
+                  static_cast<std::size_t>(stream_samples), monitor);
+    server.halt();  // the counters are read after the serving thread ended
+    const auto& k = server.controller.counters();
+    std::printf("  controller side: %llu setpoints emitted, %llu later than 1 ms, worst %.3f ms; run %.3f s, "
+                "%llu heartbeats\n",
+                static_cast<unsigned long long>(k.stream_sent), static_cast<unsigned long long>(k.stream_late),
+                k.stream_max_lateness_s * 1e3, done.elapsed_s, static_cast<unsigned long long>(done.heartbeats));
   }
 
-  // Setpoint stream: 1000 setpoints paced at 1 ms from a ControllerClient to a serving
-  // controller; its counters give what arrived, what was skipped and what came late.
+  // 4. The sender streams at 1 kHz.
   {
-    link::UdpSocket server_socket(0, "127.0.0.1");
-    link::Controller controller;
-    std::atomic<bool> stop{false};
-    std::thread server(
-        [&] { controller.serve(server_socket, std::chrono::seconds(30), [&] { return stop.load(); }); });
-    link::UdpSocket socket(0, "127.0.0.1");
-    link::ControllerClient client(socket, link::loopback(server_socket.local_port()));
-    constexpr int kSetpoints = 1000;
-    const auto start = Clock::now();
-    double worst_late_ms = 0.0;
-    for (int k = 0; k < kSetpoints; ++k) {
-      const auto due = start + std::chrono::microseconds(1000 * k);
-      std::this_thread::sleep_until(due);
-      worst_late_ms = std::max(worst_late_ms, ms(Clock::now() - due));
-      link::Setpoint sp;
-      sp.index = static_cast<std::uint32_t>(k);
-      sp.joint_count = 5;
-      sp.t = k * 1e-3;
-      client.send_setpoint(sp);
+    std::vector<link::Setpoint> setpoints(static_cast<std::size_t>(stream_samples));
+    for (std::size_t i = 0; i < setpoints.size(); ++i) {
+      setpoints[i].index = static_cast<std::uint32_t>(i);
+      setpoints[i].joint_count = 5;
+      setpoints[i].t = static_cast<double>(i) * 1e-3;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    stop = true;
-    server.join();
-    const auto& k = controller.counters();
-    std::printf("setpoint stream at 1 kHz, %d setpoints: %llu received, %llu lost, %llu late, "
-                "worst send lateness %.3f ms\n",
-                kSetpoints, static_cast<unsigned long long>(k.setpoints),
-                static_cast<unsigned long long>(kSetpoints - k.setpoints),
-                static_cast<unsigned long long>(k.setpoints_late), worst_late_ms);
+    link::UdpSocket receiver_socket(0, "127.0.0.1");
+    link::StreamMonitor monitor;
+    std::thread receiver([&] {
+      monitor.receive(receiver_socket, setpoints.size(),
+                      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stream_seconds + 10.0)));
+    });
+    link::UdpSocket socket(0, "127.0.0.1");
+    const auto report = link::stream_setpoints(socket, link::loopback(receiver_socket.local_port()), 7, 1, setpoints,
+                                               Clock::now() + std::chrono::milliseconds(5));
+    receiver.join();
+    print_monitor(("sender's stream_setpoints at 1 kHz for " + std::to_string(stream_seconds) + " s").c_str(),
+                  setpoints.size(), monitor);
+    std::printf("  sender side: %llu sent, %llu refused, %llu later than 1 ms, worst %.3f ms\n",
+                static_cast<unsigned long long>(report.sent), static_cast<unsigned long long>(report.send_failed),
+                static_cast<unsigned long long>(report.late), report.max_lateness_s * 1e3);
   }
   return 0;
 }

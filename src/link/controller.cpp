@@ -1,10 +1,12 @@
 #include "aimpath/link/controller.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
 
 #include "aimpath/link/crc32.hpp"
 #include "aimpath/link/replay_window.hpp"
+#include "aimpath/link/stream.hpp"
 
 namespace aimpath::link {
 
@@ -24,10 +26,23 @@ struct Controller::Session {
   std::uint32_t held_count = 0;
   std::uint32_t contiguous = 0;
   std::uint32_t unacked = 0;
+  // CRC-32 of chunks [0, crc_chunks), advanced as the contiguous prefix grows, so the
+  // document's checksum is ready at END instead of a pass over the whole buffer then.
+  std::uint32_t prefix_crc = 0;
+  std::uint32_t crc_chunks = 0;
   bool ack_pending = false;
   bool has_result = false;  // the upload was judged: END is answered with `result`
   ResultPayload result;
+  std::uint32_t last_run = 0;  // ExecutePayload::run of this session's last started run
 };
+
+namespace {
+std::string hex(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08x", v);
+  return buf;
+}
+}  // namespace
 
 Controller::Controller(ControllerOptions options) : options_(std::move(options)) {}
 Controller::~Controller() = default;
@@ -78,7 +93,14 @@ void Controller::reply_status(Session& s, std::vector<Outgoing>& out) {
   p.document_crc = accepted_.empty() ? 0 : accepted_crc_;
   p.dropped = static_cast<std::uint32_t>(std::min<std::uint64_t>(counters_.dropped(), 0xFFFFFFFFu));
   p.progress = progress_;
+  p.message = last_error_message_;
   reply(s, MessageType::kStatus, encode(p), out);
+}
+
+void Controller::set_error(LinkError error, std::string message) {
+  last_error_ = error;
+  last_error_message_ = std::move(message);
+  if (last_error_message_.size() > kMaxResultMessage) last_error_message_.resize(kMaxResultMessage);
 }
 
 void Controller::reject(Session& s, LinkError error, std::string message, std::vector<Outgoing>& out) {
@@ -159,7 +181,7 @@ void Controller::handle(std::span<const std::uint8_t> bytes, const Endpoint& fro
       last_heartbeat_ = now;  // the stream itself keeps the watchdog fed (Franka FCI)
       break;
     }
-    default: on_command(*s, type, now, out); break;
+    default: on_command(*s, type, d.payload, now, out); break;
   }
 }
 
@@ -178,8 +200,10 @@ void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, std
   }
   if (begin->total_bytes > options_.max_document_bytes) {
     ++counters_.uploads_rejected;
-    reject(s, LinkError::kTooLarge, std::to_string(begin->total_bytes) + " bytes > limit " +
-               std::to_string(options_.max_document_bytes), out);
+    const std::string why = std::to_string(begin->total_bytes) + " bytes > limit " +
+                            std::to_string(options_.max_document_bytes);
+    set_error(LinkError::kTooLarge, why);
+    reject(s, LinkError::kTooLarge, why, out);
     return;
   }
   s.uploading = true;
@@ -189,6 +213,8 @@ void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, std
   s.held_count = 0;
   s.contiguous = 0;
   s.unacked = 0;
+  s.prefix_crc = 0;
+  s.crc_chunks = 0;
   s.has_result = false;
   s.ack_pending = true;
   flush(out);
@@ -212,6 +238,12 @@ void Controller::on_chunk(Session& s, std::span<const std::uint8_t> payload, std
   s.held[chunk->index] = true;
   ++s.held_count;
   while (s.contiguous < s.begin.chunk_count && s.held[s.contiguous]) ++s.contiguous;
+  if (s.contiguous > s.crc_chunks) {
+    const std::size_t from = std::size_t{s.crc_chunks} * s.begin.chunk_bytes;
+    const std::size_t to = std::min<std::size_t>(std::size_t{s.contiguous} * s.begin.chunk_bytes, s.begin.total_bytes);
+    s.prefix_crc = crc32(std::span(s.buffer).subspan(from, to - from), s.prefix_crc);
+    s.crc_chunks = s.contiguous;
+  }
   if (++s.unacked >= kAckEvery || s.held_count == s.begin.chunk_count) flush(out);
 }
 
@@ -252,7 +284,7 @@ void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::
   ResultPayload& r = s.result;
   r = ResultPayload{};
   r.total_bytes = s.begin.total_bytes;
-  r.document_crc = crc32(s.buffer);
+  r.document_crc = s.crc_chunks == s.begin.chunk_count ? s.prefix_crc : crc32(s.buffer);
   if (r.document_crc != s.begin.document_crc || r.document_crc != end->document_crc) {
     r.error = LinkError::kChecksumMismatch;
     r.message = "received document's crc32 differs from the sender's";
@@ -271,12 +303,16 @@ void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::
     if (r.accepted) {
       accepted_ = std::move(s.buffer);
       accepted_crc_ = r.document_crc;
-      accepted_duration_ = info.duration_s;
+      setpoints_ = std::move(info.setpoints);
+      accepted_duration_ = setpoints_.empty() ? info.duration_s : setpoints_.back().t - setpoints_.front().t;
+      next_setpoint_ = 0;
       progress_ = 0.0;
-      if (state_ == ControllerState::kIdle) state_ = ControllerState::kReady;  // HOLD stays HOLD
+      // HOLD stays HOLD (only ARM leaves it).
+      if (state_ == ControllerState::kIdle || state_ == ControllerState::kDone) state_ = ControllerState::kReady;
     }
   }
   if (r.message.size() > kMaxResultMessage) r.message.resize(kMaxResultMessage);
+  if (!r.accepted) set_error(r.error, r.message);
   (r.accepted ? counters_.uploads_accepted : counters_.uploads_rejected) += 1;
   s.has_result = true;
   s.buffer = {};  // the partial-upload memory is released at the verdict
@@ -284,28 +320,53 @@ void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::
   reply(s, MessageType::kResult, encode(r), out);
 }
 
-void Controller::on_command(Session& s, MessageType type, Clock::time_point now, std::vector<Outgoing>& out) {
+void Controller::on_command(Session& s, MessageType type, std::span<const std::uint8_t> payload,
+                            Clock::time_point now, std::vector<Outgoing>& out) {
+  if (type != MessageType::kExecute && !payload.empty()) {
+    ++counters_.bad_payload;  // commands other than EXECUTE carry nothing
+    return;
+  }
   switch (type) {
-    case MessageType::kExecute:
+    case MessageType::kExecute: {
+      std::optional<ExecutePayload> named;
+      if (!payload.empty()) {
+        named = decode_execute(payload);
+        if (!named) {
+          ++counters_.bad_payload;
+          return;
+        }
+      }
+      tick(now, out);  // a run that just ended is DONE before this EXECUTE is judged
       if (state_ == ControllerState::kHold) {
-        last_error_ = LinkError::kHold;
+        set_error(LinkError::kHold, "EXECUTE refused in HOLD: send ARM first");
       } else if (accepted_.empty()) {
-        last_error_ = LinkError::kNoTrajectory;
+        set_error(LinkError::kNoTrajectory, "EXECUTE refused: no trajectory accepted");
+      } else if (named && named->document_crc != accepted_crc_) {
+        set_error(LinkError::kWrongTrajectory, "EXECUTE names crc32 " + hex(named->document_crc) +
+                                                   ", the accepted trajectory is " + hex(accepted_crc_));
+      } else if (named && named->run == s.last_run) {
+        // A retransmitted EXECUTE of a run already started: answered, never restarted.
       } else if (state_ != ControllerState::kExecuting) {  // idempotent while executing
         state_ = ControllerState::kExecuting;
-        last_error_ = LinkError::kNone;
+        set_error(LinkError::kNone, {});
         execute_start_ = now;
         last_heartbeat_ = now;
         progress_ = 0.0;
+        next_setpoint_ = 0;
+        run_session_ = s.id;
+        ++counters_.runs_started;
+        if (named) s.last_run = named->run;
       }
       break;
+    }
     case MessageType::kStop:
-      if (state_ == ControllerState::kExecuting) state_ = ControllerState::kReady;
+      state_ = ControllerState::kHold;
+      set_error(LinkError::kStopped, "STOP received: HOLD until ARM");
       break;
     case MessageType::kArm:
       if (state_ == ControllerState::kHold) {
         state_ = accepted_.empty() ? ControllerState::kIdle : ControllerState::kReady;
-        last_error_ = LinkError::kNone;
+        set_error(LinkError::kNone, {});
       }
       break;
     case MessageType::kHeartbeat:
@@ -314,20 +375,43 @@ void Controller::on_command(Session& s, MessageType type, Clock::time_point now,
     default:
       break;
   }
-  tick(now);
+  tick(now, out);
   reply_status(s, out);
 }
 
 void Controller::tick(Clock::time_point now) {
+  std::vector<Outgoing> discard;
+  tick(now, discard);
+}
+
+void Controller::tick(Clock::time_point now, std::vector<Outgoing>& out) {
   if (state_ == ControllerState::kExecuting) {
     if (now - last_heartbeat_ > options_.watchdog) {
       state_ = ControllerState::kHold;
-      last_error_ = LinkError::kWatchdog;
+      set_error(LinkError::kWatchdog, "watchdog: no HEARTBEAT or SETPOINT for more than " +
+                                          std::to_string(options_.watchdog.count()) + " ms while executing");
       ++counters_.watchdog_trips;
     } else {
       const double elapsed = std::chrono::duration<double>(now - execute_start_).count();
+      // The setpoints due by now, in order (a late loop catches up: none is skipped).
+      if (!setpoints_.empty()) {
+        const double t0 = setpoints_.front().t;
+        for (; next_setpoint_ < setpoints_.size() && setpoints_[next_setpoint_].t - t0 <= elapsed; ++next_setpoint_) {
+          const Setpoint& sp = setpoints_[next_setpoint_];
+          const double lateness = elapsed - (sp.t - t0);
+          counters_.stream_max_lateness_s = std::max(counters_.stream_max_lateness_s, lateness);
+          if (lateness > std::chrono::duration<double>(options_.late_limit).count()) ++counters_.stream_late;
+          ++counters_.stream_sent;
+          if (options_.stream_to)
+            out.push_back({*options_.stream_to,
+                           encode_datagram({MessageType::kSetpoint, run_session_, ++sequence_}, encode(sp))});
+        }
+      }
       progress_ = accepted_duration_ > 0.0 ? std::min(1.0, elapsed / accepted_duration_) : 1.0;
-      if (progress_ >= 1.0) state_ = ControllerState::kReady;
+      if (progress_ >= 1.0 && next_setpoint_ >= setpoints_.size()) {
+        state_ = ControllerState::kDone;
+        ++counters_.runs_done;
+      }
     }
   }
   for (auto it = sessions_.begin(); it != sessions_.end();) {
@@ -336,27 +420,58 @@ void Controller::tick(Clock::time_point now) {
   }
 }
 
+Clock::time_point Controller::next_deadline() const {
+  if (state_ != ControllerState::kExecuting) return Clock::time_point::max();
+  auto at = [&](double seconds) { return execute_start_ + to_clock_duration(seconds); };
+  Clock::time_point next = last_heartbeat_ + options_.watchdog + std::chrono::nanoseconds(1);
+  next = std::min(next, at(accepted_duration_));
+  if (next_setpoint_ < setpoints_.size())
+    next = std::min(next, at(setpoints_[next_setpoint_].t - setpoints_.front().t));
+  return next;
+}
+
 void Controller::serve(UdpSocket& socket, Clock::duration duration, const std::function<bool()>& stop) {
   constexpr auto kSlice = std::chrono::milliseconds(5);
+  constexpr auto kPacedSlice = std::chrono::milliseconds(1);
   constexpr int kBatch = 256;  // datagrams drained before acks are flushed
   std::vector<std::uint8_t> buffer(kMaxDatagram + 1);
   std::vector<Outgoing> out;
+  auto send_all = [&] {
+    for (const Outgoing& o : out) socket.send_to(o.bytes, o.to);
+    out.clear();
+  };
   const Clock::time_point deadline = Clock::now() + duration;
   for (Clock::time_point now = Clock::now(); now < deadline; now = Clock::now()) {
     if (stop && stop()) return;
+    if (state_ == ControllerState::kExecuting) {
+      // The paced loop: emit what is due, answer what arrived, sleep to the next deadline.
+      tick(now, out);
+      send_all();
+      for (int n = 0; n < kBatch; ++n) {
+        const auto got = socket.receive(buffer, std::chrono::microseconds(0));
+        if (!got) break;
+        handle(std::span(buffer.data(), got->size), got->from, Clock::now(), out);
+        send_all();
+      }
+      flush(out);
+      tick(Clock::now(), out);
+      send_all();
+      sleep_until(std::min({next_deadline(), Clock::now() + kPacedSlice, deadline}));
+      continue;
+    }
     const auto wait = std::min<Clock::duration>(kSlice, deadline - now);
     auto got = socket.receive(buffer, std::chrono::duration_cast<std::chrono::microseconds>(wait));
     for (int n = 0; got && n < kBatch; ++n) {
       handle(std::span(buffer.data(), got->size), got->from, Clock::now(), out);
-      for (const Outgoing& o : out) socket.send_to(o.bytes, o.to);
-      out.clear();
+      send_all();
+      if (state_ == ControllerState::kExecuting) break;  // to the paced loop
       got = socket.receive(buffer, std::chrono::microseconds(0));
     }
-    if (got) handle(std::span(buffer.data(), got->size), got->from, Clock::now(), out);
+    if (got && state_ != ControllerState::kExecuting)
+      handle(std::span(buffer.data(), got->size), got->from, Clock::now(), out);
     flush(out);
-    tick(Clock::now());
-    for (const Outgoing& o : out) socket.send_to(o.bytes, o.to);
-    out.clear();
+    tick(Clock::now(), out);
+    send_all();
   }
 }
 

@@ -105,8 +105,9 @@ UploadReport ControllerClient::upload(std::span<const std::uint8_t> document, co
     return false;
   };
   auto refused = [&](const ResultPayload& r) {
-    return ProcessingError(who + " rejected the trajectory: " + to_string(r.error) +
-                           (r.message.empty() ? "" : ": " + r.message));
+    return ControllerRefused(who + " rejected the trajectory: " + to_string(r.error) +
+                                 (r.message.empty() ? "" : ": " + r.message),
+                             r.error);
   };
 
   // BEGIN until the first ACK.
@@ -171,6 +172,73 @@ UploadReport ControllerClient::upload(std::span<const std::uint8_t> document, co
 bool ControllerClient::send_setpoint(const Setpoint& setpoint) {
   return socket_.send_to(encode_datagram({MessageType::kSetpoint, session_, ++sequence_}, encode(setpoint)),
                          controller_);
+}
+
+StreamReport ControllerClient::stream(std::span<const Setpoint> setpoints, Clock::time_point start,
+                                      const StreamOptions& options, const std::function<bool()>& stop) {
+  const std::uint32_t first = sequence_ + 1;
+  sequence_ += static_cast<std::uint32_t>(setpoints.size());
+  return stream_setpoints(socket_, controller_, session_, first, setpoints, start, options, stop);
+}
+
+ExecutionReport ControllerClient::execute(std::uint32_t document_crc, const ExecuteOptions& options,
+                                          const std::function<void(const StatusPayload&)>& on_status) {
+  if (options.timeout.count() <= 0 || options.heartbeat.count() <= 0 || options.retransmit.count() <= 0)
+    throw std::invalid_argument("execute: timeout, heartbeat and retransmit must be > 0");
+  const std::string who = "controller " + controller_.to_string();
+  const auto start = Clock::now();
+  const auto deadline = start + options.timeout;
+  ExecutionReport report;
+  UploadReport counts;
+  std::vector<std::uint8_t> buffer(kMaxDatagram + 1);
+  if (++run_ == 0) ++run_;
+  const auto execute_bytes = encode(ExecutePayload{document_crc, run_});
+
+  // One request/answer exchange: send until a STATUS comes back (or the deadline).
+  auto exchange = [&](MessageType type, std::span<const std::uint8_t> payload) -> std::optional<StatusPayload> {
+    std::optional<StatusPayload> status;
+    for (int attempt = 0; !status && Clock::now() < deadline; ++attempt) {
+      send(type, payload, counts);
+      await(socket_, controller_, session_, std::min(deadline, Clock::now() + options.retransmit), counts, buffer,
+            [&](const Datagram& d) {
+              if (d.header.type == MessageType::kStatus) status = decode_status(d.payload);
+              return status.has_value();
+            });
+    }
+    return status;
+  };
+  auto reason = [](const StatusPayload& s) {
+    return std::string(to_string(s.last_error)) + (s.message.empty() ? "" : ": " + s.message);
+  };
+  auto give_up = [&](const std::string& what) {
+    // Best effort: the arm must not go on unsupervised (the watchdog would hold it too).
+    send(MessageType::kStop, {}, counts);
+    return ProcessingError(what);
+  };
+
+  auto status = exchange(MessageType::kExecute, execute_bytes);
+  if (!status) throw give_up(who + " did not answer EXECUTE within " + seconds(options.timeout));
+  if (on_status) on_status(*status);
+  if (status->state != ControllerState::kExecuting && status->state != ControllerState::kDone)
+    throw ControllerRefused(who + " did not start the trajectory (" + to_string(status->state) + "): " + reason(*status),
+                            status->last_error);
+  // Heartbeats until DONE. Bounded by the deadline (and the count, a guard).
+  for (std::uint64_t n = 0; status->state == ControllerState::kExecuting && n < 100'000'000; ++n) {
+    const auto next = Clock::now() + options.heartbeat;
+    if (next >= deadline)
+      throw give_up(who + " did not finish the trajectory within " + seconds(options.timeout) + " (progress " +
+                    std::to_string(static_cast<int>(std::clamp(status->progress, 0.0, 1.0) * 100.0)) + " %)");
+    sleep_until(next);
+    status = exchange(MessageType::kHeartbeat, {});
+    if (!status) throw give_up(who + " stopped answering during the trajectory (timeout " + seconds(options.timeout) + ")");
+    ++report.heartbeats;
+    if (on_status) on_status(*status);
+  }
+  if (status->state != ControllerState::kDone)
+    throw ProcessingError(who + " ended the trajectory in " + to_string(status->state) + ": " + reason(*status));
+  report.final_status = *status;
+  report.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
 }
 
 StatusPayload ControllerClient::command(MessageType type, const SendOptions& options) {

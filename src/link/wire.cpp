@@ -1,5 +1,6 @@
 #include "aimpath/link/wire.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <stdexcept>
@@ -46,6 +47,8 @@ const char* to_string(LinkError error) {
     case LinkError::kHold: return "controller in HOLD (re-arm first)";
     case LinkError::kWatchdog: return "watchdog: heartbeats stopped";
     case LinkError::kUnknownSession: return "unknown session";
+    case LinkError::kStopped: return "stopped (re-arm first)";
+    case LinkError::kWrongTrajectory: return "not the accepted trajectory";
   }
   return "?";
 }
@@ -56,6 +59,7 @@ const char* to_string(ControllerState state) {
     case ControllerState::kReady: return "READY";
     case ControllerState::kExecuting: return "EXECUTING";
     case ControllerState::kHold: return "HOLD";
+    case ControllerState::kDone: return "DONE";
   }
   return "?";
 }
@@ -161,6 +165,12 @@ std::vector<std::uint8_t> encode(const EndPayload& p) {
   put_u32(out, p.document_crc);
   return out;
 }
+std::vector<std::uint8_t> encode(const ExecutePayload& p) {
+  std::vector<std::uint8_t> out;
+  put_u32(out, p.document_crc);
+  put_u32(out, p.run);
+  return out;
+}
 std::vector<std::uint8_t> encode(const ResultPayload& p) {
   std::vector<std::uint8_t> out;
   out.push_back(p.accepted ? 1 : 0);
@@ -180,6 +190,8 @@ std::vector<std::uint8_t> encode(const StatusPayload& p) {
   put_u32(out, p.document_crc);
   put_u32(out, p.dropped);
   put_f64(out, p.progress);
+  const std::size_t n = std::min(p.message.size(), kMaxResultMessage);
+  out.insert(out.end(), p.message.begin(), p.message.begin() + static_cast<std::ptrdiff_t>(n));
   return out;
 }
 
@@ -203,9 +215,15 @@ std::optional<EndPayload> decode_end(std::span<const std::uint8_t> in) {
   if (in.size() != 4) return std::nullopt;
   return EndPayload{get_u32(in, 0)};
 }
+std::optional<ExecutePayload> decode_execute(std::span<const std::uint8_t> in) {
+  if (in.size() != 8) return std::nullopt;
+  const ExecutePayload p{get_u32(in, 0), get_u32(in, 4)};
+  if (p.run == 0) return std::nullopt;
+  return p;
+}
 std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> in) {
   if (in.size() < 12 || in.size() > 12 + kMaxResultMessage) return std::nullopt;
-  if (in[0] > 1 || in[1] > static_cast<std::uint8_t>(LinkError::kUnknownSession)) return std::nullopt;
+  if (in[0] > 1 || in[1] > static_cast<std::uint8_t>(kLastLinkError)) return std::nullopt;
   ResultPayload p;
   p.accepted = in[0] == 1;
   p.error = static_cast<LinkError>(in[1]);
@@ -215,9 +233,9 @@ std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> in) {
   return p;
 }
 std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> in) {
-  if (in.size() != 20) return std::nullopt;
-  if (in[0] > static_cast<std::uint8_t>(ControllerState::kHold) ||
-      in[1] > static_cast<std::uint8_t>(LinkError::kUnknownSession))
+  if (in.size() < 20 || in.size() > 20 + kMaxResultMessage) return std::nullopt;
+  if (in[0] > static_cast<std::uint8_t>(ControllerState::kDone) ||
+      in[1] > static_cast<std::uint8_t>(kLastLinkError))
     return std::nullopt;
   StatusPayload p;
   p.state = static_cast<ControllerState>(in[0]);
@@ -226,6 +244,7 @@ std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> in) {
   p.dropped = get_u32(in, 8);
   p.progress = get_f64(in, 12);
   if (!std::isfinite(p.progress)) return std::nullopt;
+  p.message.assign(in.begin() + 20, in.end());
   return p;
 }
 

@@ -1,6 +1,7 @@
 // `aimpath send` and `aimpath listen` end to end on loopback: listen --once stores the
 // identical document; send's exit codes and one-line errors; the receiving side runs the
-// document checks again and refuses what they reject.
+// motion and arm checks again and refuses what they reject (exit 6); send --execute runs
+// the trajectory to DONE while listen streams its setpoints to a subscriber.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -18,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/link/stream.hpp"
 #include "aimpath/link/udp_socket.hpp"
 #include "aimpath/motion/timed_io.hpp"
 
@@ -169,11 +172,95 @@ TEST_F(LinkCliTest, ReceivingSideRefusesWhatTheMotionChecksReject) {
       {"listen", "--port", port, "--bind", "127.0.0.1", "--once", "-o", path("got.json"), "--duration", "1.5"},
       "listen");
   const Outcome sent = run({"send", path("bad_a.json"), "--to", "127.0.0.1:" + port, "--timeout", "5"});
-  expect_error(sent, 5, "rejected the trajectory");
+  expect_error(sent, 6, "rejected the trajectory");
   const Outcome listened = wait(listener);
   EXPECT_EQ(listened.exit_code, 5) << listened.err;
   EXPECT_NE(listened.err.find("listen: rejected an upload"), std::string::npos) << listened.err;
   EXPECT_FALSE(fs::exists(path("got.json")));
+}
+
+// The paper's arm holding still at q = -0.3 rad for `samples` samples at 100 Hz.
+std::string joints_json(int samples, int bad_sample = -1) {
+  arm::JointTrajectory jt;
+  jt.joint_names = arm::paper_arm().joint_names();
+  for (int k = 0; k < samples; ++k) {
+    arm::JointSample s;
+    s.t = k / 100.0;
+    s.q = Eigen::VectorXd::Constant(5, -0.3);
+    s.qd = Eigen::VectorXd::Zero(5);
+    s.qdd = Eigen::VectorXd::Zero(5);
+    if (k == bad_sample) s.q[1] = 0.7;  // shoulder above its 0.5236 rad limit
+    jt.samples.push_back(s);
+  }
+  return arm::joints_to_json(arm::paper_arm(), arm::default_mount(), jt, 1.0, 0.05);
+}
+
+TEST_F(LinkCliTest, JointsOutsideTheArmsLimitsAreRefusedWithExit6AndTheReason) {
+  spit(path("joints.json"), joints_json(30, 12));
+  const std::string port = std::to_string(free_udp_port());
+  const Process listener = start(
+      {"listen", "--port", port, "--bind", "127.0.0.1", "--once", "-o", path("got.json"), "--duration", "1.5"},
+      "listen");
+  const Outcome sent = run({"send", path("joints.json"), "--to", "127.0.0.1:" + port, "--timeout", "5"});
+  expect_error(sent, 6, "sample 12 (t = 0.120 s): joint 'shoulder' position 0.7 rad outside");
+  const Outcome listened = wait(listener);
+  EXPECT_EQ(listened.exit_code, 5) << listened.err;
+  EXPECT_NE(listened.err.find("listen: rejected an upload (1 so far): document failed validation: received "
+                              "document: sample 12"),
+            std::string::npos)
+      << listened.err;
+  EXPECT_FALSE(fs::exists(path("got.json")));
+}
+
+TEST_F(LinkCliTest, SendExecuteRunsToDoneWhileListenStreamsTheSetpoints) {
+  spit(path("joints.json"), joints_json(40));  // 0.39 s
+  link::UdpSocket subscriber(0, "127.0.0.1");
+  link::StreamMonitor monitor;
+  std::vector<link::Setpoint> got;
+  std::thread receive([&] { monitor.receive(subscriber, 40, std::chrono::seconds(20), &got); });
+  const std::string port = std::to_string(free_udp_port());
+  const Process listener =
+      start({"listen", "--port", port, "--bind", "127.0.0.1", "--once", "--duration", "20", "--watchdog-ms", "500",
+             "--stream", "127.0.0.1:" + std::to_string(subscriber.local_port())},
+            "listen");
+  const Outcome sent =
+      run({"send", path("joints.json"), "--to", "127.0.0.1:" + port, "--timeout", "10", "--execute"});
+  receive.join();
+  EXPECT_EQ(sent.exit_code, 0) << sent.err;
+  EXPECT_NE(sent.err.find("send: EXECUTING 0 % of 0.39 s"), std::string::npos) << sent.err;
+  EXPECT_NE(sent.err.find("send: executed by 127.0.0.1:" + port), std::string::npos) << sent.err;
+  EXPECT_NE(sent.err.find("state DONE"), std::string::npos) << sent.err;
+  const Outcome listened = wait(listener);  // --once: after the run's end
+  EXPECT_EQ(listened.exit_code, 0) << listened.err;
+  EXPECT_NE(listened.err.find("listen: state EXECUTING (40 setpoints)"), std::string::npos) << listened.err;
+  EXPECT_NE(listened.err.find("listen: state DONE after 40 of 40 setpoints"), std::string::npos) << listened.err;
+  // The subscriber got the whole trajectory in order: the joints sent, at their times.
+  EXPECT_EQ(monitor.counters().received, 40u);
+  EXPECT_EQ(monitor.counters().missed, 0u);
+  ASSERT_EQ(got.size(), 40u);
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].index, i);
+    EXPECT_EQ(got[i].joint_count, 5);
+    EXPECT_EQ(got[i].t, static_cast<double>(i) / 100.0);
+    EXPECT_EQ(got[i].q[1], -0.3);
+  }
+}
+
+TEST_F(LinkCliTest, SendExecuteFailsWithExit5WhenTheWatchdogHolds) {
+  // A 1 ms watchdog: the sender's heartbeats (every 10 ms) cannot keep it fed.
+  spit(path("joints.json"), joints_json(40));
+  const std::string port = std::to_string(free_udp_port());
+  const Process listener =
+      start({"listen", "--port", port, "--bind", "127.0.0.1", "--duration", "3", "--watchdog-ms", "1"}, "listen");
+  const Outcome sent =
+      run({"send", path("joints.json"), "--to", "127.0.0.1:" + port, "--timeout", "10", "--execute"});
+  EXPECT_EQ(sent.exit_code, 5) << sent.err;
+  EXPECT_NE(sent.err.find("aimpath: controller 127.0.0.1:" + port + " ended the trajectory in HOLD: watchdog"),
+            std::string::npos)
+      << sent.err;
+  const Outcome listened = wait(listener);
+  EXPECT_EQ(listened.exit_code, 0) << listened.err;
+  EXPECT_NE(listened.err.find("listen: state HOLD after"), std::string::npos) << listened.err;
 }
 
 TEST_F(LinkCliTest, NobodyListeningIsExit5WithinTheTimeout) {
@@ -198,6 +285,11 @@ TEST_F(LinkCliTest, BadInputsHaveTheirExitCodes) {
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:9", "--timeout", "1e30"}), 2, "--timeout");
   expect_error(run({"listen", "--port", "70000"}), 2, "--port");
   expect_error(run({"listen", "--port", "0", "--watchdog-ms", "1e30"}), 2, "--watchdog-ms");
+  expect_error(run({"listen", "--port", "0", "--stream", "nowhere"}), 2, "--stream");
+  expect_error(run({"listen", "--port", "0", "--arm", path("missing.urdf")}), 4, "missing.urdf");
+  spit(path("long.json"), timed_json(1000));  // 9.99 s
+  expect_error(run({"send", path("long.json"), "--to", "127.0.0.1:9", "--execute", "--timeout", "5"}), 2,
+               "--timeout");
 }
 
 }  // namespace

@@ -3,4 +3,6 @@ aimpath_test(link_tests
     wire_test.cpp
     controller_test.cpp
     loopback_test.cpp
-  DEPS aimpath::link Threads::Threads)
+    trajectory_test.cpp
+    stream_test.cpp
+  DEPS aimpath::link aimpath::arm aimpath::motion Threads::Threads)

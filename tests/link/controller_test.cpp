@@ -241,7 +241,7 @@ TEST(LinkController, SessionsAndMemoryAreBounded) {
 TEST(LinkController, WatchdogHoldsUntilExplicitReArm) {
   ControllerOptions o;
   o.watchdog = 50ms;
-  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0}; };
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0, {}}; };
   Controller c(o);
   Peer p(c, 21);
   p.send(MessageType::kExecute);
@@ -277,14 +277,20 @@ TEST(LinkController, WatchdogHoldsUntilExplicitReArm) {
   EXPECT_EQ(p.status().last_error, LinkError::kNone);
   p.send(MessageType::kExecute);
   EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  // STOP holds, like the watchdog: only ARM leaves it.
   p.send(MessageType::kStop);
+  EXPECT_EQ(p.status().state, ControllerState::kHold);
+  EXPECT_EQ(p.status().last_error, LinkError::kStopped);
+  p.send(MessageType::kExecute);
+  EXPECT_EQ(p.status().state, ControllerState::kHold);
+  p.send(MessageType::kArm);
   EXPECT_EQ(p.status().state, ControllerState::kReady);
 }
 
 TEST(LinkController, ExecutionFinishesAtTheDocumentsDuration) {
   ControllerOptions o;
   o.watchdog = 50ms;
-  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{0.1}; };
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{0.1, {}}; };
   Controller c(o);
   Peer p(c, 22);
   p.upload(random_document(100, 11), 100);
@@ -297,14 +303,107 @@ TEST(LinkController, ExecutionFinishesAtTheDocumentsDuration) {
   p.send(MessageType::kHeartbeat);
   p.now = t0 + 120ms;
   p.send(MessageType::kHeartbeat);
-  EXPECT_EQ(p.status().state, ControllerState::kReady);
+  EXPECT_EQ(p.status().state, ControllerState::kDone);
   EXPECT_EQ(p.status().progress, 1.0);
+  EXPECT_EQ(c.counters().runs_done, 1u);
+}
+
+// Setpoints every 1/128 s (exact in binary, so the due times are exact): EXECUTE plays them to the subscriber at their
+// times, in order, none skipped even when a tick comes late; then DONE.
+TEST(LinkController, ExecutePlaysTheSetpointsAtTheirTimesThenDone) {
+  std::vector<Setpoint> trajectory(10);
+  for (std::uint32_t i = 0; i < 10; ++i) {
+    trajectory[i].index = i;
+    trajectory[i].t = 0.5 + i / 128.0;  // t_0 need not be 0: the run starts at t_0
+    trajectory[i].p_VT = {0.1 * i, 0.0, -1.0};
+  }
+  ControllerOptions o;
+  o.watchdog = 1000ms;
+  o.stream_to = loopback(45000);
+  o.validate = [&](std::span<const std::uint8_t>) { return DocumentInfo{0.0, trajectory}; };
+  Controller c(o);
+  Peer p(c, 24);
+  const auto doc = random_document(300, 14);
+  p.upload(doc, 100);
+  ASSERT_TRUE(p.result().accepted);
+  EXPECT_EQ(c.trajectory().size(), 10u);
+  EXPECT_EQ(c.next_deadline(), Clock::time_point::max());  // not executing
+
+  const auto t0 = p.now;
+  p.out.clear();
+  p.send(MessageType::kExecute, encode(ExecutePayload{crc32(doc), 7}));
+  auto setpoints_out = [&] {
+    std::vector<Setpoint> got;
+    for (const Outgoing& o2 : p.out) {
+      const auto r = parse_datagram(o2.bytes);
+      if (!r.datagram || r.datagram->header.type != MessageType::kSetpoint) continue;
+      EXPECT_EQ(o2.to, loopback(45000));
+      EXPECT_EQ(r.datagram->header.session, 24u);
+      got.push_back(*decode_setpoint(r.datagram->payload));
+    }
+    p.out.clear();
+    return got;
+  };
+  auto got = setpoints_out();  // at EXECUTE: the first is due at once
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].index, 0u);
+  EXPECT_EQ(c.next_deadline(), t0 + 7812500ns);  // 1/128 s
+  c.tick(t0 + 7ms, p.out);
+  EXPECT_TRUE(setpoints_out().empty());
+  c.tick(t0 + 25ms, p.out);  // a late tick: 1, 2 and 3 (due 7.8, 15.6, 23.4 ms) go out, in order
+  got = setpoints_out();
+  ASSERT_EQ(got.size(), 3u);
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(got[i].index, i + 1);
+    EXPECT_EQ(got[i].p_VT, trajectory[i + 1].p_VT);
+  }
+  EXPECT_EQ(c.counters().stream_late, 3u);  // 17.2, 9.4 and 1.6 ms late: all over 1 ms
+  EXPECT_NEAR(c.progress(), 0.025 / (9 / 128.0), 1e-12);
+  // A retransmission of the same EXECUTE (run 7) is answered but does not restart the run.
+  p.now = t0 + 32ms;
+  p.send(MessageType::kExecute, encode(ExecutePayload{crc32(doc), 7}));
+  EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  EXPECT_EQ(setpoints_out().size(), 1u);  // 4, due at 31.25 ms
+  c.tick(t0 + 200ms, p.out);  // watchdog 1 s: still alive
+  EXPECT_EQ(setpoints_out().size(), 5u);
+  EXPECT_EQ(c.state(), ControllerState::kDone);
+  EXPECT_EQ(c.progress(), 1.0);
+  EXPECT_EQ(c.setpoints_emitted(), 10u);
+  // The same run id again after the end: answered, DONE stays DONE.
+  p.now = t0 + 300ms;
+  p.send(MessageType::kExecute, encode(ExecutePayload{crc32(doc), 7}));
+  EXPECT_EQ(p.status().state, ControllerState::kDone);
+  EXPECT_EQ(c.counters().runs_started, 1u);
+  // Another document's CRC is refused; a new run id runs it again.
+  p.send(MessageType::kExecute, encode(ExecutePayload{crc32(doc) ^ 1u, 8}));
+  EXPECT_EQ(p.status().state, ControllerState::kDone);
+  EXPECT_EQ(p.status().last_error, LinkError::kWrongTrajectory);
+  EXPECT_NE(p.status().message.find("EXECUTE names crc32"), std::string::npos);
+  p.send(MessageType::kExecute, encode(ExecutePayload{crc32(doc), 8}));
+  EXPECT_EQ(p.status().state, ControllerState::kExecuting);
+  EXPECT_EQ(c.counters().runs_started, 2u);
+}
+
+TEST(LinkController, ValidationRefusalIsTheLastErrorInTheStatus) {
+  ControllerOptions o;
+  o.validate = [](std::span<const std::uint8_t>) -> DocumentInfo {
+    throw std::runtime_error("received document: sample 3 (t = 0.030 s): joint 'elbow' position 3 rad outside");
+  };
+  Controller c(o);
+  Peer p(c, 25);
+  p.upload(random_document(200, 15), 100);
+  EXPECT_FALSE(p.result().accepted);
+  p.send(MessageType::kHeartbeat);
+  EXPECT_EQ(p.status().state, ControllerState::kIdle);
+  EXPECT_EQ(p.status().last_error, LinkError::kInvalidDocument);
+  EXPECT_EQ(p.status().message, c.last_error_message());
+  EXPECT_NE(p.status().message.find("joint 'elbow' position 3 rad outside"), std::string::npos);
 }
 
 TEST(LinkController, SetpointStreamCountsGapsAndFeedsTheWatchdog) {
   ControllerOptions o;
   o.watchdog = 50ms;
-  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0}; };
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0, {}}; };
   Controller c(o);
   Peer p(c, 23);
   p.upload(random_document(100, 13), 100);

@@ -252,7 +252,7 @@ TEST(LinkLoopback, GarbageSprayDuringUploadIsDroppedAndTheUploadSucceeds) {
 TEST(LinkLoopback, WatchdogTripsWhenHeartbeatsStopAndReArmWorks) {
   ControllerOptions o;
   o.watchdog = 200ms;  // generous for a loaded test machine; the unit test checks the edge
-  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{60.0}; };
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{60.0, {}}; };
   ControllerThread server(o);
   UdpSocket socket(0, "127.0.0.1");
   ControllerClient client(socket, server.endpoint());

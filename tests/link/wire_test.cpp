@@ -28,6 +28,27 @@ TEST(LinkCrc32, MatchesTheStandardCheckValueAndChains) {
   EXPECT_EQ(crc32(b, crc32(a)), crc32(digits));
 }
 
+TEST(LinkCrc32, SlicingBy8EqualsTheBytewiseDefinition) {
+  // The reference: the bit-by-bit definition (reflected 0xEDB88320), on every length 0..70
+  // and at every start offset 0..7 (the 8-byte steps and their tails, any alignment).
+  auto reference = [](std::span<const std::uint8_t> b) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (std::uint8_t x : b) {
+      c ^= x;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? (0xEDB88320u ^ (c >> 1)) : (c >> 1);
+    }
+    return ~c;
+  };
+  std::mt19937 rng(77);
+  std::vector<std::uint8_t> data(80);
+  for (auto& b : data) b = static_cast<std::uint8_t>(rng());
+  for (std::size_t offset = 0; offset < 8; ++offset)
+    for (std::size_t n = 0; offset + n <= 78; ++n) {
+      const auto part = std::span(data).subspan(offset, n);
+      ASSERT_EQ(crc32(part), reference(part)) << offset << " " << n;
+    }
+}
+
 TEST(LinkWire, HeaderHasTheDocumentedLittleEndianLayout) {
   const std::vector<std::uint8_t> payload = {0xAA, 0xBB, 0xCC};
   const auto d = encode_datagram({MessageType::kChunk, 0x11223344u, 0x55667788u}, payload);
@@ -96,6 +117,19 @@ TEST(LinkWire, RoundTripOfEveryPayload) {
   EXPECT_EQ(s->last_error, LinkError::kWatchdog);
   EXPECT_EQ(s->dropped, 3u);
   EXPECT_EQ(s->progress, 0.25);
+  EXPECT_EQ(s->message, "");
+  status.state = ControllerState::kDone;
+  status.message = "watchdog: no HEARTBEAT or SETPOINT for more than 50 ms while executing";
+  const auto encoded = encode(status);
+  EXPECT_EQ(encoded.size(), 20 + status.message.size());  // the reason follows the 20 fixed bytes
+  EXPECT_EQ(decode_status(encoded)->message, status.message);
+  EXPECT_EQ(decode_status(encoded)->state, ControllerState::kDone);
+
+  const auto x = encode(ExecutePayload{0xA1B2C3D4u, 9});
+  const std::vector<std::uint8_t> x_bytes = {0xD4, 0xC3, 0xB2, 0xA1, 9, 0, 0, 0};
+  EXPECT_EQ(x, x_bytes);
+  EXPECT_EQ(decode_execute(x)->document_crc, 0xA1B2C3D4u);
+  EXPECT_EQ(decode_execute(x)->run, 9u);
 }
 
 TEST(LinkWire, InconsistentPayloadsAreRefused) {
@@ -111,6 +145,10 @@ TEST(LinkWire, InconsistentPayloadsAreRefused) {
   auto bad_state = encode(StatusPayload{});
   bad_state[0] = 9;
   EXPECT_FALSE(decode_status(bad_state));
+  EXPECT_FALSE(decode_status(std::vector<std::uint8_t>(20 + kMaxResultMessage + 1)));  // reason too long
+  EXPECT_FALSE(decode_execute(encode(ExecutePayload{1, 0})));  // run 0 is reserved
+  EXPECT_FALSE(decode_execute(std::vector<std::uint8_t>(7)));
+  EXPECT_FALSE(decode_execute({}));
 }
 
 TEST(LinkWire, EveryCorruptionKindIsRejected) {
@@ -186,6 +224,7 @@ TEST(LinkWire, SeededMutationFuzzOfParserAndDecoders) {
     (void)decode_end(p);
     (void)decode_result(p);
     (void)decode_status(p);
+    (void)decode_execute(p);
     (void)decode_setpoint(p);
   }
   // Survivors are unmutated or edits that restored the bytes (e.g. a truncate+splice of

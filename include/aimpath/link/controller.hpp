@@ -1,7 +1,8 @@
 // The reference controller endpoint (the receiving side of the link; `aimpath listen` and
 // the simulator use it). The protocol logic is free of I/O: handle() takes one datagram and
-// the time, and appends replies; serve() runs it on a UdpSocket. State machine, timeouts
-// and counters: docs/protocol.md.
+// the time, and appends replies; tick() lets time pass (and emits the setpoints that came
+// due); serve() runs it on a UdpSocket. State machine, timeouts and counters:
+// docs/protocol.md.
 //
 // Safety properties (tested in tests/link/):
 //  - a datagram with a bad magic, version, type, length, CRC or payload, a duplicate or
@@ -9,9 +10,12 @@
 //  - at most max_sessions sessions, each holding at most max_document_bytes (when full, a
 //    new session replaces the least recently heard one without an upload in progress);
 //  - a trajectory is accepted only when every chunk arrived, its CRC-32 equals the
-//    sender's, and validate() accepted it;
-//  - while EXECUTING, no HEARTBEAT or SETPOINT for `watchdog` switches to HOLD; only ARM
-//    leaves HOLD.
+//    sender's, and validate() accepted it (link::check_trajectory in `aimpath listen`: the
+//    motion and arm stages' checks run again); a refusal's reason is the last error;
+//  - EXECUTE plays the accepted trajectory: its setpoints go out at their times (to
+//    stream_to), progress runs 0..1, and at the end the state is DONE;
+//  - while EXECUTING, no HEARTBEAT or SETPOINT for `watchdog` switches to HOLD, and so does
+//    STOP; only ARM leaves HOLD.
 #pragma once
 
 #include <chrono>
@@ -32,7 +36,11 @@ namespace aimpath::link {
 
 /// What validate() learns about an accepted document.
 struct DocumentInfo {
-  double duration_s = 0.0;  // execution time; progress = elapsed / duration
+  /// Execution time when there are no setpoints; progress = elapsed / duration.
+  double duration_s = 0.0;
+  /// The trajectory to play on EXECUTE: setpoint i goes out at start + (t_i − t_0); the
+  /// run lasts t_last − t_0. Empty: nothing is streamed and the run lasts duration_s.
+  std::vector<Setpoint> setpoints;
 };
 
 /// Checks a reassembled document (the motion stage's checks, run again on the receiving
@@ -48,6 +56,11 @@ struct ControllerOptions {
   std::chrono::milliseconds session_idle{5000};
   /// When empty, every complete, checksum-verified document is accepted with duration 0.
   DocumentValidator validate;
+  /// Where the setpoints go while EXECUTING (the arm's servo loop, a simulator, a
+  /// MATLAB/Simulink UDP Receive block); none: they are only counted.
+  std::optional<Endpoint> stream_to;
+  /// A setpoint emitted later than this after its time is counted late (KUKA RSI's limit).
+  std::chrono::microseconds late_limit{1000};
 };
 
 /// Datagrams dropped, by reason, and events. dropped() is their sum of drops.
@@ -59,6 +72,10 @@ struct ControllerCounters {
                 uploads_rejected = 0, watchdog_trips = 0;
   /// Setpoint stream: valid setpoints, and indices skipped (lost) or not above the last.
   std::uint64_t setpoints = 0, setpoints_missed = 0, setpoints_late = 0;
+  /// Execution: setpoints emitted, those emitted later than late_limit, the worst lateness,
+  /// and runs started and completed.
+  std::uint64_t stream_sent = 0, stream_late = 0, runs_started = 0, runs_done = 0;
+  double stream_max_lateness_s = 0.0;
   std::uint64_t dropped() const {
     return too_short + bad_magic + bad_version + bad_type + bad_length + bad_crc + bad_payload +
            duplicate + stale + unknown_session + busy + wrong_direction;
@@ -83,15 +100,27 @@ class Controller {
               std::vector<Outgoing>& out);
   /// Appends the acknowledgements held back to coalesce them (call after a batch of handle()).
   void flush(std::vector<Outgoing>& out);
-  /// Lets time pass: watchdog, execution progress, idle sessions freed.
+  /// Lets time pass: watchdog, execution progress (appending the setpoints due by now, in
+  /// order, addressed to stream_to, when it is set), DONE at the end, idle sessions freed.
+  void tick(Clock::time_point now, std::vector<Outgoing>& out);
+  /// The same, discarding the setpoints (they are still counted).
   void tick(Clock::time_point now);
+  /// While EXECUTING, the next instant tick() has work: the next setpoint's time, the end
+  /// of the run or the watchdog's limit, whichever is first. Clock::time_point::max()
+  /// otherwise.
+  Clock::time_point next_deadline() const;
 
   /// Receives and answers on socket for at most duration, or until stop() returns true
-  /// (checked between datagrams, at least every 5 ms). Bounded in time.
+  /// (checked between datagrams, at least every 5 ms). While EXECUTING it is a paced loop:
+  /// it sleeps to the next deadline with clock_nanosleep(TIMER_ABSTIME) (at most 1 ms),
+  /// then drains the socket (at most 256 datagrams) and emits what came due. Bounded in
+  /// time.
   void serve(UdpSocket& socket, Clock::duration duration, const std::function<bool()>& stop = {});
 
   ControllerState state() const { return state_; }
   LinkError last_error() const { return last_error_; }
+  /// The last error's reason (empty when none): a refused upload's validation message.
+  const std::string& last_error_message() const { return last_error_message_; }
   double progress() const { return progress_; }
   const ControllerCounters& counters() const { return counters_; }
   /// The last accepted document (empty before the first) and how many were accepted.
@@ -102,6 +131,10 @@ class Controller {
   std::size_t buffered_bytes() const;
   /// The last setpoint received in order (none before the first).
   const std::optional<Setpoint>& last_setpoint() const { return last_setpoint_; }
+  /// The accepted trajectory's setpoints, and how many of them the current (or last) run
+  /// has emitted.
+  const std::vector<Setpoint>& trajectory() const { return setpoints_; }
+  std::size_t setpoints_emitted() const { return next_setpoint_; }
 
  private:
   struct Session;
@@ -111,7 +144,9 @@ class Controller {
   void on_begin(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
   void on_chunk(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
   void on_end(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
-  void on_command(Session& s, MessageType type, Clock::time_point now, std::vector<Outgoing>& out);
+  void on_command(Session& s, MessageType type, std::span<const std::uint8_t> payload, Clock::time_point now,
+                  std::vector<Outgoing>& out);
+  void set_error(LinkError error, std::string message);
   void reject(Session& s, LinkError error, std::string message, std::vector<Outgoing>& out);
 
   ControllerOptions options_;
@@ -121,7 +156,11 @@ class Controller {
   LinkError last_error_ = LinkError::kNone;
   std::vector<std::uint8_t> accepted_;
   std::uint32_t accepted_crc_ = 0;
-  double accepted_duration_ = 0.0;
+  double accepted_duration_ = 0.0;  // the run's length, s
+  std::vector<Setpoint> setpoints_;
+  std::size_t next_setpoint_ = 0;
+  std::uint32_t run_session_ = 0;  // the session that started the run (the stream's header)
+  std::string last_error_message_;
   double progress_ = 0.0;
   Clock::time_point execute_start_{};
   Clock::time_point last_heartbeat_{};

@@ -36,8 +36,8 @@ enum class MessageType : std::uint8_t {
   kAck = 3,        // controller -> sender: chunks received (AckPayload)
   kEnd = 4,        // sender -> controller: all chunks acknowledged, verify (EndPayload)
   kResult = 5,     // controller -> sender: upload accepted or rejected (ResultPayload)
-  kExecute = 6,    // sender -> controller: start the accepted trajectory (no payload)
-  kStop = 7,       // sender -> controller: stop now, back to READY (no payload)
+  kExecute = 6,    // sender -> controller: start the accepted trajectory (none, or ExecutePayload)
+  kStop = 7,       // sender -> controller: stop now, to HOLD (no payload)
   kArm = 8,        // sender -> controller: re-arm after HOLD (no payload)
   kHeartbeat = 9,  // sender -> controller: the link is alive (no payload)
   kStatus = 10,    // controller -> sender: state, progress, last error (StatusPayload)
@@ -108,6 +108,14 @@ struct AckPayload {
 struct EndPayload {
   std::uint32_t document_crc = 0;
 };
+/// kExecute: no payload (start whatever was accepted), or 8 bytes naming what to start:
+/// the accepted document's CRC-32 (refused with kWrongTrajectory if it differs) and a
+/// run id != 0 chosen by the sender: an EXECUTE repeating the session's last run id is
+/// answered but does not start again (a retransmission after the run ended).
+struct ExecutePayload {
+  std::uint32_t document_crc = 0;
+  std::uint32_t run = 0;
+};
 
 /// Controller errors, as sent in ResultPayload and StatusPayload.
 enum class LinkError : std::uint8_t {
@@ -122,7 +130,10 @@ enum class LinkError : std::uint8_t {
   kHold = 8,              // EXECUTE while in HOLD (ARM first)
   kWatchdog = 9,          // heartbeats stopped while executing
   kUnknownSession = 10,   // a message for a session the controller does not hold
+  kStopped = 11,          // STOP received (HOLD until ARM)
+  kWrongTrajectory = 12,  // EXECUTE named a document other than the accepted one
 };
+inline constexpr LinkError kLastLinkError = LinkError::kWrongTrajectory;
 const char* to_string(LinkError error);
 
 /// kResult: 12 bytes then a UTF-8 message of up to kMaxResultMessage bytes.
@@ -136,30 +147,36 @@ struct ResultPayload {
 };
 
 /// Controller states (docs/protocol.md, state machine).
-enum class ControllerState : std::uint8_t { kIdle = 0, kReady = 1, kExecuting = 2, kHold = 3 };
+/// DONE: the accepted trajectory ran to its end (it stays accepted; EXECUTE runs it again).
+enum class ControllerState : std::uint8_t { kIdle = 0, kReady = 1, kExecuting = 2, kHold = 3, kDone = 4 };
 const char* to_string(ControllerState state);
 
-/// kStatus, 20 bytes.
+/// kStatus: 20 bytes, then the last error's reason, UTF-8, up to kMaxResultMessage bytes
+/// (a rejected upload's validation message, "no heartbeat for 50 ms", …).
 struct StatusPayload {
   ControllerState state = ControllerState::kIdle;
   LinkError last_error = LinkError::kNone;
   std::uint32_t document_crc = 0;  // of the accepted trajectory, 0 if none
   std::uint32_t dropped = 0;       // datagrams dropped so far (all reasons)
   double progress = 0.0;           // 0..1 of the accepted trajectory's duration
+  std::string message;             // empty when last_error is kNone
 };
 
 std::vector<std::uint8_t> encode(const BeginPayload& p);
 std::vector<std::uint8_t> encode(const ChunkPayload& p);
 std::vector<std::uint8_t> encode(const AckPayload& p);
 std::vector<std::uint8_t> encode(const EndPayload& p);
+std::vector<std::uint8_t> encode(const ExecutePayload& p);
 std::vector<std::uint8_t> encode(const ResultPayload& p);  // message truncated to kMaxResultMessage
-std::vector<std::uint8_t> encode(const StatusPayload& p);
+std::vector<std::uint8_t> encode(const StatusPayload& p);  // message truncated to kMaxResultMessage
 
 /// Decoders: std::nullopt when the size or a field's value does not fit the type.
 std::optional<BeginPayload> decode_begin(std::span<const std::uint8_t> payload);
 std::optional<ChunkPayload> decode_chunk(std::span<const std::uint8_t> payload);
 std::optional<AckPayload> decode_ack(std::span<const std::uint8_t> payload);
 std::optional<EndPayload> decode_end(std::span<const std::uint8_t> payload);
+/// Also nullopt for an empty payload (the no-payload EXECUTE is handled by its caller).
+std::optional<ExecutePayload> decode_execute(std::span<const std::uint8_t> payload);
 std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> payload);
 std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> payload);
 
