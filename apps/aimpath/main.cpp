@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("aimpath ") + AIMPATH_VERSION);
     app.require_subcommand(1);
     app.footer("Exit codes: 0 ok, 1 internal error, 2 usage, 3 invalid input file, "
-               "4 cannot read/write a file, 5 processing failed. See docs/formats.md.\n");
+               "4 cannot read/write a file, 5 processing failed, 6 (send) the controller refused the trajectory. See docs/formats.md.\n");
 
 #define AIMPATH_MAKE_COMMAND(name) make_##name##_command,
     const CommandFactory factories[] = {AIMPATH_COMMANDS(AIMPATH_MAKE_COMMAND)};

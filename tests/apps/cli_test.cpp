@@ -344,8 +344,11 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
       EXPECT_LT((doc.trajectory.targets[i] - aimed->p_V).norm(), mode == "flat" ? 0.05 : kNoiseBound);
     }
     if (mode != "flat") {
-      for (const path::TrajectoryPoint& q : doc.trajectory.points)
-        if (!q.bridge) EXPECT_LT(scene::distance_to_surface(truth, q.p), kNoiseBound) << q.p.transpose();
+      for (const path::TrajectoryPoint& q : doc.trajectory.points) {
+        if (!q.bridge) {
+          EXPECT_LT(scene::distance_to_surface(truth, q.p), kNoiseBound) << q.p.transpose();
+        }
+      }
     }
     EXPECT_TRUE(fs::exists(d / ("traj_" + mode + ".csv")));
     EXPECT_EQ(slurp(d / ("traj_" + mode + ".svg")).rfind("<?xml", 0), 0u);
