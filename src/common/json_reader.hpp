@@ -1,5 +1,6 @@
 // Reading our JSON files with errors that name the file and the JSON path
-// ("targets.json: rays[1].direction: expected 3 numbers"). Private to the path stage.
+// ("targets.json: rays[1].direction: expected 3 numbers"). Private to the stages that read
+// JSON (path, motion): src/ only, never installed.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -18,7 +19,7 @@
 #include "aimpath/core/error.hpp"
 #include "aimpath/core/types.hpp"
 
-namespace aimpath::path::detail {
+namespace aimpath::jsonio {
 
 inline std::string read_text_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -150,4 +151,7 @@ class JsonReader {
   std::string name_;
 };
 
-}  // namespace aimpath::path::detail
+/// A vector as a JSON array [x, y, z].
+inline nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace aimpath::jsonio

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "aimpath/core/error.hpp"
-#include "json_read.hpp"
+#include "../common/json_reader.hpp"
 
 namespace aimpath::motion {
 namespace {
@@ -24,7 +24,7 @@ void check_finite(const TimedTrajectory& timed) {
 
 std::string timed_to_json(const TimedTrajectory& timed) {
   check_finite(timed);
-  using detail::to_json;
+  using jsonio::to_json;
   nlohmann::json samples = nlohmann::json::array();
   for (const TimedSample& s : timed.samples) {
     samples.push_back({{"t", s.t}, {"s", s.s}, {"p", to_json(s.p)}, {"v", to_json(s.v)},
@@ -57,7 +57,7 @@ std::string timed_to_json(const TimedTrajectory& timed) {
 }
 
 TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
-  const detail::JsonReader r(name);
+  const jsonio::JsonReader r(name);
   const nlohmann::json doc = r.parse(text);
   if (!doc.is_object()) r.fail("", "expected a JSON object");
   const std::string format = r.string(r.member(doc, "format", ""), "format");
@@ -101,7 +101,7 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
 }
 
 TimedTrajectory read_timed_json(const std::filesystem::path& path) {
-  return parse_timed_json(detail::read_text_file(path), path.string());
+  return parse_timed_json(jsonio::read_text_file(path), path.string());
 }
 
 std::string timed_to_csv(const TimedTrajectory& timed) {

@@ -7,12 +7,12 @@
 #include <string>
 
 #include "aimpath/core/error.hpp"
-#include "json_util.hpp"
+#include "../common/json_reader.hpp"
 
 namespace aimpath::path {
 
 std::vector<Indication> parse_targets_json(std::string_view text, std::string_view name) {
-  const detail::JsonReader reader(name);
+  const jsonio::JsonReader reader(name);
   const nlohmann::json doc = reader.parse(text);
   reader.expect_object(doc, "");
   reader.check_format(doc, "aimpath.targets/1", /*required=*/false);
@@ -59,7 +59,7 @@ std::vector<Indication> parse_targets_json(std::string_view text, std::string_vi
 }
 
 std::vector<Indication> read_targets_json(const std::filesystem::path& path) {
-  return parse_targets_json(detail::read_text_file(path), path.string());
+  return parse_targets_json(jsonio::read_text_file(path), path.string());
 }
 
 }  // namespace aimpath::path

@@ -10,7 +10,7 @@
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
-#include "json_util.hpp"
+#include "../common/json_reader.hpp"
 
 namespace aimpath::path {
 namespace {
@@ -134,7 +134,7 @@ void write_trajectory_json(const std::filesystem::path& path,
 }
 
 TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view name) {
-  using detail::JsonReader;
+  using jsonio::JsonReader;
   const JsonReader reader(name);
   const nlohmann::json doc = reader.parse(text);
   reader.expect_object(doc, "");
@@ -238,7 +238,7 @@ TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view
 }
 
 TrajectoryDocument read_trajectory_json(const std::filesystem::path& path) {
-  return parse_trajectory_json(detail::read_text_file(path), path.string());
+  return parse_trajectory_json(jsonio::read_text_file(path), path.string());
 }
 
 std::string_view trajectory_csv_header() {
