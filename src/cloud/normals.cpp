@@ -96,9 +96,8 @@ struct Work {
 // cells falls back to the KD-tree (usable() false).
 class Grid {
  public:
-  /// Over every finite point, or only those listed in subset (finite cloud indices).
-  Grid(const std::vector<Vec3>& points, double cell, const std::vector<std::uint32_t>* subset = nullptr)
-      : inv_(1.0 / cell) {
+  /// Over every finite point.
+  Grid(const std::vector<Vec3>& points, double cell) : inv_(1.0 / cell) {
     Eigen::AlignedBox3d box;
     box.setEmpty();
     for (const Vec3& p : points) {
@@ -113,13 +112,9 @@ class Grid {
     ny_ = static_cast<std::int64_t>(cells.y());
     nz_ = static_cast<std::int64_t>(cells.z());
     std::vector<std::uint32_t> members;  // the cloud indices gridded
-    if (subset != nullptr) {
-      members = *subset;
-    } else {
-      members.reserve(points.size());
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        if (points[i].allFinite()) members.push_back(static_cast<std::uint32_t>(i));
-      }
+    members.reserve(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (points[i].allFinite()) members.push_back(static_cast<std::uint32_t>(i));
     }
     const double n_cells = cells.x() * cells.y() * cells.z();
     dense_ = n_cells <= kDenseCellsPerPoint * static_cast<double>(members.size()) + 1024.0;
@@ -156,6 +151,28 @@ class Grid {
     sorted_.resize(order_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) sorted_[k] = points[order_[k]];
     usable_ = true;
+  }
+
+  /// The points of base for which keep[cloud index] is set, in the same cells.
+  Grid(const Grid& base, const std::vector<std::uint8_t>& keep)
+      : inv_(base.inv_), origin_(base.origin_), ny_(base.ny_), nz_(base.nz_), usable_(base.usable_),
+        dense_(base.dense_) {
+    start_.reserve(base.start_.size());
+    for (std::size_t k = 0; k + 1 < base.start_.size(); ++k) {
+      const auto begin = static_cast<std::uint32_t>(order_.size());
+      for (std::uint32_t j = base.start_[k]; j < base.start_[k + 1]; ++j) {
+        if (!keep[base.order_[j]]) continue;
+        order_.push_back(base.order_[j]);
+        sorted_.push_back(base.sorted_[j]);
+      }
+      if (dense_) {
+        start_.push_back(begin);
+      } else if (order_.size() > begin) {
+        keys_.push_back(base.keys_[k]);
+        start_.push_back(begin);
+      }
+    }
+    start_.push_back(static_cast<std::uint32_t>(order_.size()));
   }
 
   bool usable() const { return usable_; }
@@ -594,11 +611,21 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   // normal and position from the worker threads.
   out.normal.resize(n);
   out.position.resize(n);
-  out.noise.assign(n, 0.0);
-  out.position_sigma.assign(n, 0.0);
-  out.angle_sigma_rad.assign(n, 0.0);
-  out.neighbours.assign(n, 0);
-  out.edge.assign(n, 0);
+  // The per-point statistics start at zero; with a second thread they are filled while
+  // the grid is built below (first touching this much memory is slow on some machines).
+  const auto zero_statistics = [&out, n] {
+    out.noise.assign(n, 0.0);
+    out.position_sigma.assign(n, 0.0);
+    out.angle_sigma_rad.assign(n, 0.0);
+    out.neighbours.assign(n, 0);
+    out.edge.assign(n, 0);
+  };
+  std::jthread zero_fill;
+  if (options.threads > 1) {
+    zero_fill = std::jthread(zero_statistics);
+  } else {
+    zero_statistics();
+  }
   const std::vector<Vec3>& points = cloud.points;
   const double r = out.radius;
 
@@ -615,6 +642,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   };
 
   const Grid grid_storage(points, r);
+  if (zero_fill.joinable()) zero_fill.join();
   const Grid* grid = grid_storage.usable() ? &grid_storage : nullptr;
 
   // Pass 1: robust fits. By default at seeds (one per r/2 sub-cube of the grid) only, and
@@ -657,7 +685,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
     set_edge_noise(seeds);
     std::vector<std::uint8_t> is_seed(n, 0);
     for (std::uint32_t i : seeds) is_seed[i] = 1;
-    const Grid seed_grid(points, r, &seeds);
+    const Grid seed_grid(*grid, is_seed);
     const double blend_r = kBlendRadius * r;
     const double cos_agree = std::cos(kBlendAgreementDeg * std::numbers::pi / 180.0);
     const auto blend = [&](std::size_t i) {
