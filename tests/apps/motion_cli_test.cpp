@@ -5,123 +5,28 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "aimpath/path/trajectory.hpp"
 #include "aimpath/path/trajectory_io.hpp"
-
-extern char** environ;
+#include "cli_fixture.hpp"
 
 namespace aimpath {
 namespace {
 
 namespace fs = std::filesystem;
 
-// The slowest command here (ik --slow-down) takes well under a second in Release.
-constexpr auto kTimeout = std::chrono::seconds(120);
+using testing_cli::Outcome;
+using testing_cli::slurp;
+using testing_cli::spit;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void spit(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-class MotionCliTest : public ::testing::Test {
+class MotionCliTest : public testing_cli::CliFixture {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("aimpath_motion_cli_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // Runs the aimpath binary with args; stdout and stderr go to files (no pipe to fill).
-  Outcome run(const std::vector<std::string>& args) {
-    const fs::path out_path = dir_ / ".stdout", err_path = dir_ / ".stderr";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> storage{AIMPATH_CLI};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& s : storage) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    const int spawned = posix_spawn(&pid, AIMPATH_CLI, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    Outcome result;
-    if (spawned != 0) {
-      ADD_FAILURE() << "cannot start " << AIMPATH_CLI;
-      return result;
-    }
-    int status = 0;
-    const auto deadline = std::chrono::steady_clock::now() + kTimeout;
-    while (::waitpid(pid, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-        ADD_FAILURE() << "timed out: aimpath " << testing::PrintToString(args);
-        return result;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    result.out = slurp(out_path);
-    result.err = slurp(err_path);
-    fs::remove(out_path);
-    fs::remove(err_path);
-    return result;
-  }
-
-  // The error contract: the exit code, nothing on stdout, exactly one line on stderr
-  // starting "aimpath: " and containing `mention`.
-  void expect_error(const Outcome& r, int code, const std::string& mention) {
-    EXPECT_EQ(r.exit_code, code) << r.err;
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(r.err.rfind("aimpath: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos) << "expected '" << mention << "' in: " << r.err;
-  }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  std::vector<std::string> listing() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
   // A straight pass on the bottom plane z = z, tool pointing down, written as TRAJ.json.
   std::string line_file(const std::string& name, Vec3 from, Vec3 to, int points = 30) {
     path::TrajectoryDocument doc;
@@ -139,8 +44,6 @@ class MotionCliTest : public ::testing::Test {
     path::write_trajectory_json(path(name), doc);
     return path(name);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
