@@ -11,6 +11,7 @@
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/crc32.hpp"
 #include "aimpath/link/sender.hpp"
+#include "controller_thread.hpp"
 
 namespace aimpath::link {
 namespace {
@@ -102,28 +103,7 @@ class Relay {
   std::thread thread_;
 };
 
-// A controller serving on an ephemeral loopback port on its own thread (at most 20 s).
-class ControllerThread {
- public:
-  explicit ControllerThread(ControllerOptions options = {})
-      : socket_(0, "127.0.0.1"), controller_(std::move(options)) {
-    thread_ = std::thread([this] { controller_.serve(socket_, 20s, [this] { return stop_.load(); }); });
-  }
-  ~ControllerThread() { stop(); }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  Endpoint endpoint() const { return loopback(socket_.local_port()); }
-  // Read only after stop().
-  const Controller& controller() const { return controller_; }
-
- private:
-  UdpSocket socket_;
-  Controller controller_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using test_support::ControllerThread;
 
 TEST(LinkLoopback, CleanUploadArrivesIdentical) {
   ControllerThread server;

@@ -15,6 +15,7 @@
 #include "aimpath/link/stream.hpp"
 #include "aimpath/link/trajectory.hpp"
 #include "aimpath/motion/timed_io.hpp"
+#include "controller_thread.hpp"
 
 namespace aimpath::link {
 namespace {
@@ -57,27 +58,7 @@ void expect_equal(const Setpoint& got, const Setpoint& want) {
   EXPECT_EQ(got.q, want.q);
 }
 
-// A controller serving on an ephemeral loopback port on its own thread (at most 20 s).
-class ControllerThread {
- public:
-  explicit ControllerThread(ControllerOptions options = {})
-      : socket_(0, "127.0.0.1"), controller_(std::move(options)) {
-    thread_ = std::thread([this] { controller_.serve(socket_, 20s, [this] { return stop_.load(); }); });
-  }
-  ~ControllerThread() { stop(); }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  Endpoint endpoint() const { return loopback(socket_.local_port()); }
-  const Controller& controller() const { return controller_; }  // read only after stop()
-
- private:
-  UdpSocket socket_;
-  Controller controller_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using test_support::ControllerThread;
 
 TEST(LinkStream, SenderStreamAt1kHzArrivesCompleteInOrderAndEqual) {
   constexpr std::size_t kCount = 500;  // 0.5 s at 1 kHz
