@@ -4,8 +4,8 @@
 // on stdout (progress goes to stderr). The parent only generates inputs (plain C++, no peer
 // library, so no thread pool exists when it forks). scripts/bench-peers merges the lines.
 //
-// Times: "seconds" is the process CPU time of the best of `repeats` runs (what a dedicated
-// core takes: the machine may be shared), "wall" the wall time of that run; multi-threaded
+// Times: "seconds" is the least process CPU time of `repeats` runs (what a dedicated
+// core takes: the machine may be shared), "wall" the least wall time; multi-threaded
 // rows ("threads" > 1) report wall time as "seconds". peak_mb: the child's VmHWM at the end
 // minus its RSS when it starts (the inputs it inherits are not counted; see
 // start_peak_measure).
@@ -27,32 +27,9 @@
 #include <utility>
 #include <vector>
 
+#include "../common/timing.hpp"
+
 namespace aimpath::bench {
-
-inline double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-struct Timing {
-  double cpu = 1e300;
-  double wall = 1e300;
-};
-
-/// Best (by CPU time) of `repeats` (>= 1) runs of f.
-inline Timing best_of(int repeats, const std::function<void()>& f) {
-  Timing best;
-  for (int r = 0; r < std::max(1, repeats); ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const double c0 = cpu_seconds();
-    f();
-    const double cpu = cpu_seconds() - c0;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (cpu < best.cpu) best = {cpu, wall};
-  }
-  return best;
-}
 
 /// One result line. Extra fields are kept in insertion order.
 struct Record {

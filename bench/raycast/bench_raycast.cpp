@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../common/inputs.hpp"
+#include "../common/timing.hpp"
 #include "aimpath/raycast/bvh.hpp"
 #include "aimpath/raycast/vertical_grid.hpp"
 
@@ -24,7 +25,6 @@ using aimpath::Vec3;
 using aimpath::raycast::Bvh;
 using aimpath::raycast::Hit;
 using aimpath::raycast::Ray;
-using Clock = std::chrono::steady_clock;
 
 // The seabed mesh and the rays: bench/common/inputs.hpp (shared with bench/peers).
 using aimpath::bench::camera_rays;
@@ -32,31 +32,9 @@ using aimpath::bench::lawnmower_rays;
 using aimpath::bench::seabed;
 using aimpath::bench::shuffled;
 
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// The machine may be shared: single-thread figures use the process CPU time (what a
-// dedicated core would take); the batch speed-up needs wall time and is printed as such.
-struct Timing {
-  double wall = 1e300;
-  double cpu = 1e300;
-};
-
-// Best of `repeats` runs of f.
-Timing best_of(int repeats, const std::function<void()>& f) {
-  Timing best;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
-    const double c0 = cpu_seconds();
-    f();
-    best.cpu = std::min(best.cpu, cpu_seconds() - c0);
-    best.wall = std::min(best.wall, std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  return best;
-}
+using aimpath::bench::best_of;
+using aimpath::bench::cpu_seconds;
+using aimpath::bench::Timing;
 
 struct RunResult {
   double seconds;
