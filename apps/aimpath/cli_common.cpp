@@ -169,4 +169,9 @@ void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) 
   write_files_atomic(files);
 }
 
+void print_written(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  for (const auto& [file, text] : outputs)
+    if (!file.empty()) std::cerr << "wrote " << file << '\n';
+}
+
 }  // namespace aimpath::cli

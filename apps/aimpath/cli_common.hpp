@@ -85,6 +85,9 @@ void print_json(std::ostream& out, const nlohmann::json& json);
 /// failure leaves every existing file as it was. Throws IoError.
 void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
 
+/// One line "wrote FILE" on stderr per (file, text) of outputs with a file name.
+void print_written(const std::vector<std::pair<std::string, std::string>>& outputs);
+
 /// Writes json to path atomically (indent 2, trailing newline). Throws IoError.
 void write_json_file(const std::string& path, const nlohmann::json& json);
 

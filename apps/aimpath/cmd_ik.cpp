@@ -74,7 +74,7 @@ int run_ik(const IkArgs& args) {
     summary << "slow-down: speed x " << result.factor << " (" << result.timed.timing.speed << " m/s)\n";
   summary << "valid: every sample reachable, joints within position, velocity and acceleration limits\n";
   std::cerr << summary.str();
-  for (const auto& [file, text] : outputs) std::cerr << "wrote " << file << '\n';
+  print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;
 }

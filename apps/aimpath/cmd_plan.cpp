@@ -163,7 +163,7 @@ int run_plan(const PlanArgs& args) {
   std::cerr << "mode: " << path::to_string(result.mode) << " (" << result.reason << ")\n"
             << quality_summary(result) << '\n';
   if (result.quality.has_accuracy) std::cerr << accuracy_summary(request, result) << '\n';
-  for (const auto& [file, text] : outputs) std::cerr << "wrote " << file << '\n';
+  print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;
 }

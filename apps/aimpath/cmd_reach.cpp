@@ -48,7 +48,7 @@ int run_reach(const ReachArgs& args) {
   }
   summary << '\n';
   std::cerr << summary.str();
-  for (const auto& [file, text] : outputs) std::cerr << "wrote " << file << '\n';
+  print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;
 }

@@ -60,7 +60,7 @@ int run_smooth(const SmoothArgs& args) {
           << timed.duration() << " s, speed " << args.speed << " m/s, accel " << args.accel
           << " m/s^2\n";
   std::cerr << summary.str();
-  for (const auto& [file, text] : outputs) std::cerr << "wrote " << file << '\n';
+  print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;
 }
