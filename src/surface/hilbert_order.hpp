@@ -10,8 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include "aimpath/core/types.hpp"
-
 namespace aimpath::surface::detail {
 
 /// Index along the Hilbert curve of order 16 (a 2^16 × 2^16 grid) of the cell (x, y),
@@ -85,11 +83,6 @@ std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
   for (std::uint32_t& c : count) sum += std::exchange(c, sum);
   for (std::uint32_t i : tmp) order[count[key[i] >> 16]++] = i;
   return order;
-}
-
-/// hilbert_order of the points' x and y.
-inline std::vector<std::uint32_t> hilbert_order_xy(const std::vector<Vec3>& points) {
-  return hilbert_order(points.size(), [&](std::size_t i) { return std::pair(points[i].x(), points[i].y()); });
 }
 
 }  // namespace aimpath::surface::detail

@@ -9,9 +9,17 @@
 #include <cstdlib>
 #include <numeric>
 #include <random>
+#include <utility>
+#include <vector>
+
+#include "aimpath/core/types.hpp"
 
 namespace aimpath::surface::detail {
 namespace {
+
+std::vector<std::uint32_t> hilbert_order_xy(const std::vector<Vec3>& points) {
+  return hilbert_order(points.size(), [&](std::size_t i) { return std::pair(points[i].x(), points[i].y()); });
+}
 
 TEST(HilbertOrder, CornerSquareIsAContinuousPath) {
   constexpr std::uint32_t kSide = 256;  // the first 4^8 steps of the order-16 curve
