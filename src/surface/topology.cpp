@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -88,11 +89,23 @@ std::size_t count_boundary_loops(const TriangleMesh& mesh, const MeshTopology& t
 std::size_t count_edge_loops(const std::vector<std::array<std::uint32_t, 2>>& edges) {
   if (edges.empty()) return 0;
   // Connected components of the edge graph (union-find over the edges' vertices): unlike
-  // a walk, independent of the edges' order where loops touch at a vertex.
-  std::unordered_map<std::uint32_t, std::uint32_t> slot;  // vertex -> compact id
-  slot.reserve(2 * edges.size());
-  auto id_of = [&slot](std::uint32_t v) {
-    return slot.try_emplace(v, static_cast<std::uint32_t>(slot.size())).first->second;
+  // a walk, independent of the edges' order where loops touch at a vertex. Vertices get
+  // compact ids from a flat open-addressing table (linear probing, at most half full): no
+  // allocation per vertex, as a node-based map would make.
+  std::size_t capacity = 16;
+  while (capacity < 4 * edges.size()) capacity *= 2;
+  constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> key(capacity, kEmpty), value(capacity);
+  std::uint32_t next_id = 0;
+  auto id_of = [&](std::uint32_t v) {
+    const std::size_t mask = capacity - 1;
+    for (std::size_t i = (static_cast<std::uint64_t>(v) * 0x9E3779B97F4A7C15ULL) >> 32 & mask;; i = (i + 1) & mask) {
+      if (key[i] == v) return value[i];
+      if (key[i] == kEmpty) {
+        key[i] = v;
+        return value[i] = next_id++;
+      }
+    }
   };
   std::vector<std::uint32_t> parent;
   parent.reserve(2 * edges.size());

@@ -166,6 +166,45 @@ TEST(Topology, EdgeLoopsCountsSeparateCycles) {
   EXPECT_EQ(count_edge_loops({}), 0u);
 }
 
+// Against a brute-force count (repeated relabelling to the smallest id in reach) on random
+// graphs whose vertex ids are spread over the whole 32-bit range, with repeats and
+// self-loops: the compact-id table must neither merge nor split vertices.
+TEST(Topology, EdgeLoopsMatchBruteForceComponents) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n_vertices = 1 + trial * 37;
+    std::vector<std::uint32_t> id(n_vertices);
+    for (auto& v : id) v = static_cast<std::uint32_t>(rng());
+    std::sort(id.begin(), id.end());
+    id.erase(std::unique(id.begin(), id.end()), id.end());
+    std::uniform_int_distribution<std::size_t> pick(0, id.size() - 1);
+    std::vector<std::array<std::uint32_t, 2>> edges(static_cast<std::size_t>(trial) * 29 + 1);
+    for (auto& e : edges) e = {id[pick(rng)], id[pick(rng)]};
+
+    std::vector<std::size_t> label(id.size());
+    std::vector<bool> seen(id.size(), false);
+    auto slot = [&](std::uint32_t v) { return static_cast<std::size_t>(std::lower_bound(id.begin(), id.end(), v) - id.begin()); };
+    for (std::size_t i = 0; i < id.size(); ++i) label[i] = i;
+    for (const auto& [a, b] : edges) seen[slot(a)] = seen[slot(b)] = true;
+    for (std::size_t pass = 0; pass <= id.size(); ++pass) {  // a label moves at least one step per pass
+      bool changed = false;
+      for (const auto& [a, b] : edges) {
+        const std::size_t m = std::min(label[slot(a)], label[slot(b)]);
+        for (std::size_t s : {slot(a), slot(b)}) {
+          changed |= label[s] != m;
+          label[s] = m;
+        }
+      }
+      if (!changed) break;
+    }
+    std::set<std::size_t> components;
+    for (std::size_t i = 0; i < id.size(); ++i) {
+      if (seen[i]) components.insert(label[i]);
+    }
+    EXPECT_EQ(count_edge_loops(edges), components.size()) << "trial " << trial;
+  }
+}
+
 TEST(Topology, WeldCubeTo8Vertices) {
   TriangleMesh mesh = unshared_cube();
   ASSERT_EQ(mesh.vertices.size(), 24u);
