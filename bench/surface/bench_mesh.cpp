@@ -1,5 +1,5 @@
 // Meshing speed, one thread. Targets (docs/performance.md): a 256×512 organized range
-// image in ≤ 5 ms; 1M unorganized points in ≤ 1.3 s including our pre/post-processing,
+// image in ≤ 5 ms (a ping of a stream); 1M unorganized points in ≤ 1.3 s including our pre/post-processing,
 // against CGAL's Delaunay alone on the same points (BM_CgalDelaunayOnly).
 #include <benchmark/benchmark.h>
 
@@ -46,19 +46,34 @@ PointCloud range_image(std::size_t rows, std::size_t cols) {
   return cloud;
 }
 
+// A sonar stream: every ping meshed into the one MeshResult, as a vehicle's meshing loop
+// would do (no allocation once warm).
 void BM_OrganizedMesh(benchmark::State& state) {
   const PointCloud cloud = range_image(256, 512);
   aimpath::surface::OrganizedMeshOptions options;
   options.compute_boundary_loops = state.range(0) != 0;
+  aimpath::surface::MeshResult result;
+  for (auto _ : state) {
+    aimpath::surface::mesh_organized(cloud, options, result);
+    benchmark::DoNotOptimize(result.mesh.faces.data());
+  }
+  state.counters["triangles"] = static_cast<double>(result.stats.triangles);
+}
+BENCHMARK(BM_OrganizedMesh)->ArgName("loops")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// One ping, a fresh result each time: its output memory is new to the process each time
+// malloc has given it back to the OS (page faults, see docs/performance.md).
+void BM_OrganizedMeshFresh(benchmark::State& state) {
+  const PointCloud cloud = range_image(256, 512);
   std::size_t triangles = 0;
   for (auto _ : state) {
-    const auto result = aimpath::surface::mesh_organized(cloud, options);
+    const auto result = aimpath::surface::mesh_organized(cloud);
     triangles = result.stats.triangles;
     benchmark::DoNotOptimize(result.mesh.faces.data());
   }
   state.counters["triangles"] = static_cast<double>(triangles);
 }
-BENCHMARK(BM_OrganizedMesh)->ArgName("loops")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrganizedMeshFresh)->Unit(benchmark::kMillisecond);
 
 void BM_DelaunayMesh(benchmark::State& state) {
   const PointCloud cloud = unorganized(static_cast<std::size_t>(state.range(0)));

@@ -1,6 +1,8 @@
 #include "aimpath/surface/organized_mesher.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cassert>
 #include <cmath>
 #include <string>
 
@@ -8,6 +10,10 @@
 #include "aimpath/surface/mesh_ops.hpp"
 #include "aimpath/surface/topology.hpp"
 #include "mesh_detail.hpp"
+
+// The cell loop's helpers are lambdas called from several places: inlined, the compiler
+// keeps the corners in registers instead of passing them through a call.
+#define AIMPATH_INLINE __attribute__((always_inline))
 
 namespace aimpath::surface {
 namespace {
@@ -18,9 +24,32 @@ void check_options(const OrganizedMeshOptions& options) {
   if (!options.p_VS.allFinite()) throw InputError("--sensor: must be finite");
 }
 
+// What the cell pass needs of one grid row. The cells are made row by row, so only two
+// rows are held at a time: the scratch memory is O(width), and the only memory the mesher
+// touches in proportion to the grid is its output.
+struct Row {
+  const Vec3* p = nullptr;               // the row's points
+  std::uint32_t first = 0;               // grid index of its first place
+  std::vector<double> range, inv_range;  // from the sensor; NaN and 0 where there is no point
+  std::vector<std::uint8_t> right_ok;    // edge (c, c + 1) has valid ends and no depth step
+  std::vector<double> right_length2;     // its squared length (where right_ok)
+  std::vector<std::int32_t> out;         // output vertex, -1 until a face uses the place
+
+  explicit Row(std::size_t w) : range(w), inv_range(w), right_ok(w, 0), right_length2(w, 0.0), out(w) {}
+  bool valid(std::size_t c) const { return !std::isnan(range[c]); }
+};
+
 }  // namespace
 
-MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options) {
+void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options, MeshResult& result) {
+  MeshStats& stats = result.stats;
+  TriangleMesh& mesh = result.mesh;
+  stats = MeshStats{};
+  mesh.vertices.clear();
+  mesh.faces.clear();
+  mesh.vertex_normals.clear();
+  result.source_index.clear();
+
   check_options(options);
   if (!cloud.organized()) {
     throw InputError("organized meshing: cloud is not organized (height " + std::to_string(cloud.height) + ")");
@@ -33,84 +62,100 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
   }
   if (cloud.size() >= UINT32_MAX) throw InputError("organized meshing: more than 2^32 points");
 
-  MeshResult result;
-  MeshStats& stats = result.stats;
   stats.method = MeshMethod::kOrganized;
   stats.points_in = cloud.size();
   stats.max_edge = options.max_edge.value_or(0.0);
-
-  // Range and its inverse per grid place (rays are rebuilt from them: less memory to
-  // touch than storing unit rays); a point at the sensor origin has no ray.
   const std::size_t n = cloud.size();
-  std::vector<double> range, inv_range;  // NaN and 0 where there is no point
-  range.reserve(n);
-  inv_range.reserve(n);
-  std::size_t n_valid = 0;
-  for (const Vec3& p : cloud.points) {
-    const double r = p.allFinite() ? (p - options.p_VS).norm() : 0.0;
-    const bool ok = r > 0.0;
-    range.push_back(ok ? r : std::nan(""));
-    inv_range.push_back(ok ? 1.0 / r : 0.0);
-    n_valid += ok;
-  }
-  stats.points_invalid = n - n_valid;
-  if (n_valid < 3) {
-    throw ProcessingError("organized meshing: " + std::to_string(n_valid) + " valid points of " +
-                          std::to_string(n) + ", need at least 3");
-  }
 
   const double k2 = options.discontinuity_k * options.discontinuity_k;
   const bool limit_edge = options.max_edge.has_value();
   const double max2 = limit_edge ? *options.max_edge * *options.max_edge : 0.0;
-  const bool sensor_at_origin = options.p_VS.isZero();
-  auto no_step = [&](std::size_t a, std::size_t b) {
-    // Squared both sides; the chord between the unit rays, |u_a − u_b| = 2 sin(θ/2) ≈ θ,
-    // spares an acos per edge, and |u_a − u_b|² = 2 (1 − u_a·u_b) spares forming them.
-    const double dr = range[a] - range[b];
-    const double r = std::min(range[a], range[b]);
-    const double cos_angle = sensor_at_origin ? cloud.points[a].dot(cloud.points[b]) * inv_range[a] * inv_range[b]
-                                              : (cloud.points[a] - options.p_VS).dot(cloud.points[b] - options.p_VS) * inv_range[a] * inv_range[b];
+  const Vec3 p_VS = options.p_VS;
+  const bool sensor_at_origin = p_VS.isZero();
+  // Edge a–b (place ca of row A, cb of row B, both valid) crosses no depth step. Squared
+  // both sides; the chord between the unit rays, |u_a − u_b| = 2 sin(θ/2) ≈ θ, spares an
+  // acos per edge, and |u_a − u_b|² = 2 (1 − u_a·u_b) spares forming them.
+  auto no_step = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb) {
+    const double ra = A.range[ca], rb = B.range[cb];
+    const double dr = ra - rb;
+    const double r = std::min(ra, rb);
+    const Vec3& pa = A.p[ca];
+    const Vec3& pb = B.p[cb];
+    const double dot = sensor_at_origin ? pa.dot(pb) : (pa - p_VS).dot(pb - p_VS);
+    const double cos_angle = dot * A.inv_range[ca] * B.inv_range[cb];
     return !(dr * dr > k2 * r * r * 2.0 * std::max(0.0, 1.0 - cos_angle));
   };
-  auto edge_ok = [&](std::size_t a, std::size_t b) {
-    return no_step(a, b) && (!limit_edge || (cloud.points[a] - cloud.points[b]).squaredNorm() <= max2);
+  // Its squared length is computed once per edge: the faces' degeneracy test needs it too.
+  auto edge_ok = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb, double length2) {
+    return no_step(A, ca, B, cb) && (!limit_edge || length2 <= max2);
   };
-  // The same for a cell's diagonal, whose squared length is known.
-  auto diagonal_ok = [&](std::size_t a, std::size_t b, double length2) {
-    return no_step(a, b) && (!limit_edge || length2 <= max2);
+  auto length2 = [](const Vec3& a, const Vec3& b) {
+    const double dx = b.x() - a.x(), dy = b.y() - a.y(), dz = b.z() - a.z();
+    return dx * dx + dy * dy + dz * dz;
   };
-  auto valid = [&](std::size_t i) { return !std::isnan(range[i]); };
 
-  // Output vertices are numbered as faces first use them (grid order, so coherent).
-  TriangleMesh& mesh = result.mesh;
+  // Ranges (rays are rebuilt from them: less memory to touch than unit rays; a point at the
+  // sensor origin has no ray) and the right edges of grid row g, into R.
+  std::size_t n_valid = 0;
+  auto load = [&](Row& R, std::size_t g) {
+    R.first = static_cast<std::uint32_t>(g * w);
+    R.p = cloud.points.data() + R.first;
+    for (std::size_t c = 0; c < w; ++c) {
+      const Vec3& p = R.p[c];
+      const double r = p.allFinite() ? (p - p_VS).norm() : 0.0;
+      const bool ok = r > 0.0;
+      R.range[c] = ok ? r : std::nan("");
+      R.inv_range[c] = ok ? 1.0 / r : 0.0;
+      R.out[c] = -1;
+      n_valid += ok;
+    }
+    for (std::size_t c = 0; c + 1 < w; ++c) {
+      if (!R.valid(c) || !R.valid(c + 1)) {
+        R.right_ok[c] = false;
+        continue;
+      }
+      R.right_length2[c] = length2(R.p[c], R.p[c + 1]);
+      R.right_ok[c] = edge_ok(R, c, R, c + 1, R.right_length2[c]);
+    }
+  };
+
+  // Output vertices are numbered as faces first use them (grid order, so coherent). The
+  // output arrays are sized for every point and cut to the used ones at the end.
   mesh.faces.reserve(2 * (w - 1) * (h - 1));
-  std::vector<std::int32_t> out_index(n, -1);
-  result.source_index.reserve(n_valid);
+  mesh.vertices.resize(n);
+  result.source_index.resize(n);
   // Vertex normals are summed as faces are made (area-weighted: the unnormalized cross
   // product), sparing a second pass over the faces.
   std::vector<Vec3>& normals = mesh.vertex_normals;
-  normals.reserve(n_valid);
-  auto out = [&](std::size_t i) {
-    if (out_index[i] < 0) {
-      out_index[i] = static_cast<std::int32_t>(result.source_index.size());
-      result.source_index.push_back(static_cast<std::uint32_t>(i));
-      normals.push_back(Vec3::Zero());
+  normals.assign(n, Vec3::Zero());
+  std::uint32_t n_used = 0;
+  auto out = [&, vertices = mesh.vertices.data(), source = result.source_index.data()](Row& R, std::size_t c) AIMPATH_INLINE {
+    std::int32_t& index = R.out[c];
+    if (index < 0) {
+      index = static_cast<std::int32_t>(n_used);
+      vertices[n_used] = R.p[c];
+      source[n_used] = R.first + static_cast<std::uint32_t>(c);
+      ++n_used;
     }
-    return static_cast<std::uint32_t>(out_index[i]);
+    return static_cast<std::uint32_t>(index);
   };
-  // Takes the three edge tests (each grid edge is tested once, for both cells on it).
-  auto try_face = [&](std::size_t a, std::size_t b, std::size_t c, bool edges_ok) {
+  // Takes the three edge tests (each grid edge is tested once, for both cells on it) and
+  // the longest edge's squared length.
+  auto try_face = [&](Row& A, std::size_t ca, Row& B, std::size_t cb, Row& C, std::size_t cc, bool edges_ok,
+                      double longest2) AIMPATH_INLINE {
     if (!edges_ok) {
       ++stats.dropped_long_edges;
       return false;
     }
-    const Vec3& pa = cloud.points[a];
-    const Vec3& pb = cloud.points[b];
-    const Vec3& pc = cloud.points[c];
-    const Vec3 ab = pb - pa;
-    const Vec3 ac = pc - pa;
-    Vec3 normal = ab.cross(ac);
-    if (detail::degenerate_by_edges(ab, ac, pc - pb, normal)) {
+    // In scalars: Eigen's 3-vectors here compile to more shuffles than arithmetic.
+    const double* a = A.p[ca].data();
+    const double* b = B.p[cb].data();
+    const double* c = C.p[cc].data();
+    const double abx = b[0] - a[0], aby = b[1] - a[1], abz = b[2] - a[2];
+    const double acx = c[0] - a[0], acy = c[1] - a[1], acz = c[2] - a[2];
+    double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
+    // detail::degenerate_by_edges, unrolled.
+    if (!(nx * nx + ny * ny + nz * nz > kDegenerateRelativeArea * kDegenerateRelativeArea * longest2 * longest2)) {
       ++stats.dropped_degenerate;
       return false;
     }
@@ -118,54 +163,64 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
     // Every point of the face's plane gives the same side (n·(S − x) does not depend on
     // x in the plane): a corner will do for the centroid.
     Face face;
-    if (normal.dot(options.p_VS - pa) >= 0.0) {
-      face = {out(a), out(b), out(c)};
+    if (nx * (p_VS.x() - a[0]) + ny * (p_VS.y() - a[1]) + nz * (p_VS.z() - a[2]) >= 0.0) {
+      face = {out(A, ca), out(B, cb), out(C, cc)};
     } else {
-      face = {out(a), out(c), out(b)};
-      normal = -normal;
+      face = {out(A, ca), out(C, cc), out(B, cb)};
+      nx = -nx, ny = -ny, nz = -nz;
     }
     mesh.faces.push_back(face);
-    for (std::uint32_t v : face) normals[v] += normal;
+    for (std::uint32_t v : face) {
+      double* sum = normals[v].data();
+      sum[0] += nx, sum[1] += ny, sum[2] += nz;
+    }
     return true;
   };
-
-  // Grid edges to the right (i, i+1) and down (i, i+w): valid ends and no discontinuity.
-  std::vector<std::uint8_t> right_ok(n, 0), down_ok(n, 0);
-  for (std::size_t row = 0; row < h; ++row) {
-    for (std::size_t col = 0; col < w; ++col) {
-      const std::size_t i = row * w + col;
-      if (!valid(i)) continue;
-      if (col + 1 < w && valid(i + 1)) right_ok[i] = edge_ok(i, i + 1);
-      if (row + 1 < h && valid(i + w)) down_ok[i] = edge_ok(i, i + w);
-    }
-  }
 
   // Per cell, which of its sides a kept face covers. A side is a border edge when exactly
   // one of the two cells on it covers it (the grid's outer sides have one cell), and a
   // cell's diagonal when only one face has it. Border edges are found as the cells are
-  // made, from the coverage of the cell to the left and of the row above.
+  // made, from the coverage of the cell to the left and of the row above; both their ends
+  // are vertices of a kept face by then.
   enum : std::uint8_t { kTop = 1, kBottom = 2, kLeft = 4, kRight = 8 };
   const std::size_t cw = w - 1;
   const bool want_border = options.compute_boundary_loops;
-  std::vector<std::uint8_t> row_above(cw, 0), this_row(cw, 0);
-  std::vector<std::array<std::uint32_t, 2>> border;  // grid indices until renumbered
-  auto add_border = [&](std::size_t a, std::size_t b) {
-    border.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)});
+  std::vector<std::uint8_t> row_above(cw, 0), this_row(cw, 0), down_ok(w, 0);
+  std::vector<double> down_length2(w, 0.0);
+  std::vector<std::array<std::uint32_t, 2>> border;  // output vertex indices
+  auto add_border = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb) {
+    assert(A.out[ca] >= 0 && B.out[cb] >= 0);
+    border.push_back({static_cast<std::uint32_t>(A.out[ca]), static_cast<std::uint32_t>(B.out[cb])});
   };
 
+  std::array<Row, 2> rows{Row(w), Row(w)};
+  load(rows[0], 0);
   for (std::size_t row = 0; row + 1 < h; ++row) {
+    Row& top = rows[row & 1];
+    Row& bot = rows[(row + 1) & 1];
+    load(bot, row + 1);
+    for (std::size_t c = 0; c < w; ++c) {
+      if (!top.valid(c) || !bot.valid(c)) {
+        down_ok[c] = false;
+        continue;
+      }
+      down_length2[c] = length2(top.p[c], bot.p[c]);
+      down_ok[c] = edge_ok(top, c, bot, c, down_length2[c]);
+    }
+
     std::uint8_t left_cell = 0;
-    for (std::size_t col = 0; col + 1 < w; ++col) {
-      const std::size_t i00 = row * w + col;
-      const std::size_t i01 = i00 + 1;
-      const std::size_t i10 = i00 + w;
-      const std::size_t i11 = i10 + 1;
-      const bool v00 = valid(i00), v01 = valid(i01), v10 = valid(i10), v11 = valid(i11);
+    for (std::size_t c0 = 0; c0 + 1 < w; ++c0) {
+      const std::size_t c1 = c0 + 1;
+      // Corners: 00 = (top, c0), 01 = (top, c1), 10 = (bot, c0), 11 = (bot, c1).
+      const bool v00 = top.valid(c0), v01 = top.valid(c1), v10 = bot.valid(c0), v11 = bot.valid(c1);
       const int n_corners = v00 + v01 + v10 + v11;
       std::uint8_t cell = 0;
       if (n_corners >= 3) {
-        const bool top = right_ok[i00], bottom = right_ok[i10], left = down_ok[i00], right = down_ok[i01];
-        std::size_t da = 0, db = 0;  // the cell's diagonal
+        const bool top_ok = top.right_ok[c0], bottom_ok = bot.right_ok[c0], left_ok = down_ok[c0],
+                   right_ok = down_ok[c1];
+        const double top2 = top.right_length2[c0], bottom2 = bot.right_length2[c0], left2 = down_length2[c0],
+                     right2 = down_length2[c1];
+        bool main_diagonal = false;  // 00–11, else 01–10
         int diagonal_faces = 0;
         auto cover = [&](std::uint8_t sides) {
           cell |= sides;
@@ -173,64 +228,98 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
         };
         if (n_corners == 3) {
           if (!v00) {
-            da = i01, db = i10;
-            if (try_face(i01, i10, i11, bottom && right && edge_ok(i01, i10))) cover(kBottom | kRight);
+            const double d1 = length2(top.p[c1], bot.p[c0]);
+            if (try_face(top, c1, bot, c0, bot, c1, bottom_ok && right_ok && edge_ok(top, c1, bot, c0, d1),
+                         std::max({bottom2, right2, d1}))) {
+              cover(kBottom | kRight);
+            }
           } else if (!v01) {
-            da = i00, db = i11;
-            if (try_face(i00, i10, i11, left && bottom && edge_ok(i00, i11))) cover(kLeft | kBottom);
+            main_diagonal = true;
+            const double d0 = length2(top.p[c0], bot.p[c1]);
+            if (try_face(top, c0, bot, c0, bot, c1, left_ok && bottom_ok && edge_ok(top, c0, bot, c1, d0),
+                         std::max({left2, bottom2, d0}))) {
+              cover(kLeft | kBottom);
+            }
           } else if (!v10) {
-            da = i00, db = i11;
-            if (try_face(i00, i11, i01, top && right && edge_ok(i00, i11))) cover(kTop | kRight);
+            main_diagonal = true;
+            const double d0 = length2(top.p[c0], bot.p[c1]);
+            if (try_face(top, c0, bot, c1, top, c1, top_ok && right_ok && edge_ok(top, c0, bot, c1, d0),
+                         std::max({top2, right2, d0}))) {
+              cover(kTop | kRight);
+            }
           } else {
-            da = i01, db = i10;
-            if (try_face(i00, i10, i01, top && left && edge_ok(i01, i10))) cover(kTop | kLeft);
+            const double d1 = length2(top.p[c1], bot.p[c0]);
+            if (try_face(top, c0, bot, c0, top, c1, top_ok && left_ok && edge_ok(top, c1, bot, c0, d1),
+                         std::max({top2, left2, d1}))) {
+              cover(kTop | kLeft);
+            }
           }
         } else {
           // The shorter diagonal gives the better-shaped pair (and follows a ridge or a
           // trough instead of cutting across it).
-          const double d0 = (cloud.points[i00] - cloud.points[i11]).squaredNorm();
-          const double d1 = (cloud.points[i01] - cloud.points[i10]).squaredNorm();
+          const double d0 = length2(top.p[c0], bot.p[c1]);
+          const double d1 = length2(top.p[c1], bot.p[c0]);
           if (d0 <= d1) {
-            da = i00, db = i11;
-            const bool diagonal = diagonal_ok(i00, i11, d0);
-            if (try_face(i00, i10, i11, left && bottom && diagonal)) cover(kLeft | kBottom);
-            if (try_face(i00, i11, i01, right && top && diagonal)) cover(kRight | kTop);
+            main_diagonal = true;
+            const bool diagonal = edge_ok(top, c0, bot, c1, d0);
+            if (try_face(top, c0, bot, c0, bot, c1, left_ok && bottom_ok && diagonal, std::max({left2, bottom2, d0}))) {
+              cover(kLeft | kBottom);
+            }
+            if (try_face(top, c0, bot, c1, top, c1, right_ok && top_ok && diagonal, std::max({right2, top2, d0}))) {
+              cover(kRight | kTop);
+            }
           } else {
-            da = i01, db = i10;
-            const bool diagonal = diagonal_ok(i01, i10, d1);
-            if (try_face(i00, i10, i01, left && top && diagonal)) cover(kLeft | kTop);
-            if (try_face(i01, i10, i11, bottom && right && diagonal)) cover(kBottom | kRight);
+            const bool diagonal = edge_ok(top, c1, bot, c0, d1);
+            if (try_face(top, c0, bot, c0, top, c1, left_ok && top_ok && diagonal, std::max({left2, top2, d1}))) {
+              cover(kLeft | kTop);
+            }
+            if (try_face(top, c1, bot, c0, bot, c1, bottom_ok && right_ok && diagonal, std::max({bottom2, right2, d1}))) {
+              cover(kBottom | kRight);
+            }
           }
         }
-        if (want_border && diagonal_faces == 1) add_border(da, db);
+        if (want_border && diagonal_faces == 1) {
+          if (main_diagonal) {
+            add_border(top, c0, bot, c1);
+          } else {
+            add_border(top, c1, bot, c0);
+          }
+        }
       }
       if (want_border) {
-        if (bool(cell & kTop) != bool(row_above[col] & kBottom)) add_border(i00, i01);
-        if (bool(cell & kLeft) != bool(left_cell & kRight)) add_border(i00, i10);
-        if (col + 2 == w && (cell & kRight)) add_border(i01, i11);
-        if (row + 2 == h && (cell & kBottom)) add_border(i10, i11);
+        if (bool(cell & kTop) != bool(row_above[c0] & kBottom)) add_border(top, c0, top, c1);
+        if (bool(cell & kLeft) != bool(left_cell & kRight)) add_border(top, c0, bot, c0);
+        if (c1 + 1 == w && (cell & kRight)) add_border(top, c1, bot, c1);
+        if (row + 2 == h && (cell & kBottom)) add_border(bot, c0, bot, c1);
       }
-      this_row[col] = cell;
+      this_row[c0] = cell;
       left_cell = cell;
     }
     std::swap(row_above, this_row);
+  }
+  mesh.vertices.resize(n_used);
+  normals.resize(n_used);
+  result.source_index.resize(n_used);
+  stats.points_invalid = n - n_valid;
+  if (n_valid < 3) {
+    throw ProcessingError("organized meshing: " + std::to_string(n_valid) + " valid points of " +
+                          std::to_string(n) + ", need at least 3");
   }
   if (mesh.faces.empty()) {
     throw ProcessingError("organized meshing: no triangle survives (" + std::to_string(n_valid) +
                           " valid points; every cell has an invalid corner, a depth step or a long edge)");
   }
 
-  mesh.vertices.resize(result.source_index.size());
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) mesh.vertices[v] = cloud.points[result.source_index[v]];
   for (Vec3& normal : normals) normal.normalize();  // Eigen leaves a zero sum (faces that cancel) at zero
-
   stats.triangles = mesh.faces.size();
   stats.points_used = mesh.vertices.size();
   stats.points_dropped = stats.points_in - stats.points_used;
-  if (want_border) {
-    for (auto& edge : border) edge = {static_cast<std::uint32_t>(out_index[edge[0]]), static_cast<std::uint32_t>(out_index[edge[1]])};
-    stats.boundary_loops = count_edge_loops(border);
-  }
+  if (want_border) stats.boundary_loops = count_edge_loops(border);
+}
+
+MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options) {
+  MeshResult result;
+  mesh_organized(cloud, options, result);
   return result;
 }
 

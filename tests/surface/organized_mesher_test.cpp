@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "aimpath/core/error.hpp"
 #include "aimpath/surface/topology.hpp"
@@ -164,6 +165,47 @@ TEST(OrganizedMesher, DuplicatePointsGiveDegenerateTriangles) {
   const MeshResult r = mesh_organized(cloud);
   EXPECT_GT(r.stats.dropped_degenerate, 0u);
   for (const Face& f : r.mesh.faces) EXPECT_GT(winding_normal(r.mesh, f).norm(), 0.0);
+}
+
+// A stream of pings meshed into one result: each gives what a fresh call gives, whatever
+// the result held before (a bigger grid, other holes), and a failed call leaves it empty.
+TEST(OrganizedMesher, ReusedResultMatchesFreshCalls) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto ping = [&](std::size_t rows, std::size_t cols, double missing) {
+    PointCloud cloud = organized_scan(rows, cols, kHalfAngle, [](const Vec3& d) {
+      return range_to_plane(d, -2.0) * (1.0 + 0.05 * std::sin(7.0 * d.x()));
+    });
+    for (Vec3& p : cloud.points) {
+      if (u(rng) < missing) p = Vec3::Constant(std::nan(""));
+    }
+    return cloud;
+  };
+  MeshResult reused;
+  for (const auto& [rows, cols, missing] : {std::tuple{48u, 40u, 0.0}, std::tuple{32u, 32u, 0.1},
+                                            std::tuple{20u, 45u, 0.3}, std::tuple{40u, 48u, 0.02}}) {
+    const PointCloud cloud = ping(cols, rows, missing);
+    const MeshResult fresh = mesh_organized(cloud);
+    mesh_organized(cloud, {}, reused);
+    SCOPED_TRACE(std::to_string(rows) + " x " + std::to_string(cols));
+    EXPECT_EQ(reused.mesh.faces, fresh.mesh.faces);
+    EXPECT_EQ(reused.mesh.vertices, fresh.mesh.vertices);
+    EXPECT_EQ(reused.mesh.vertex_normals, fresh.mesh.vertex_normals);
+    EXPECT_EQ(reused.source_index, fresh.source_index);
+    EXPECT_EQ(reused.stats.triangles, fresh.stats.triangles);
+    EXPECT_EQ(reused.stats.points_used, fresh.stats.points_used);
+    EXPECT_EQ(reused.stats.points_invalid, fresh.stats.points_invalid);
+    EXPECT_EQ(reused.stats.boundary_loops, fresh.stats.boundary_loops);
+    EXPECT_EQ(reused.stats.dropped_long_edges, fresh.stats.dropped_long_edges);
+    expect_faces_sensor_side(cloud, reused);
+  }
+  PointCloud empty = ping(8, 8, 0.0);
+  for (Vec3& p : empty.points) p = Vec3::Constant(std::nan(""));
+  EXPECT_THROW(mesh_organized(empty, {}, reused), ProcessingError);
+  EXPECT_TRUE(reused.mesh.faces.empty());
+  EXPECT_TRUE(reused.mesh.vertices.empty());
+  EXPECT_TRUE(reused.mesh.vertex_normals.empty());
+  EXPECT_TRUE(reused.source_index.empty());
 }
 
 TEST(OrganizedMesher, BadInput) {

@@ -31,4 +31,9 @@ struct OrganizedMeshOptions {
 /// ProcessingError when fewer than 3 points are valid or no triangle survives.
 MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options = {});
 
+/// The same into result, reusing its vectors' capacity: a stream of pings meshed into one
+/// MeshResult allocates nothing once warm. result is cleared first; on a throw it is left
+/// with an empty mesh. The scratch memory is two grid rows.
+void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options, MeshResult& result);
+
 }  // namespace aimpath::surface
