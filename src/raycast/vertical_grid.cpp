@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "aimpath/core/error.hpp"
@@ -13,6 +15,69 @@ namespace {
 
 // Keeps the grid at most this many cells per usable triangle (memory bound).
 constexpr double kMaxCellsPerTriangle = 4.0;
+
+// 2^e, exactly, for |e| <= 1022 (a normal number).
+double power_of_two(int e) { return std::bit_cast<double>(static_cast<std::uint64_t>(e + 1023) << 52); }
+
+// detail::prepare_ray for a ray known to be vertical, giving the same PreparedRay: the
+// scaling by 2^−e is a multiplication by an exact power of two (what ldexp computes, for
+// exponents far from the ends of the range), and kz = 2 with no search. Returns false
+// where prepare_ray would, and leaves the rare extreme exponents to it.
+bool prepare_vertical(const Ray& ray, detail::PreparedRay* out) {
+  const double dz = ray.direction.z();
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(ray.origin[a]) || std::abs(ray.origin[a]) > detail::kMaxCoordinate) return false;
+  }
+  if (!std::isfinite(dz) || dz == 0.0 || !(ray.t_min <= ray.t_max)) return false;
+  // frexp's exponent (|dz| = f·2^e, f in [0.5, 1)) from the bits of a normal |dz|.
+  const int e = static_cast<int>(std::bit_cast<std::uint64_t>(dz) >> 52 & 0x7ff) - 1022;
+  if (e < -900 || e > 900) return detail::prepare_ray(ray, out);  // also subnormal dz
+  const double down = power_of_two(-e);
+  const double up = power_of_two(e);
+  for (int a = 0; a < 3; ++a) {
+    out->org[a] = ray.origin[a];
+    out->dir[a] = ray.direction[a] * down;
+  }
+  out->t_exponent = e;
+  out->t_min = ray.t_min * up;
+  out->t_max = ray.t_max * up;
+  out->kz = 2;
+  out->kx = out->dir[2] < 0.0 ? 1 : 0;
+  out->ky = 1 - out->kx;
+  out->sx = out->dir[out->kx] / out->dir[2];
+  out->sy = out->dir[out->ky] / out->dir[2];
+  out->sz = 1.0 / out->dir[2];
+  return true;
+}
+
+// detail::intersect for a vertical ray (kz = 2, and sx = sy = ±0, so the shear adds at
+// most the sign of a zero: the decisions and the hit are equal to detail::intersect's).
+template <int kX>
+bool intersect_vertical(const detail::PreparedRay& r, const double* p0, const double* p1, const double* p2,
+                        double t_max, detail::Candidate* out) {
+  constexpr int kY = 1 - kX;
+  const double a_z = p0[2] - r.org[2];
+  const double b_z = p1[2] - r.org[2];
+  const double c_z = p2[2] - r.org[2];
+  const double ax = p0[kX] - r.org[kX], ay = p0[kY] - r.org[kY];
+  const double bx = p1[kX] - r.org[kX], by = p1[kY] - r.org[kY];
+  const double cx = p2[kX] - r.org[kX], cy = p2[kY] - r.org[kY];
+  double u = cx * by - cy * bx;
+  double v = ax * cy - ay * cx;
+  double w = bx * ay - by * ax;
+  if (u == 0.0) u = detail::exact_sign_difference(cx, by, cy, bx);
+  if (v == 0.0) v = detail::exact_sign_difference(ax, cy, ay, cx);
+  if (w == 0.0) w = detail::exact_sign_difference(bx, ay, by, ax);
+  if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
+  const double det = u + v + w;
+  if (det == 0.0) return false;
+  const double t = (u * (r.sz * a_z) + v * (r.sz * b_z) + w * (r.sz * c_z)) / det;
+  if (!(t >= r.t_min && t <= t_max)) return false;
+  out->t = t;
+  out->u = v / det;
+  out->v = w / det;
+  return true;
+}
 
 }  // namespace
 
@@ -63,48 +128,78 @@ VerticalGrid::VerticalGrid(const TriangleMesh& mesh, double cell_factor)
   };
   nx_ = cells_along(size.x());
   ny_ = cells_along(size.y());
+  x1_ = x0_ + static_cast<double>(nx_) * (1.0 / inv_cell_);
+  y1_ = y0_ + static_cast<double>(ny_) * (1.0 / inv_cell_);
 
-  // Two passes (count, fill) into CSR arrays; faces in ascending order within a cell.
-  const auto cell_range = [&](std::uint32_t f) {
+  // A triangle is listed in the cells its (x, y) projection meets, not in every cell of its
+  // box: on a heightfield that halves the lists. Each cell is widened by a margin far above
+  // the rounding of cell_of and of the watertight test, so a ray whose (x, y) the test puts
+  // inside the triangle (or on its edge) always finds it in its cell.
+  double max_abs = 0.0;
+  for (const double v : {box.min().x(), box.min().y(), box.max().x(), box.max().y()}) max_abs = std::max(max_abs, std::abs(v));
+  const double margin = 1e-6 * cell + 64.0 * std::numeric_limits<double>::epsilon() * max_abs;
+  const auto for_each_cell = [&](std::uint32_t f, auto&& visit) {
     const Face& face = faces_[f];
-    double lo_x = vertices_[face[0]].x(), hi_x = lo_x, lo_y = vertices_[face[0]].y(), hi_y = lo_y;
-    for (int k = 1; k < 3; ++k) {
-      lo_x = std::min(lo_x, vertices_[face[k]].x());
-      hi_x = std::max(hi_x, vertices_[face[k]].x());
-      lo_y = std::min(lo_y, vertices_[face[k]].y());
-      hi_y = std::max(hi_y, vertices_[face[k]].y());
+    const Vec3 &a = vertices_[face[0]], &b = vertices_[face[1]], &c = vertices_[face[2]];
+    const std::size_t x_lo = cell_of(std::min({a.x(), b.x(), c.x()}), x0_, nx_);
+    const std::size_t x_hi = cell_of(std::max({a.x(), b.x(), c.x()}), x0_, nx_);
+    const std::size_t y_lo = cell_of(std::min({a.y(), b.y(), c.y()}), y0_, ny_);
+    const std::size_t y_hi = cell_of(std::max({a.y(), b.y(), c.y()}), y0_, ny_);
+    if (x_lo == x_hi && y_lo == y_hi) {
+      visit(y_lo * nx_ + x_lo);
+      return;
     }
-    return std::array<std::size_t, 4>{cell_of(lo_x, x0_, nx_), cell_of(hi_x, x0_, nx_),
-                                      cell_of(lo_y, y0_, ny_), cell_of(hi_y, y0_, ny_)};
+    // Edge functions of the projection, positive inside (none when it has no area: then
+    // every cell of the box is kept, which is only conservative).
+    const double area2 = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+    const double side = area2 > 0.0 ? 1.0 : area2 < 0.0 ? -1.0 : 0.0;
+    const Vec3* corner[3] = {&a, &b, &c};
+    double ex[3], ey[3];  // inward normal of edge k (from corner k to k + 1), times its length
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = *corner[k];
+      const Vec3& q = *corner[(k + 1) % 3];
+      ex[k] = -side * (q.y() - p.y());
+      ey[k] = side * (q.x() - p.x());
+    }
+    for (std::size_t j = y_lo; j <= y_hi; ++j) {
+      const double cy_lo = y0_ + static_cast<double>(j) * cell - margin, cy_hi = cy_lo + cell + 2.0 * margin;
+      for (std::size_t i = x_lo; i <= x_hi; ++i) {
+        const double cx_lo = x0_ + static_cast<double>(i) * cell - margin, cx_hi = cx_lo + cell + 2.0 * margin;
+        bool outside = false;
+        for (int k = 0; k < 3 && !outside; ++k) {
+          // The cell's corner farthest along the edge's inward normal: if even it is
+          // outside the edge, the whole cell is.
+          const double px = ex[k] >= 0.0 ? cx_hi : cx_lo;
+          const double py = ey[k] >= 0.0 ? cy_hi : cy_lo;
+          outside = ex[k] * (px - corner[k]->x()) + ey[k] * (py - corner[k]->y()) < 0.0;
+        }
+        if (!outside) visit(j * nx_ + i);
+      }
+    }
   };
+  // Two passes (count, fill) into CSR arrays; faces in ascending order within a cell.
   std::vector<std::uint32_t> count(nx_ * ny_ + 1, 0);
-  for (const std::uint32_t f : usable) {
-    const auto [x_lo, x_hi, y_lo, y_hi] = cell_range(f);
-    for (std::size_t j = y_lo; j <= y_hi; ++j)
-      for (std::size_t i = x_lo; i <= x_hi; ++i) ++count[j * nx_ + i + 1];
-  }
+  for (const std::uint32_t f : usable) for_each_cell(f, [&](std::size_t c) { ++count[c + 1]; });
   for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
   cell_start_ = count;
   cell_triangles_.resize(cell_start_.back());
-  for (const std::uint32_t f : usable) {
-    const auto [x_lo, x_hi, y_lo, y_hi] = cell_range(f);
-    for (std::size_t j = y_lo; j <= y_hi; ++j)
-      for (std::size_t i = x_lo; i <= x_hi; ++i) cell_triangles_[count[j * nx_ + i]++] = f;
-  }
+  for (const std::uint32_t f : usable) for_each_cell(f, [&](std::size_t c) { cell_triangles_[count[c]++] = f; });
 }
 
 std::optional<Hit> VerticalGrid::first_hit(const Ray& ray) const {
   if (ray.direction.x() != 0.0 || ray.direction.y() != 0.0)
     throw InputError("vertical grid: the ray's direction must be vertical, (0, 0, ±k)");
   detail::PreparedRay r;
-  if (!detail::prepare_ray(ray, &r) || nx_ == 0) return std::nullopt;
+  if (!prepare_vertical(ray, &r) || nx_ == 0) return std::nullopt;
   const double x = ray.origin.x(), y = ray.origin.y();
   // Outside the grid's box no triangle can contain (x, y).
-  const double cell = 1.0 / inv_cell_;
-  if (x < x0_ || y < y0_ || x > x0_ + static_cast<double>(nx_) * cell ||
-      y > y0_ + static_cast<double>(ny_) * cell)
-    return std::nullopt;
+  if (x < x0_ || y < y0_ || x > x1_ || y > y1_) return std::nullopt;
   const std::size_t c = cell_of(y, y0_, ny_) * nx_ + cell_of(x, x0_, nx_);
+  return r.kx == 0 ? nearest_in_cell<0>(ray, r, c) : nearest_in_cell<1>(ray, r, c);
+}
+
+template <int kX>
+std::optional<Hit> VerticalGrid::nearest_in_cell(const Ray& ray, const detail::PreparedRay& r, std::size_t c) const {
   constexpr std::uint32_t kNone = ~std::uint32_t{0};
   double best_t = r.t_max;
   std::uint32_t best_id = kNone;
@@ -113,8 +208,8 @@ std::optional<Hit> VerticalGrid::first_hit(const Ray& ray) const {
     const std::uint32_t f = cell_triangles_[k];
     const Face& face = faces_[f];
     detail::Candidate hit;
-    if (detail::intersect(r, vertices_[face[0]].data(), vertices_[face[1]].data(), vertices_[face[2]].data(),
-                          best_t, &hit) &&
+    if (intersect_vertical<kX>(r, vertices_[face[0]].data(), vertices_[face[1]].data(), vertices_[face[2]].data(),
+                               best_t, &hit) &&
         detail::nearer(hit.t, f, best_t, best_id)) {
       best = hit;
       best_t = hit.t;
@@ -122,7 +217,14 @@ std::optional<Hit> VerticalGrid::first_hit(const Ray& ray) const {
     }
   }
   if (best_id == kNone) return std::nullopt;
-  return detail::make_hit(ray, r, best, best_id);
+  // detail::make_hit, with its ldexp as the multiplication by 2^-e it is.
+  Hit hit;
+  hit.t = std::abs(r.t_exponent) <= 900 ? best.t * power_of_two(-r.t_exponent) : std::ldexp(best.t, -r.t_exponent);
+  hit.triangle = best_id;
+  hit.u = best.u;
+  hit.v = best.v;
+  hit.point = ray.origin + hit.t * ray.direction;
+  return hit;
 }
 
 std::size_t VerticalGrid::memory_bytes() const {

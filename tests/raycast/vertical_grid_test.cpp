@@ -2,6 +2,7 @@
 // through vertices and edges), overlapping soups (several surfaces over one point), a
 // closed cube seen from above and below, georeferenced coordinates, and bad input.
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -86,6 +87,90 @@ TEST(VerticalGrid, RaysThroughVerticesAndEdgesNeverMiss) {
         const auto expected = first_hit_brute_force(mesh, ray);
         ASSERT_TRUE(expected.has_value()) << i << ", " << j;
         expect_same(grid.first_hit(ray), expected, std::to_string(i) + ", " + std::to_string(j));
+      }
+    }
+  }
+}
+
+// A triangle is listed only in the cells its (x, y) projection meets: rays a few ulps
+// either side of its edges, and through its corners, still find it wherever the cell
+// boundaries fall (several cell sizes, near and far from the origin), as the reference does.
+TEST(VerticalGrid, RaysGrazingEdgesFindTheirTriangle) {
+  for (const Vec3& offset : {Vec3(0.0, 0.0, 0.0), Vec3(512345.0, 6123456.0, -40.0)}) {
+    const TriangleMesh base = random_soup(400, 10.0, 1.5, 21);
+    TriangleMesh mesh = base;
+    for (Vec3& p : mesh.vertices) p += offset;
+    for (const double factor : {0.3, 0.5, 1.0}) {
+      SCOPED_TRACE("factor " + std::to_string(factor) + (offset.isZero() ? "" : ", georeferenced"));
+      const VerticalGrid grid(mesh, factor);
+      std::mt19937 rng(4);
+      std::uniform_real_distribution<double> along(0.0, 1.0);
+      int hits = 0;
+      for (std::size_t f = 0; f < mesh.faces.size(); f += 3) {
+        for (int e = 0; e < 3; ++e) {
+          const Vec3& a = mesh.vertices[mesh.faces[f][e]];
+          const Vec3& b = mesh.vertices[mesh.faces[f][(e + 1) % 3]];
+          const Vec3 on_edge = a + along(rng) * (b - a);
+          for (const double ulps : {-4.0, 0.0, 4.0}) {
+            for (const Vec3& p : {on_edge, a}) {
+              const double x = p.x() + ulps * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(p.x()));
+              const Ray ray = vertical(x, p.y(), 100.0 + offset.z(), -1.0);
+              const auto expected = first_hit_brute_force(mesh, ray);
+              expect_same(grid.first_hit(ray), expected, "face " + std::to_string(f));
+              if (::testing::Test::HasFailure()) return;
+              hits += expected.has_value();
+            }
+          }
+        }
+      }
+      EXPECT_GT(hits, 1000);
+    }
+  }
+}
+
+// A long thin diagonal triangle is listed in the band of cells it crosses, not in every
+// cell of its box. 400 small triangles (0.1 m, below the band) set ~0.25 m cells: a 41 x 41
+// grid over the 10 m box. Each small one meets at most 2 x 2 cells; the thin one about 3 per
+// row, where its box would be all 1681.
+TEST(VerticalGrid, ThinDiagonalTriangleIsListedAlongItsLength) {
+  TriangleMesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(10, 10, 0), Vec3(10, 9.9, 0)};
+  mesh.faces = {{0, 1, 2}};
+  for (int k = 0; k < 400; ++k) {
+    const double x = 2.0 + 0.4 * (k % 20), y = 0.02 * (k / 20);
+    const auto v = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(), {Vec3(x, y, 0), Vec3(x + 0.1, y, 0), Vec3(x, y + 0.1, 0)});
+    mesh.faces.push_back({v, v + 1, v + 2});
+  }
+  const VerticalGrid grid(mesh);
+  ASSERT_GE(grid.num_cells(), 30u * 30u);
+  EXPECT_LT(grid.num_references(), 4u * 400u + 4u * 41u);
+  for (int k = 1; k < 100; ++k) {
+    const double s = 0.01 * k;
+    const Ray ray = vertical(10.0 * s, 9.95 * s, 1.0, -1.0);
+    const auto expected = first_hit_brute_force(mesh, ray);
+    ASSERT_TRUE(expected.has_value()) << k;
+    expect_same(grid.first_hit(ray), expected, std::to_string(k));
+  }
+}
+
+// The grid prepares vertical rays on its own (the exponent from the bits, powers of two by
+// multiplication): any length of direction, including the extremes it hands back to the
+// general code (|e| > 900), and t ranges that cut the hit, give the reference's hits.
+TEST(VerticalGrid, DirectionLengthsAndTRangesMatchTheReference) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> h(-0.3, 0.3);
+  const TriangleMesh mesh = grid_mesh(9, 9, 0.5, [&](int, int) { return h(rng); });
+  const VerticalGrid grid(mesh);
+  std::uniform_real_distribution<double> at(0.0, 4.0);
+  for (const double length : {1e-300, 1e-280, 1e-200, 3e-5, 0.7, 1.0, 2.0, 3.7, 1e5, 1e200, 1e300}) {
+    for (const double sign : {-1.0, 1.0}) {
+      for (int k = 0; k < 50; ++k) {
+        Ray ray = vertical(at(rng), at(rng), sign < 0 ? 5.0 : -5.0, sign * length);
+        if (k % 3 == 1) ray.t_max = 4.9 / length;  // the hit is ~5 m away: sometimes cut
+        if (k % 3 == 2) ray.t_min = 5.05 / length;
+        expect_same(grid.first_hit(ray), first_hit_brute_force(mesh, ray), "length " + std::to_string(length));
+        if (::testing::Test::HasFailure()) return;
       }
     }
   }
