@@ -1,3 +1,3 @@
 aimpath_module(core
-  SOURCES atomic_file.cpp
+  SOURCES atomic_file.cpp huge_pages.cpp
   DEPS Eigen3::Eigen)

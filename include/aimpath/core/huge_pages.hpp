@@ -1,0 +1,29 @@
+// Transparent huge pages for large arrays written once (a mesh, its normals, sort keys).
+// On the VMs aimpath runs on, the first touch of a 4 KiB page costs ~10 µs: a 1M-point
+// mesh's 80 MB of output would spend more time in page faults than in being computed.
+// Backed by 2 MiB pages, the same memory faults 512 times less often.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace aimpath {
+
+/// Advises the kernel to back the 2 MiB-aligned part of [p, p + bytes) with transparent
+/// huge pages (Linux madvise(MADV_HUGEPAGE); nothing elsewhere, or where the part is
+/// empty). Advice only: it never fails and never changes the memory's contents.
+void advise_huge_pages(void* p, std::size_t bytes);
+
+/// Below this a vector gets no advice (it cannot hold a whole aligned huge page).
+inline constexpr std::size_t kHugePageAdviceMin = std::size_t{2} << 20;
+
+/// v.reserve(n), then advise_huge_pages on v's buffer when it is at least
+/// kHugePageAdviceMin bytes. Call it before the new elements are first written.
+template <class T, class A>
+void reserve_huge(std::vector<T, A>& v, std::size_t n) {
+  v.reserve(n);
+  const std::size_t bytes = v.capacity() * sizeof(T);
+  if (bytes >= kHugePageAdviceMin) advise_huge_pages(v.data(), bytes);
+}
+
+}  // namespace aimpath
