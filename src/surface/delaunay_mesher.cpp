@@ -1,5 +1,13 @@
 #include "aimpath/surface/delaunay_mesher.hpp"
 
+// The triangulation's vertex and face blocks come from a HugeArena while the mesher runs
+// (see huge_arena.hpp). CGAL takes its containers' allocator from this macro; it must be
+// set before the first CGAL header. The triangulation's types hold a type of this file's
+// anonymous namespace (FaceSlot), so their instantiations with this allocator are this
+// file's own and meet no other translation unit's.
+#include "huge_arena.hpp"
+#define CGAL_ALLOCATOR(T) aimpath::surface::detail::ArenaAllocator<T>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_data_structure_2.h>
@@ -12,6 +20,7 @@
 #include <utility>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/huge_pages.hpp"
 #include "aimpath/surface/mesh_ops.hpp"
 #include "aimpath/surface/topology.hpp"
 #include "hilbert_order.hpp"
@@ -26,7 +35,11 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 // height and source point in the sorted arrays (4 bytes per vertex, and lookups that
 // follow the triangulation's own memory order).
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, Kernel>;
-using FaceBase = CGAL::Triangulation_face_base_with_info_2<std::int32_t, Kernel>;  // kept face or -1
+// A face's info: its index in the output mesh, or -1 where it is not kept.
+struct FaceSlot {
+  std::int32_t index = -1;
+};
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<FaceSlot, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 
@@ -60,8 +73,10 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   // through an index array into the points (a cache miss per comparison); a radix sort on
   // the curve index is several times faster. Nothing but indices is copied: on a machine
   // where first touching memory is slow, every megabyte not allocated counts.
+  // The big arrays get transparent huge pages (core/huge_pages.hpp): on a VM a first
+  // touched 4 KiB page costs ~10 µs, which would be a third of the time at 10^6 points.
   std::vector<std::uint32_t> finite;
-  finite.reserve(cloud.size());
+  reserve_huge(finite, cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (cloud.points[i].allFinite()) finite.push_back(static_cast<std::uint32_t>(i));
   }
@@ -88,8 +103,13 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
   std::vector<Delaunay::Vertex_handle> samples;
   samples.reserve(n_finite / sample_stride + 1);
-  std::vector<double> sorted_z(n_finite);
-  std::vector<std::uint32_t> sorted_source(n_finite);
+  std::vector<double> sorted_z;
+  std::vector<std::uint32_t> sorted_source;
+  reserve_huge(sorted_z, n_finite);
+  reserve_huge(sorted_source, n_finite);
+  sorted_z.resize(n_finite);
+  sorted_source.resize(n_finite);
+  const detail::HugeArena arena;  // outlives dt, which frees its blocks into it
   Delaunay dt;
   Delaunay::Face_handle hint;
   constexpr std::size_t kPrefetch = 8;  // the source points are read in random order
@@ -142,15 +162,17 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   // mesh is memory-coherent whatever the input order.
   const double max2 = max_edge * max_edge;
   TriangleMesh& mesh = result.mesh;
-  mesh.faces.reserve(dt.number_of_faces());
-  result.source_index.reserve(dt.number_of_vertices());
+  reserve_huge(mesh.faces, dt.number_of_faces());
+  reserve_huge(result.source_index, dt.number_of_vertices());
   // Area-weighted vertex normals, summed in P (a rotation commutes with the sum), then
   // normalized and turned to V in place.
   std::vector<Vec3>& normals_P = mesh.vertex_normals;
-  normals_P.reserve(dt.number_of_vertices());
-  std::vector<std::int32_t> out_index(n_finite, -1);  // output vertex by sorted place
+  reserve_huge(normals_P, dt.number_of_vertices());
+  std::vector<std::int32_t> out_index;  // output vertex by sorted place
+  reserve_huge(out_index, n_finite);
+  out_index.assign(n_finite, -1);
   for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh) {
-    fh->info() = -1;
+    fh->info().index = -1;
     const Vec3 a = point_P(fh->vertex(0)), b = point_P(fh->vertex(1)), c = point_P(fh->vertex(2));
     if ((b - a).squaredNorm() > max2 || (c - b).squaredNorm() > max2 || (a - c).squaredNorm() > max2) {
       ++stats.dropped_long_edges;
@@ -163,7 +185,7 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
       ++stats.dropped_degenerate;
       continue;
     }
-    fh->info() = static_cast<std::int32_t>(mesh.faces.size());
+    fh->info().index = static_cast<std::int32_t>(mesh.faces.size());
     Face face;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t place = fh->vertex(k)->info();
@@ -186,10 +208,10 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     // neighbor(k) is across the edge opposite vertex k.
     std::vector<std::array<std::uint32_t, 2>> border;
     for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh) {
-      if (fh->info() < 0) continue;
+      if (fh->info().index < 0) continue;
       for (int k = 0; k < 3; ++k) {
         const auto nb = fh->neighbor(k);
-        if (!dt.is_infinite(nb) && nb->info() >= 0) continue;
+        if (!dt.is_infinite(nb) && nb->info().index >= 0) continue;
         border.push_back({static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::ccw(k))->info()]),
                           static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::cw(k))->info()])});
       }
@@ -198,6 +220,7 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   }
   dt.clear();
 
+  reserve_huge(mesh.vertices, result.source_index.size());
   mesh.vertices.resize(result.source_index.size());
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) mesh.vertices[v] = cloud.points[result.source_index[v]];
   const Mat3 R_VP = R_PV.transpose();

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "aimpath/core/huge_pages.hpp"
+
 namespace aimpath::surface::detail {
 
 /// Index along the Hilbert curve of order 16 (a 2^16 × 2^16 grid) of the cell (x, y),
@@ -50,7 +52,13 @@ inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
 /// point in index order, then a 16-bit radix sort in two passes on the curve index.
 template <class XY>
 std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
-  std::vector<std::uint32_t> order(n);
+  auto array = [n] {  // written once, read a few times: huge pages (core/huge_pages.hpp)
+    std::vector<std::uint32_t> v;
+    reserve_huge(v, n);
+    v.resize(n);
+    return v;
+  };
+  std::vector<std::uint32_t> order = array();
   if (n == 0) return order;
   auto [x_min, y_min] = xy(0);
   double x_max = x_min, y_max = y_min;
@@ -63,7 +71,7 @@ std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
   // One scale for both axes keeps the curve's cells square; the largest coordinate maps
   // to the last cell.
   const double scale = extent > 0.0 ? 65535.0 / extent : 0.0;
-  std::vector<std::uint32_t> key(n);
+  std::vector<std::uint32_t> key = array();
   for (std::size_t i = 0; i < n; ++i) {
     const auto [x, y] = xy(i);
     const auto cx = static_cast<std::uint32_t>((x - x_min) * scale);
@@ -71,7 +79,7 @@ std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
     key[i] = hilbert_index(std::min(cx, 65535u), std::min(cy, 65535u));
   }
   // LSD radix: low 16 bits into tmp, then high 16 bits into order.
-  std::vector<std::uint32_t> tmp(n);
+  std::vector<std::uint32_t> tmp = array();
   std::vector<std::uint32_t> count(1u << 16);
   for (std::size_t i = 0; i < n; ++i) ++count[key[i] & 0xFFFFu];
   std::uint32_t sum = 0;

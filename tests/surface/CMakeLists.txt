@@ -8,6 +8,7 @@ aimpath_test(surface_tests
     delaunay_mesher_test.cpp
     mesher_test.cpp
     hilbert_order_test.cpp
+    huge_arena_test.cpp
   DEPS aimpath::surface)
-# hilbert_order_test checks a private helper of the Delaunay mesher.
+# hilbert_order_test and huge_arena_test check private helpers of the Delaunay mesher.
 target_include_directories(surface_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/surface)
