@@ -8,6 +8,7 @@
 #include <string>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/huge_pages.hpp"
 #include "watertight.hpp"
 
 namespace aimpath::raycast {
@@ -89,13 +90,17 @@ std::size_t VerticalGrid::cell_of(double v, double origin, std::size_t n) const 
   return std::min(static_cast<std::size_t>(c), n - 1);
 }
 
-VerticalGrid::VerticalGrid(const TriangleMesh& mesh, double cell_factor)
-    : vertices_(mesh.vertices), faces_(mesh.faces) {
+VerticalGrid::VerticalGrid(const TriangleMesh& mesh, double cell_factor) {
   if (!(cell_factor > 0.0) || !std::isfinite(cell_factor))
     throw InputError("vertical grid: cell_factor must be finite and > 0");
+  // The arrays are large and written once: huge pages (core/huge_pages.hpp).
+  reserve_huge(vertices_, mesh.vertices.size());
+  reserve_huge(faces_, mesh.faces.size());
+  vertices_.assign(mesh.vertices.begin(), mesh.vertices.end());
+  faces_.assign(mesh.faces.begin(), mesh.faces.end());
   const std::size_t num_vertices = vertices_.size();
   std::vector<std::uint32_t> usable;
-  usable.reserve(faces_.size());
+  reserve_huge(usable, faces_.size());
   Eigen::AlignedBox2d box;
   double extent_sum = 0.0;
   for (std::size_t f = 0; f < faces_.size(); ++f) {
@@ -178,10 +183,14 @@ VerticalGrid::VerticalGrid(const TriangleMesh& mesh, double cell_factor)
     }
   };
   // Two passes (count, fill) into CSR arrays; faces in ascending order within a cell.
-  std::vector<std::uint32_t> count(nx_ * ny_ + 1, 0);
+  std::vector<std::uint32_t> count;
+  reserve_huge(count, nx_ * ny_ + 1);
+  count.assign(nx_ * ny_ + 1, 0);
   for (const std::uint32_t f : usable) for_each_cell(f, [&](std::size_t c) { ++count[c + 1]; });
   for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
-  cell_start_ = count;
+  reserve_huge(cell_start_, count.size());
+  cell_start_.assign(count.begin(), count.end());
+  reserve_huge(cell_triangles_, cell_start_.back());
   cell_triangles_.resize(cell_start_.back());
   for (const std::uint32_t f : usable) for_each_cell(f, [&](std::size_t c) { cell_triangles_[count[c]++] = f; });
 }
