@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "aimpath/core/error.hpp"
@@ -101,11 +102,16 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   auto load = [&](Row& R, std::size_t g) {
     R.first = static_cast<std::uint32_t>(g * w);
     R.p = cloud.points.data() + R.first;
+    // Without branches, so that the square roots and divisions of neighbouring places
+    // overlap (or vectorise).
+    const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t c = 0; c < w; ++c) {
-      const Vec3& p = R.p[c];
-      const double r = p.allFinite() ? (p - p_VS).norm() : 0.0;
-      const bool ok = r > 0.0;
-      R.range[c] = ok ? r : std::nan("");
+      const double* p = R.p[c].data();
+      const bool finite = std::isfinite(p[0]) & std::isfinite(p[1]) & std::isfinite(p[2]);
+      const double dx = p[0] - p_VS.x(), dy = p[1] - p_VS.y(), dz = p[2] - p_VS.z();
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const bool ok = finite & (r > 0.0);
+      R.range[c] = ok ? r : nan;
       R.inv_range[c] = ok ? 1.0 / r : 0.0;
       R.out[c] = -1;
       n_valid += ok;
@@ -195,6 +201,20 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   auto add_border = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb) {
     assert(A.out[ca] >= 0 && B.out[cb] >= 0);
     border.push_back({static_cast<std::uint32_t>(A.out[ca]), static_cast<std::uint32_t>(B.out[cb])});
+  };
+
+  // A grid row's vertices are complete once the cells below it are made: their normal
+  // sums are turned to unit normals then, while they are still in cache (a zero sum,
+  // from faces that cancel, stays zero).
+  auto retire = [&](const Row& R) {
+    for (std::size_t c = 0; c < w; ++c) {
+      if (R.out[c] < 0) continue;
+      double* normal = normals[static_cast<std::size_t>(R.out[c])].data();
+      const double length2 = normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2];
+      if (!(length2 > 0.0)) continue;
+      const double scale = 1.0 / std::sqrt(length2);
+      normal[0] *= scale, normal[1] *= scale, normal[2] *= scale;
+    }
   };
 
   std::array<Row, 2> rows{Row(w), Row(w)};
@@ -300,7 +320,9 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
       left_cell = cell;
     }
     std::swap(row_above, this_row);
+    retire(top);
   }
+  retire(rows[(h - 1) & 1]);
   mesh.vertices.resize(n_used);
   normals.resize(n_used);
   result.source_index.resize(n_used);
@@ -314,7 +336,6 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
                           " valid points; every cell has an invalid corner, a depth step or a long edge)");
   }
 
-  for (Vec3& normal : normals) normal.normalize();  // Eigen leaves a zero sum (faces that cancel) at zero
   stats.triangles = mesh.faces.size();
   stats.points_used = mesh.vertices.size();
   stats.points_dropped = stats.points_in - stats.points_used;
