@@ -13,6 +13,7 @@
 #include "aimpath/io/mesh_io.hpp"
 #include "aimpath/surface/mesher.hpp"
 #include "cli_common.hpp"
+#include "mesher_args.hpp"
 
 namespace aimpath::cli {
 namespace {
@@ -20,13 +21,7 @@ namespace {
 struct MeshArgs {
   std::string cloud_path;
   std::string output_path;
-  std::string method = "auto";
-  std::optional<double> max_edge;
-  std::optional<double> voxel;
-  std::string outliers;
-  std::string view;
-  std::string sensor;
-  std::optional<double> discontinuity;
+  MesherArgs mesher;
   std::string transform;
   bool ascii = false;
   bool json = false;
@@ -54,37 +49,18 @@ bool has_ply_extension(const std::string& path) {
   return ext == ".ply";
 }
 
-surface::MeshOptions mesh_options(const MeshArgs& args) {
-  surface::MeshOptions options;
-  options.method = surface::parse_mesh_method(args.method);
-  options.max_edge = args.max_edge;
-  options.voxel_size = args.voxel;
-  if (!args.outliers.empty()) {
-    const auto [k, std_ratio] = parse_outlier_spec(args.outliers, "--outliers");
-    options.outlier_k = k;
-    options.outlier_std_ratio = std_ratio;
-  }
-  if (!args.view.empty()) {
-    options.view_V = parse_vec3(args.view, "--view");
-    if (options.view_V.norm() == 0.0) throw UsageError("--view: the direction must not be 0,0,0");
-  }
-  if (!args.sensor.empty()) options.p_VS = parse_vec3(args.sensor, "--sensor");
-  if (args.discontinuity) options.discontinuity_k = *args.discontinuity;
-  return options;
-}
-
 int run_mesh(const MeshArgs& args) {
   if (!has_ply_extension(args.output_path))
     throw UsageError("--output: meshes are written as PLY; give a .ply file name, got '" +
                      args.output_path + "'");
   // Options first: a usage error must not cost a file read.
-  const surface::MeshOptions options = mesh_options(args);
+  const surface::MeshOptions options = mesher_options(args.mesher);
   io::LoadOptions load;
   if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
 
   const io::CloudLoad loaded = io::read_cloud(args.cloud_path, load);
   for (const std::string& w : loaded.warnings) warn(w);  // the reader names the file
-  const surface::MeshResult result = surface::build_mesh(loaded.cloud, options);
+  const surface::MeshResult result = mesh_cloud(loaded.cloud, options, args.cloud_path);
   io::write_ply(args.output_path, result.mesh,
                 args.ascii ? io::PlyEncoding::kAscii : io::PlyEncoding::kBinaryLittleEndian);
 
@@ -130,25 +106,7 @@ Command make_mesh_command(CLI::App& parent) {
       ->required();
   app->add_option("-o,--output", args->output_path, "Output mesh (.ply), written atomically")
       ->required();
-  app->add_option("--method", args->method,
-                  "auto (organized grid when the cloud is organized, else Delaunay) | organized | delaunay")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "organized", "delaunay"}));
-  app->add_option("--max-edge", args->max_edge,
-                  "Longest edge kept, metres (Delaunay default: 3 x median edge; organized: none)")
-      ->check(positive_finite());
-  app->add_option("--voxel", args->voxel,
-                  "Voxel-downsample first, cube edge in metres (makes the cloud unorganized)")
-      ->check(positive_finite());
-  app->add_option("--outliers", args->outliers,
-                  "Statistical outlier removal first: K,STD (K neighbours, STD standard deviations)");
-  app->add_option("--view", args->view,
-                  "Delaunay: direction the sensor looks along, x,y,z (default 0,0,-1)");
-  app->add_option("--sensor", args->sensor,
-                  "Organized: sensor origin in the vehicle frame, x,y,z (default 0,0,0)");
-  app->add_option("--discontinuity", args->discontinuity,
-                  "Organized: depth-discontinuity factor k (default 5)")
-      ->check(positive_finite());
+  add_mesher_options(app, args->mesher);
   app->add_option("--transform", args->transform,
                   "Frame of the file: ned | frd | identity | 16 numbers (row-major 4x4 X_VS)");
   app->add_flag("--ascii", args->ascii, "Write ASCII PLY (default binary little-endian)");

@@ -19,6 +19,7 @@
 #include "aimpath/surface/mesher.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 #include "cli_common.hpp"
+#include "mesher_args.hpp"
 #include "plan_output.hpp"
 
 namespace aimpath::cli {
@@ -40,6 +41,7 @@ struct PlanArgs {
   bool bridge_gaps = false;
   bool skip_off_surface = false;
   double flat_rms = surface::PlaneFitOptions{}.flat_rms;
+  MesherArgs mesher;  // for a cloud SURFACE
   std::string transform;
   std::string output_path;
   std::string csv_path;
@@ -100,7 +102,7 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
                             mode == path::PlanMode::kTemplate ||
                             (mode == path::PlanMode::kAuto && !out.plane_fit->flat);
     if (wants_mesh) {
-      surface::MeshResult meshed = surface::build_mesh(loaded.cloud);
+      surface::MeshResult meshed = mesh_cloud(loaded.cloud, mesher_options(args.mesher), args.surface_path);
       out.mesh = path::make_mesh_surface(std::move(meshed.mesh), mesh_options(args));
     }
   }
@@ -121,6 +123,10 @@ int run_plan(const PlanArgs& args) {
     throw UsageError("plan: --template/--template-points apply to --mode template only");
   if (mode != path::PlanMode::kTemplate && (args.skip_off_surface || args.template_length))
     throw UsageError("plan: --skip-off-surface and --template-length apply to --mode template only");
+  if (args.mesher.any_given() && io::is_mesh_file(args.surface_path))
+    throw UsageError("plan: the mesher options (--method, --max-edge, --voxel, --outliers, --view, --sensor, "
+                     "--discontinuity) apply to a cloud --surface, not to the mesh " + args.surface_path);
+  (void)mesher_options(args.mesher);  // a bad option is a usage error before any file is read
 
   path::PlanRequest request;
   request.mode = mode;
@@ -230,6 +236,7 @@ Command make_plan_command(CLI::App& parent) {
                   "auto: flat when the plane fit's RMS residual is at most this, metres")
       ->capture_default_str()
       ->check(positive_finite());
+  add_mesher_options(app, args->mesher);
   app->add_option("--transform", args->transform,
                   "Frame of the surface file: ned | frd | identity | 16 numbers (row-major 4x4 X_VS)");
   app->add_option("-o,--output", args->output_path, "TRAJ.json to write")->required();

@@ -282,6 +282,23 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
   ASSERT_EQ(a.points.size(), b.points.size());
   // Both planned on mesh.ply as written; TRAJ.json keeps 17 significant digits.
   for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_LT((a.points[i].p - b.points[i].p).norm(), 1e-12);
+
+  // plan meshes a cloud with the mesher's options: they reach the mesher (whose errors name
+  // the file), and are refused with a mesh file, which is not meshed again.
+  const std::string scan = (d / "scan.ply").string(), targets = (d / "targets_transect.json").string();
+  const Outcome voxel = run({"plan", "--surface", scan, "--targets", targets, "--mode", "transect", "--bridge-gaps",
+                             "--voxel", "0.05", "-o", path("voxel.json")});
+  ASSERT_EQ(voxel.exit_code, 0) << voxel.err;
+  expect_error(run({"plan", "--surface", scan, "--targets", targets, "--mode", "transect", "--max-edge", "0.001",
+                    "-o", path("tiny.json")}),
+               5, "scan.ply: delaunay meshing: no triangle");
+  expect_error(run({"plan", "--surface", scan, "--targets", targets, "--mode", "transect", "--method", "organized",
+                    "-o", path("tiny.json")}),
+               3, "scan.ply: organized meshing");
+  expect_error(run({"plan", "--surface", (d / "mesh.ply").string(), "--targets", targets, "--max-edge", "0.1",
+                    "-o", path("tiny.json")}),
+               2, "mesh.ply");
+  EXPECT_FALSE(fs::exists(path("tiny.json")));
 }
 
 TEST_F(CliTest, MissingFileIsExit4) {
