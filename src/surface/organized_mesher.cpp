@@ -63,6 +63,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
                      " but the cloud has " + std::to_string(cloud.size()) + " points");
   }
   if (cloud.size() >= UINT32_MAX) throw InputError("organized meshing: more than 2^32 points");
+  if (w == 0) throw ProcessingError("organized meshing: 0 valid points of 0, need at least 3");
 
   stats.method = MeshMethod::kOrganized;
   stats.points_in = cloud.size();
@@ -349,3 +350,5 @@ MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& o
 }
 
 }  // namespace aimpath::surface
+
+#undef AIMPATH_INLINE

@@ -235,6 +235,10 @@ TEST(OrganizedMesher, BadInput) {
   options.p_VS = Vec3(INFINITY, 0, 0);
   EXPECT_THROW(mesh_organized(cloud, options), InputError);
 
+  PointCloud empty;  // 0 × 2: organized, and nothing to mesh
+  empty.height = 2;
+  EXPECT_THROW(mesh_organized(empty), ProcessingError);
+
   PointCloud sparse = cloud;
   for (std::size_t i = 2; i < sparse.size(); ++i) sparse.points[i] = Vec3::Constant(std::nan(""));
   EXPECT_THROW(mesh_organized(sparse), ProcessingError);
