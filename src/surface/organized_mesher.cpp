@@ -8,7 +8,6 @@
 #include <string>
 
 #include "aimpath/core/error.hpp"
-#include "aimpath/core/huge_pages.hpp"
 #include "aimpath/surface/mesh_ops.hpp"
 #include "aimpath/surface/topology.hpp"
 #include "mesh_detail.hpp"
@@ -129,15 +128,12 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
 
   // Output vertices are numbered as faces first use them (grid order, so coherent). The
   // output arrays are sized for every point and cut to the used ones at the end.
-  reserve_huge(mesh.faces, 2 * (w - 1) * (h - 1));
-  reserve_huge(mesh.vertices, n);
-  reserve_huge(result.source_index, n);
+  mesh.faces.reserve(2 * (w - 1) * (h - 1));
   mesh.vertices.resize(n);
   result.source_index.resize(n);
   // Vertex normals are summed as faces are made (area-weighted: the unnormalized cross
   // product), sparing a second pass over the faces.
   std::vector<Vec3>& normals = mesh.vertex_normals;
-  reserve_huge(normals, n);
   normals.assign(n, Vec3::Zero());
   std::uint32_t n_used = 0;
   auto out = [&, vertices = mesh.vertices.data(), source = result.source_index.data()](Row& R, std::size_t c) AIMPATH_INLINE {
