@@ -1,7 +1,8 @@
 // Ray casting on a 1M-triangle seabed (708 × 708 heightfield over 10 m × 10 m): BVH
 // build, camera rays, vertical (lawnmower) rays, the batch API on 1 and 2 threads, and
 // the paper's linear scan as the baseline. Plain main: prints one line per figure.
-//   bench_raycast [grid_side=708] [repeats=3]
+//   bench_raycast [grid_side=708] [repeats=3] [bvh]   (bvh: the BVH build, size and camera
+//   and vertical rays only, for quick comparisons)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <string>
 #include <ctime>
 #include <vector>
 
@@ -66,6 +68,7 @@ void report(const char* what, std::size_t n, const RunResult& r) {
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 708;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
+  const bool bvh_only = argc > 3 && std::string(argv[3]) == "bvh";
   const TriangleMesh mesh = seabed(n);
   const std::size_t mesh_bytes = mesh.vertices.capacity() * sizeof(Vec3) +
                                  mesh.faces.capacity() * sizeof(aimpath::Face);
@@ -76,6 +79,9 @@ int main(int argc, char** argv) {
   const Timing build = best_of(repeats, [&] { bvh.emplace(mesh); });
   std::printf("%-44s %8.3f s CPU (%.3f s wall)\n", "BVH build (binned SAH, 1 thread)", build.cpu,
               build.wall);
+  const char* isa_names[] = {"plain C++", "SSE", "AVX2"};
+  std::printf("%-44s %s\n", "BVH box and leaf tests",
+              isa_names[static_cast<int>(aimpath::raycast::detail::bvh_isa())]);
   std::printf("%-44s %8zu nodes, depth %d, %.1f MB BVH + %.1f MB mesh = %.1f MB\n",
               "BVH size", bvh->num_nodes(), bvh->depth(), bvh->memory_bytes() / 1e6,
               mesh_bytes / 1e6, (bvh->memory_bytes() + mesh_bytes) / 1e6);
@@ -90,6 +96,7 @@ int main(int argc, char** argv) {
   report("vertical rays, 1 thread", vertical.size(), run_single(*bvh, vertical, false, repeats));
   report("vertical rays, 1 thread, hint", vertical.size(),
          run_single(*bvh, vertical, true, repeats));
+  if (bvh_only) return 0;
 
   // The 2.5D structure of a seabed scan: a grid over (x, y) for vertical rays.
   std::optional<aimpath::raycast::VerticalGrid> grid;

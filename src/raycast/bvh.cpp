@@ -1,11 +1,31 @@
-// BVH: binned SAH build, depth-first 32-byte nodes, conservative float box test, and the
-// double watertight triangle test of watertight.hpp in the leaves.
+// BVH: a binned SAH build of a binary tree (one thread), collapsed into an 8-wide tree;
+// conservative float box tests of a node's eight children at once (AVX2 when the CPU has
+// it, chosen at run time, else two SSE halves, or plain C++; bvh_traverse.inc); each leaf
+// holds its triangles' vertices inline, tested with the double watertight test of
+// watertight.hpp (four at a time with AVX2, the same operations, so the same bits).
+//
+// Layout (Bvh::Node, 256 bytes = four cache lines, 64-byte aligned, depth-first, root 0):
+//   bytes   0..191  float bounds[6][8]: lo x | lo y | lo z | hi x | hi y | hi z, each a row
+//                   of 8 lanes, lane c = child c (SoA: one AVX load, or two SSE loads, per
+//                   plane), rounded outwards from the double triangles; an empty lane is
+//                   lo +inf, hi -inf
+//   bytes 192..223  uint32 child[8]: inner node index (count 0), offset of the leaf's
+//                   data in leaf_data_ (count > 0), or kEmpty
+//   bytes 224..231  uint8 count[8]: triangles of a leaf child, 0 for an inner child
+//   bytes 232..255  padding
+// Leaf data (layout at leaf_header_words): the first slot and count, the corners as
+// 16-bit indices into the leaf's own distinct vertices, then those vertices in double;
+// a leaf's test reads one run of memory and no mesh-wide index. face_ids_[slot] is the
+// mesh face (read only for a hit), leaf_of_face_ the leaf holding a face (the hint).
+// Memory on the 1M-triangle seabed: 58 k nodes (15 MB), leaf data 50 MB (~50 bytes a
+// triangle: a heightfield leaf of 4 triangles has about 6 distinct vertices), 8 MB maps.
 #include "aimpath/raycast/bvh.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <system_error>
@@ -13,6 +33,11 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+// The AVX2 box and leaf tests, chosen at run time (x86-64 with GCC: #pragma GCC target).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AIMPATH_BVH_HAVE_AVX2 1
+#include <immintrin.h>
 #endif
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -28,20 +53,36 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // Below this depth the build follows the SAH; deeper, it splits at the centroid median,
-// so the depth is at most kSahDepth + 32 and the fixed traversal stack cannot overflow.
+// so the binary depth is at most kSahDepth + 32; the wide tree is no deeper (plus one for
+// a root that is a leaf), and a wide traversal leaves at most 3 entries per level on its
+// stack plus the 8 of the node at hand, so the fixed stack cannot overflow.
 constexpr int kSahDepth = 48;
-constexpr int kStackSize = 128;
-static_assert(kStackSize > kSahDepth + 32);
+constexpr int kMaxWideDepth = kSahDepth + 33;
+constexpr int kStackSize = 7 * kMaxWideDepth + 8;
 
-// SAH costs relative to one box test: the double triangle test with its indirect vertex
-// loads costs about two.
-constexpr float kTraversalCost = 1.0f;
-constexpr float kTriangleCost = 2.0f;
+// SAH costs of the binary build, relative to one triangle test: a high traversal cost
+// makes leaves of up to max_leaf_size triangles (tested four at a time) instead of many
+// small ones, so fewer, fuller wide nodes (on the 1M seabed 58 k nodes at 3, 68 k at 2,
+// and faster rays; measured with bench_raycast).
+constexpr float kTraversalCost = 3.0f;
+constexpr float kTriangleCost = 1.0f;
 
-static_assert(sizeof(Bvh::Node) == 32);
+// Nodes with more triangles than this bin along their widest axis only.
+constexpr std::uint32_t kOneAxisAbove = 64;
+
+// A node of the binary build tree (the wide tree is collapsed from it): float box
+// (lo x, y, z, hi x, y, z); a leaf holds count triangles from first_or_right, an inner
+// node (count == 0) has its children at index + 1 and first_or_right.
+struct BinNode {
+  float bounds[6];
+  std::uint32_t first_or_right;
+  std::uint32_t count;
+};
+static_assert(sizeof(BinNode) == 32);
+static_assert(sizeof(Bvh::Node) == 256);
 
 // The next float towards +inf / -inf, for finite x (cheaper than std::nextafter).
-float next_up(float x) {
+inline float next_up(float x) {
   if (x == 0.0f) return std::numeric_limits<float>::denorm_min();
   const auto bits = std::bit_cast<std::uint32_t>(x);
   return std::bit_cast<float>(x > 0.0f ? bits + 1 : bits - 1);
@@ -50,12 +91,12 @@ float next_up(float x) {
 float next_down(float x) { return -next_up(-x); }
 
 // double -> float rounded down / up (±inf beyond the float range).
-float round_down(double x) {
+inline float round_down(double x) {
   const float f = static_cast<float>(x);
   return (static_cast<double>(f) > x && std::isfinite(f)) ? next_down(f) : f;
 }
 
-float round_up(double x) {
+inline float round_up(double x) {
   const float f = static_cast<float>(x);
   return (static_cast<double>(f) < x && std::isfinite(f)) ? next_up(f) : f;
 }
@@ -100,27 +141,48 @@ struct PrimRef {
 };
 
 // A bin of the SAH sweep.
+// A bin of the SAH sweep: the bounds and the centroid bounds of its primitives (so the
+// partition need not gather the sides' centroid bounds again), and their number.
 struct Bin {
   Box box;
+  Box centroids;
   std::uint32_t count = 0;
+
+  void add(const PrimRef& p) {
+#if defined(__SSE2__)
+    // In registers (lane 3 of hi, the face index, masked off): a vector load of
+    // scalar stores would stall on store forwarding.
+    const __m128 lo = _mm_load_ps(p.lo), hi = _mm_load_ps(p.hi);
+    const __m128 c = _mm_add_ps(lo, _mm_and_ps(hi, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1))));
+    box.grow(lo, hi);
+    centroids.grow(c, c);
+#else
+    const float c[4] = {p.centroid(0), p.centroid(1), p.centroid(2), 0.0f};
+    box.grow(p.lo, p.hi);
+    centroids.grow(c, c);
+#endif
+    ++count;
+  }
+  void add(const Bin& b) {
+    box.grow(b.box);
+    centroids.grow(b.centroids);
+    count += b.count;
+  }
 };
 
 class Builder {
  public:
-  Builder(detail::HugeVector<PrimRef>& refs, detail::HugeVector<Bvh::Node>& nodes,
+  Builder(detail::HugeVector<PrimRef>& refs, detail::HugeVector<BinNode>& nodes,
           int max_leaf, int bins)
       : refs_(refs), nodes_(nodes), max_leaf_(max_leaf), bins_(bins) {}
 
   int build() {
-    // About 1.15 nodes per triangle with leaves of up to 4 on meshes; soups need more and
-    // grow the array (shrunk again after the build).
-    nodes_.reserve(refs_.size() + refs_.size() / 4 + 1);
-    Box box, centroids;
-    for (const PrimRef& p : refs_) {
-      box.grow(p.lo, p.hi);
-      alignas(16) const float c[4] = {p.centroid(0), p.centroid(1), p.centroid(2), 0.0f};
-      centroids.grow(c, c);
-    }
+    // About 0.6 binary nodes per triangle with leaves of up to 4 on meshes (the SAH costs
+    // favour full leaves); soups may need more and grow the array (it is temporary).
+    nodes_.reserve(refs_.size() * 2 / 3 + 1);
+    Bin all;  // the root's bounds and centroid bounds
+    for (const PrimRef& p : refs_) all.add(p);
+    const Box box = all.box, centroids = all.centroids;
     recurse(0, static_cast<std::uint32_t>(refs_.size()), box, centroids, 0);
     return max_depth_;
   }
@@ -174,11 +236,36 @@ class Builder {
     const int num_bins = static_cast<int>(std::clamp<std::uint32_t>(n, 2, bins_));
     auto& bins = bins_scratch_;
     float scale[3] = {0.0f, 0.0f, 0.0f};
+    // Large nodes bin along the widest centroid axis only (a third of the work where
+    // most of the build's time goes; the SAH cost of the split barely changes there).
+    const bool one_axis = n > kOneAxisAbove;
     for (int a = 0; a < 3; ++a) {
       const float extent = centroids.hi[a] - centroids.lo[a];
-      scale[a] = extent > 0.0f ? static_cast<float>(num_bins) * (1.0f - 1e-6f) / extent : 0.0f;
+      scale[a] = extent > 0.0f && (!one_axis || a == widest)
+                     ? static_cast<float>(num_bins) * (1.0f - 1e-6f) / extent
+                     : 0.0f;
       for (int b = 0; b < num_bins; ++b) bins[a][b] = Bin{};
     }
+    if (one_axis) {
+      // Two sets of bins, even and odd primitives: neighbours (often in one bin) then
+      // do not wait on each other's bin update.
+      const int a = widest;
+      const float c_lo = centroids.lo[a], c_scale = scale[a];
+      Bin (&odd)[64] = bins_scratch_odd_;
+      for (int b = 0; b < num_bins; ++b) odd[b] = Bin{};
+      std::uint32_t i = begin;
+      for (; i + 1 < end; i += 2) {
+        const PrimRef& p = refs_[i];
+        const PrimRef& q = refs_[i + 1];
+        bins[a][bin_of(p.centroid(a), c_lo, c_scale, num_bins)].add(p);
+        odd[bin_of(q.centroid(a), c_lo, c_scale, num_bins)].add(q);
+      }
+      if (i < end) {
+        const PrimRef& p = refs_[i];
+        bins[a][bin_of(p.centroid(a), c_lo, c_scale, num_bins)].add(p);
+      }
+      for (int b = 0; b < num_bins; ++b) bins[a][b].add(odd[b]);
+    } else
 #if defined(__SSE2__)
     {
       // Lane 3 of hi carries the face index: masked off before any arithmetic.
@@ -197,6 +284,7 @@ class Builder {
         for (int a = 0; a < 3; ++a) {
           Bin& bin = bins[a][k[a]];
           bin.box.grow(lo, hi);
+          bin.centroids.grow(c, c);
           ++bin.count;
         }
       }
@@ -204,11 +292,8 @@ class Builder {
 #else
     for (std::uint32_t i = begin; i < end; ++i) {
       const PrimRef& p = refs_[i];
-      for (int a = 0; a < 3; ++a) {
-        Bin& bin = bins[a][bin_of(p.centroid(a), centroids.lo[a], scale[a], num_bins)];
-        bin.box.grow(p.lo, p.hi);
-        ++bin.count;
-      }
+      for (int a = 0; a < 3; ++a)
+        bins[a][bin_of(p.centroid(a), centroids.lo[a], scale[a], num_bins)].add(p);
     }
 #endif
 
@@ -248,53 +333,28 @@ class Builder {
     if (n <= static_cast<std::uint32_t>(max_leaf_) && leaf_cost <= split_cost) return;
     if (best_axis < 0) return median_split(begin, end, widest, s);
 
-    // Partition by bin, gathering each side's centroid bounds on the way (the boxes come
-    // from the bins).
+    // Partition by bin (the sides' bounds and centroid bounds come from the bins).
     const int a = best_axis;
     const float lo = centroids.lo[a];
     std::uint32_t mid = begin;
-#if defined(__SSE2__)
-    {
-      // Branch-free Lomuto partition: the side of a primitive is a coin toss to the
-      // branch predictor, so every element is swapped and the side selects by mask.
-      const __m128 mask = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
-      const __m128 inf = _mm_set1_ps(kInf), minus_inf = _mm_set1_ps(-kInf);
-      __m128 lo0 = inf, hi0 = minus_inf, lo1 = inf, hi1 = minus_inf;
-      for (std::uint32_t i = begin; i < end; ++i) {
-        const PrimRef p = refs_[i];
-        const __m128 c =
-            _mm_add_ps(_mm_load_ps(p.lo), _mm_and_ps(_mm_load_ps(p.hi), mask));
-        alignas(16) float cs[4];
-        _mm_store_ps(cs, c);
-        const bool left = bin_of(cs[a], lo, scale[a], num_bins) <= best_bin;
-        const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(left ? -1 : 0));
-        lo0 = _mm_min_ps(lo0, _mm_or_ps(_mm_and_ps(m, c), _mm_andnot_ps(m, inf)));
-        hi0 = _mm_max_ps(hi0, _mm_or_ps(_mm_and_ps(m, c), _mm_andnot_ps(m, minus_inf)));
-        lo1 = _mm_min_ps(lo1, _mm_or_ps(_mm_andnot_ps(m, c), _mm_and_ps(m, inf)));
-        hi1 = _mm_max_ps(hi1, _mm_or_ps(_mm_andnot_ps(m, c), _mm_and_ps(m, minus_inf)));
-        refs_[i] = refs_[mid];
-        refs_[mid] = p;
-        mid += left ? 1u : 0u;
-      }
-      s->centroids[0].grow(lo0, hi0);
-      s->centroids[1].grow(lo1, hi1);
-    }
-#else
+    // Branch-free Lomuto partition: the side of a primitive is a coin toss to the branch
+    // predictor, so every element is swapped and the side only moves mid.
     for (std::uint32_t i = begin; i < end; ++i) {
-      const PrimRef& p = refs_[i];
-      const float c[4] = {p.centroid(0), p.centroid(1), p.centroid(2), 0.0f};
-      const bool left = bin_of(c[a], lo, scale[a], num_bins) <= best_bin;
-      s->centroids[left ? 0 : 1].grow(c, c);
-      std::swap(refs_[i], refs_[mid]);
+      const PrimRef p = refs_[i];
+      const bool left = bin_of(p.centroid(a), lo, scale[a], num_bins) <= best_bin;
+      refs_[i] = refs_[mid];
+      refs_[mid] = p;
       mid += left ? 1u : 0u;
     }
-#endif
     s->mid = mid;
     if (s->mid == begin || s->mid == end) {
       s->centroids[0] = s->centroids[1] = Box{};
       return median_split(begin, end, widest, s);
     }
-    for (int b = 0; b < num_bins; ++b) s->box[b <= best_bin ? 0 : 1].grow(bins[a][b].box);
+    for (int b = 0; b < num_bins; ++b) {
+      s->box[b <= best_bin ? 0 : 1].grow(bins[a][b].box);
+      s->centroids[b <= best_bin ? 0 : 1].grow(bins[a][b].centroids);
+    }
   }
 
   void median_split(std::uint32_t begin, std::uint32_t end, int axis, Split* s) {
@@ -324,11 +384,12 @@ class Builder {
   }
 
   detail::HugeVector<PrimRef>& refs_;
-  detail::HugeVector<Bvh::Node>& nodes_;
+  detail::HugeVector<BinNode>& nodes_;
   int max_leaf_;
   int bins_;
   int max_depth_ = 0;
   Bin bins_scratch_[3][64];  // used by one split() at a time, before recursing
+  Bin bins_scratch_odd_[64];
 };
 
 // The ray's data for the float box test, made conservative — a box that holds a hit is
@@ -358,10 +419,13 @@ struct BoxRay {
   unsigned signs = 0;  // bit a set: direction[a] negative (sign bit, so -0 counts)
 };
 
-BoxRay make_box_ray(const detail::PreparedRay& r) {
+// Fills *out in place (field by field: a copy of the struct right after its scalar
+// stores would stall on store forwarding).
+[[gnu::always_inline]] inline void make_box_ray(const detail::PreparedRay& r, BoxRay* out) {
   constexpr float kFloatMax = std::numeric_limits<float>::max();
   const bool non_negative = r.t_min >= 0.0;
-  BoxRay b;
+  BoxRay& b = *out;
+  b.signs = 0;
   for (int a = 0; a < 3; ++a) {
     const bool negative = std::signbit(r.dir[a]);
     float inv = kInf;
@@ -380,33 +444,6 @@ BoxRay make_box_ray(const detail::PreparedRay& r) {
     b.signs |= negative ? (1u << a) : 0u;
   }
   b.t_min = round_down(r.t_min);
-  return b;
-}
-
-// Entry distance of the node's box (lowered by the slack), or +inf when the ray misses
-// it within [t_min, t_max]; t_max already rounded up. kSigns = BoxRay::signs.
-template <unsigned kSigns, bool kNonNegative>
-[[gnu::always_inline]] inline float box_entry(const Bvh::Node& node, const BoxRay& r, float t_max) {
-  constexpr int kNear0 = (kSigns & 1u) ? 3 : 0, kFar0 = (kSigns & 1u) ? 0 : 3;
-  constexpr int kNear1 = (kSigns & 2u) ? 4 : 1, kFar1 = (kSigns & 2u) ? 1 : 4;
-  constexpr int kNear2 = (kSigns & 4u) ? 5 : 2, kFar2 = (kSigns & 4u) ? 2 : 5;
-  const float* b = node.bounds;
-  const float n0 = (b[kNear0] - r.org_near[0]) * r.inv_near[0];
-  const float n1 = (b[kNear1] - r.org_near[1]) * r.inv_near[1];
-  const float n2 = (b[kNear2] - r.org_near[2]) * r.inv_near[2];
-  const float f0 = (b[kFar0] - r.org_far[0]) * r.inv_far[0];
-  const float f1 = (b[kFar1] - r.org_far[1]) * r.inv_far[1];
-  const float f2 = (b[kFar2] - r.org_far[2]) * r.inv_far[2];
-  // std::max(acc, x) returns acc when x is NaN: the accumulator comes first.
-  float entry = std::max(std::max(std::max(r.t_min, n0), n1), n2);
-  float exit = std::min(std::min(std::min(t_max, f0), f1), f2);
-  if constexpr (!kNonNegative) {
-    entry -= kBoxSlack * std::abs(entry);
-    exit += kBoxSlack * std::abs(exit);
-  }
-  // An infinite entry or exit of the wrong sign gives NaN in the widening, which
-  // compares false: the box is never reached.
-  return entry <= exit ? entry : kInf;
 }
 
 inline float t_max_for_boxes(double t_max, bool non_negative) {
@@ -414,75 +451,259 @@ inline float t_max_for_boxes(double t_max, bool non_negative) {
   return non_negative ? t : t + kBoxSlack * std::abs(t);
 }
 
-// Depth-first traversal, nearer child first; leaf(first, count) may lower *t_max.
-template <unsigned kSigns, bool kNonNegative, class Leaf>
-void traverse_octant(const Bvh::Node* nodes, const BoxRay& r, double* t_max, Leaf& leaf) {
-  float t_max_f = t_max_for_boxes(*t_max, kNonNegative);
-  if (box_entry<kSigns, kNonNegative>(nodes[0], r, t_max_f) == kInf) return;
-  std::uint32_t stack_node[kStackSize];
-  float stack_entry[kStackSize];
-  int sp = 0;
-  std::uint32_t current = 0;
-  for (;;) {
-    const Bvh::Node& node = nodes[current];
-    if (node.count == 0) {
-      const std::uint32_t left = current + 1;
-      const std::uint32_t right = node.first_or_right;
-      const float t_left = box_entry<kSigns, kNonNegative>(nodes[left], r, t_max_f);
-      const float t_right = box_entry<kSigns, kNonNegative>(nodes[right], r, t_max_f);
-      const bool left_first = t_left <= t_right;
-      const float t_near = left_first ? t_left : t_right;
-      const float t_far = left_first ? t_right : t_left;
-      if (t_near != kInf) {
-        const std::uint32_t far = left_first ? right : left;
-        current = left_first ? left : right;
-        if (t_far != kInf) {
-          stack_node[sp] = far;
-          stack_entry[sp++] = t_far;
-        }
-        continue;
-      }
-    } else {
-      const double before = *t_max;
-      leaf(node.first_or_right, node.count);
-      if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
-    }
-    for (;;) {  // pop the next box still within reach
-      if (sp == 0) return;
-      --sp;
-      if (stack_entry[sp] <= t_max_f) {
-        current = stack_node[sp];
-        break;
-      }
+// The ray's box data with the near/far plane rows of a Node chosen by the direction signs.
+struct WideRay {
+  BoxRay r;
+  int near_row[3];  // row of Node::bounds holding the near plane of axis a
+  int far_row[3];
+};
+
+[[gnu::always_inline]] inline void make_wide_ray(const detail::PreparedRay& r, WideRay* w) {
+  make_box_ray(r, &w->r);
+  for (int a = 0; a < 3; ++a) {
+    const bool negative = std::signbit(r.dir[a]);
+    w->near_row[a] = negative ? 3 + a : a;
+    w->far_row[a] = negative ? a : 3 + a;
+  }
+}
+
+// A leaf's data in Bvh::leaf_data_ (8-byte words; the node's child[c] is the offset of
+// its first word, count[c] its triangles):
+//   bytes 0..3                uint32 first slot (into face_ids_)
+//   bytes 4..7                uint32 count (for the hint)
+//   bytes 8..8 + 6 count - 1  uint16 local vertex index of each corner, triangle by
+//                             triangle (zero padding to a whole word)
+//   then                      the leaf's distinct vertices, 3 doubles each
+// Vertices shared inside a leaf are stored once (a heightfield leaf of 4 triangles has
+// about 6 distinct vertices): the exact test reads them from the leaf's own cache lines.
+std::size_t leaf_header_words(std::size_t count) { return (8 + 6 * count + 7) / 8; }
+
+struct LeafView {
+  std::uint32_t first_slot;
+  std::uint32_t count;
+  const unsigned char* idx;  // uint16 per corner
+  const double* vertices;
+
+  LeafView(const double* data, std::uint32_t ref) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(data + ref);
+    std::memcpy(&first_slot, bytes, 4);
+    std::memcpy(&count, bytes + 4, 4);
+    idx = bytes + 8;
+    vertices = data + ref + leaf_header_words(count);
+  }
+  const double* corner(std::uint32_t k) const {
+    std::uint16_t i;
+    std::memcpy(&i, idx + 2 * k, 2);
+    return vertices + 3 * i;
+  }
+};
+
+// The nearest hit so far; t in the prepared ray's units.
+struct Nearest {
+  double t;
+  std::uint32_t id = kNone;
+  detail::Candidate hit{};
+};
+
+[[gnu::always_inline]] inline void test_triangle(const detail::PreparedRay& r,
+                                                 const LeafView& leaf, std::uint32_t k,
+                                                 const std::uint32_t* ids, Nearest* best) {
+  detail::Candidate c;
+  if (detail::intersect(r, leaf.corner(3 * k), leaf.corner(3 * k + 1), leaf.corner(3 * k + 2),
+                        best->t, &c)) {
+    const std::uint32_t id = ids[leaf.first_slot + k];
+    if (detail::nearer(c.t, id, best->t, best->id)) {
+      best->hit = c;
+      best->t = c.t;
+      best->id = id;
     }
   }
 }
 
-// Dispatch to the traversal compiled for the ray's octant (near/far planes fixed).
-template <class Leaf>
-void traverse(const detail::HugeVector<Bvh::Node>& nodes, const BoxRay& r, double* t_max,
-              Leaf&& leaf) {
-  if (nodes.empty()) return;
-  const Bvh::Node* n = nodes.data();
-  const bool non_negative = r.t_min >= 0.0f;
-  switch (r.signs | (non_negative ? 8u : 0u)) {
-    case 0: return traverse_octant<0, false>(n, r, t_max, leaf);
-    case 1: return traverse_octant<1, false>(n, r, t_max, leaf);
-    case 2: return traverse_octant<2, false>(n, r, t_max, leaf);
-    case 3: return traverse_octant<3, false>(n, r, t_max, leaf);
-    case 4: return traverse_octant<4, false>(n, r, t_max, leaf);
-    case 5: return traverse_octant<5, false>(n, r, t_max, leaf);
-    case 6: return traverse_octant<6, false>(n, r, t_max, leaf);
-    case 7: return traverse_octant<7, false>(n, r, t_max, leaf);
-    case 8: return traverse_octant<0, true>(n, r, t_max, leaf);
-    case 9: return traverse_octant<1, true>(n, r, t_max, leaf);
-    case 10: return traverse_octant<2, true>(n, r, t_max, leaf);
-    case 11: return traverse_octant<3, true>(n, r, t_max, leaf);
-    case 12: return traverse_octant<4, true>(n, r, t_max, leaf);
-    case 13: return traverse_octant<5, true>(n, r, t_max, leaf);
-    case 14: return traverse_octant<6, true>(n, r, t_max, leaf);
-    default: return traverse_octant<7, true>(n, r, t_max, leaf);
+// A stack entry: a child reference as in Node (count 0: inner node) and its entry.
+struct StackEntry {
+  std::uint32_t ref;
+  std::uint32_t count;
+  float t;
+};
+
+namespace base {
+#include "bvh_traverse.inc"
+}  // namespace base
+
+#if defined(AIMPATH_BVH_HAVE_AVX2)
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#define AIMPATH_BVH_AVX2 1
+namespace avx2 {
+#include "bvh_traverse.inc"
+}  // namespace avx2
+#undef AIMPATH_BVH_AVX2
+#pragma GCC pop_options
+#endif
+
+bool isa_supported(detail::BvhIsa isa) {
+  switch (isa) {
+    case detail::BvhIsa::kScalar: return true;
+#if defined(__SSE2__)
+    case detail::BvhIsa::kSse: return true;
+#endif
+#if defined(AIMPATH_BVH_HAVE_AVX2)
+    case detail::BvhIsa::kAvx2:  // FMA too: std::fma (exact_sign_difference) compiles to it
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+    default: return false;
   }
+}
+
+detail::BvhIsa best_isa() {
+  for (const auto isa : {detail::BvhIsa::kAvx2, detail::BvhIsa::kSse})
+    if (isa_supported(isa)) return isa;
+  return detail::BvhIsa::kScalar;
+}
+
+// The box test in use: the best the CPU has, unless a test forced another.
+std::atomic<detail::BvhIsa> g_isa{best_isa()};
+
+template <bool kNonNegative, class Leaf>
+void traverse_isa(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf& leaf) {
+  switch (g_isa.load(std::memory_order_relaxed)) {
+#if defined(AIMPATH_BVH_HAVE_AVX2)
+    case detail::BvhIsa::kAvx2:
+      return avx2::traverse_wide<kNonNegative, true>(nodes, w, t_max, leaf);
+#endif
+    case detail::BvhIsa::kSse:
+      return base::traverse_wide<kNonNegative, true>(nodes, w, t_max, leaf);
+    default:
+      return base::traverse_wide<kNonNegative, false>(nodes, w, t_max, leaf);
+  }
+}
+
+template <bool kNonNegative>
+void nearest_isa(const Bvh::Node* nodes, const WideRay& w, const double* data,
+                 const std::uint32_t* ids, const detail::PreparedRay& r, Nearest* best) {
+  switch (g_isa.load(std::memory_order_relaxed)) {
+#if defined(AIMPATH_BVH_HAVE_AVX2)
+    case detail::BvhIsa::kAvx2:
+      return avx2::nearest_hit<kNonNegative, true>(nodes, w, data, ids, r, best);
+#endif
+    case detail::BvhIsa::kSse:
+      return base::nearest_hit<kNonNegative, true>(nodes, w, data, ids, r, best);
+    default:
+      return base::nearest_hit<kNonNegative, false>(nodes, w, data, ids, r, best);
+  }
+}
+
+template <class Leaf>
+void traverse(const detail::HugeVector<Bvh::Node>& nodes, const detail::PreparedRay& r,
+              double* t_max, Leaf&& leaf) {
+  if (nodes.empty()) return;
+  WideRay w;
+  make_wide_ray(r, &w);
+  if (w.r.t_min >= 0.0f) return traverse_isa<true>(nodes.data(), w, t_max, leaf);
+  traverse_isa<false>(nodes.data(), w, t_max, leaf);
+}
+
+// Collapses the binary tree into the 8-wide one: each wide node takes the two children
+// of a binary inner node, then opens its largest inner child (by surface area) until it
+// has eight. Returns the depth of the deepest wide leaf (root = 0).
+class Collapser {
+ public:
+  Collapser(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide)
+      : bin_(bin), wide_(*wide) {}
+
+  int run() {
+    // Leaves under each binary node (children come after their parent).
+    leaves_.resize(bin_.size());
+    for (std::size_t i = bin_.size(); i-- > 0;)
+      leaves_[i] = bin_[i].count > 0 ? 1u : leaves_[i + 1] + leaves_[bin_[i].first_or_right];
+    wide_.clear();
+    wide_.reserve(bin_.size() / 6 + 2);
+    if (bin_[0].count > 0) {  // a leaf root: one wide node with one child
+      const std::uint32_t only[1] = {0};
+      emit(only, 1, 0);
+    } else {
+      const std::uint32_t two[2] = {1, bin_[0].first_or_right};
+      emit(two, 2, 0);
+    }
+    return max_depth_;
+  }
+
+ private:
+  static float half_area(const BinNode& n) {
+    const float dx = n.bounds[3] - n.bounds[0], dy = n.bounds[4] - n.bounds[1],
+                dz = n.bounds[5] - n.bounds[2];
+    return dx * dy + dy * dz + dz * dx;
+  }
+
+  // Appends the wide node with the given binary children (opened further here).
+  std::uint32_t emit(const std::uint32_t* first, int n, int depth) {
+    std::uint32_t children[Bvh::kWidth];
+    std::copy(first, first + n, children);
+    while (n < Bvh::kWidth) {
+      int best = -1;
+      float best_area = -1.0f;
+      for (int k = 0; k < n; ++k) {
+        const BinNode& b = bin_[children[k]];
+        if (b.count != 0) continue;
+        // A subtree that fits in the slots left is opened first (whole: no node of a
+        // few children below), else the largest box.
+        const float score = leaves_[children[k]] <= static_cast<std::uint32_t>(Bvh::kWidth - n + 1)
+                                ? kInf - static_cast<float>(leaves_[children[k]])
+                                : half_area(b);
+        if (score > best_area) {
+          best_area = score;
+          best = k;
+        }
+      }
+      if (best < 0) break;
+      const std::uint32_t opened = children[best];
+      children[best] = opened + 1;
+      children[n++] = bin_[opened].first_or_right;
+    }
+    const std::uint32_t index = static_cast<std::uint32_t>(wide_.size());
+    wide_.emplace_back();
+    {
+      Bvh::Node& w = wide_[index];
+      for (int c = 0; c < Bvh::kWidth; ++c) {
+        for (int a = 0; a < 3; ++a) {
+          w.bounds[a][c] = kInf;
+          w.bounds[3 + a][c] = -kInf;
+        }
+        w.child[c] = Bvh::kEmpty;
+        w.count[c] = 0;
+      }
+      for (std::uint32_t& p : w.pad) p = 0;
+      for (int c = 0; c < n; ++c) {
+        const BinNode& b = bin_[children[c]];
+        for (int k = 0; k < 6; ++k) w.bounds[k][c] = b.bounds[k];
+        if (b.count > 0) {
+          w.child[c] = b.first_or_right;
+          w.count[c] = static_cast<std::uint8_t>(b.count);
+          max_depth_ = std::max(max_depth_, depth + 1);
+        }
+      }
+    }
+    for (int c = 0; c < n; ++c) {
+      const BinNode& b = bin_[children[c]];
+      if (b.count > 0) continue;
+      const std::uint32_t two[2] = {children[c] + 1, b.first_or_right};
+      const std::uint32_t child = emit(two, 2, depth + 1);
+      wide_[index].child[c] = child;  // wide_ may have grown: index, not a reference
+    }
+    return index;
+  }
+
+  const detail::HugeVector<BinNode>& bin_;
+  detail::HugeVector<Bvh::Node>& wide_;
+  detail::HugeVector<std::uint32_t> leaves_;
+  int max_depth_ = 0;
+};
+
+int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
+  const int depth = Collapser(bin, wide).run();
+  if (wide->capacity() - wide->size() > wide->size() / 8) wide->shrink_to_fit();
+  return depth;
 }
 
 }  // namespace
@@ -522,82 +743,166 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
     refs.push_back(ref);
   }
   if (refs.empty()) {
-    slot_of_face_.assign(mesh.faces.size(), kNone);
+    leaf_of_face_.assign(mesh.faces.size(), kNone);
     return;
   }
 
-  depth_ = Builder(refs, nodes_, options.max_leaf_size, options.sah_bins).build();
-  if (nodes_.capacity() - nodes_.size() > nodes_.size() / 8) nodes_.shrink_to_fit();
-
-  // Triangles in leaf order; vertices renumbered in first-use order so a leaf's vertices
-  // lie close together in memory.
-  std::vector<std::uint32_t> new_index(num_vertices, kNone);
-  faces_.resize(refs.size());
-  face_ids_.resize(refs.size());
-  slot_of_face_.assign(mesh.faces.size(), kNone);
-  vertices_.reserve(std::min(num_vertices, 3 * refs.size()));
-  for (std::size_t i = 0; i < refs.size(); ++i) {
-    const Face& face = mesh.faces[refs[i].id()];
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t& ni = new_index[face[k]];
-      if (ni == kNone) {
-        ni = static_cast<std::uint32_t>(vertices_.size());
-        const Vec3& p = mesh.vertices[face[k]];
-        vertices_.push_back(Vertex{{p.x(), p.y(), p.z()}});
-      }
-      faces_[i][k] = ni;
-    }
-    face_ids_[i] = refs[i].id();
-    slot_of_face_[refs[i].id()] = static_cast<std::uint32_t>(i);
+  {
+    detail::HugeVector<BinNode> bin_nodes;
+    Builder(refs, bin_nodes, options.max_leaf_size, options.sah_bins).build();
+    depth_ = collapse(bin_nodes, &nodes_);
   }
-  vertices_.shrink_to_fit();
+
+  // Each leaf's data (layout at the top), in the order of the nodes; the nodes' leaf
+  // children then point at it instead of at the first slot.
+  face_ids_.resize(refs.size());
+  for (std::size_t i = 0; i < refs.size(); ++i) face_ids_[i] = refs[i].id();
+  // One pass finds each leaf's distinct vertices (in the nodes' order), the next writes
+  // the leaves from what it found.
+  std::vector<std::uint16_t> corners;      // per corner, leaf by leaf: index into its vertices
+  std::vector<std::uint32_t> leaf_vertices;  // leaf by leaf: its distinct mesh vertices
+  std::vector<std::uint32_t> num_vertices_of_leaf;
+  corners.reserve(3 * refs.size());
+  leaf_vertices.reserve(refs.size() + refs.size() / 2);
+  std::size_t words = 0;
+  for (const Node& node : nodes_)
+    for (int c = 0; c < kWidth; ++c) {
+      if (node.count[c] == 0 || node.child[c] == kEmpty) continue;
+      const std::size_t start = leaf_vertices.size();
+      // Leaves come roughly in slot order: the faces a few slots on, fetched early.
+      const std::size_t ahead = std::min<std::size_t>(node.child[c] + 16, refs.size() - 1);
+      __builtin_prefetch(&mesh.faces[face_ids_[ahead]]);
+      __builtin_prefetch(&mesh.faces[face_ids_[std::max<std::size_t>(ahead, 2) - 2]]);
+      for (std::uint32_t i = node.child[c]; i < node.child[c] + node.count[c]; ++i)
+        for (const std::uint32_t v : mesh.faces[face_ids_[i]]) {
+          const auto it = std::find(leaf_vertices.begin() + static_cast<std::ptrdiff_t>(start),
+                                    leaf_vertices.end(), v);
+          corners.push_back(static_cast<std::uint16_t>(
+              it - leaf_vertices.begin() - static_cast<std::ptrdiff_t>(start)));
+          if (it == leaf_vertices.end()) leaf_vertices.push_back(v);
+        }
+      const std::size_t nv = leaf_vertices.size() - start;
+      num_vertices_of_leaf.push_back(static_cast<std::uint32_t>(nv));
+      words += leaf_header_words(node.count[c]) + 3 * nv;
+    }
+  if (words >= kNone)
+    throw InputError("mesh: " + std::to_string(mesh.faces.size()) +
+                     " faces: too large for the BVH's 32-bit leaf offsets");
+  leaf_data_.resize(words);
+  leaf_of_face_.assign(mesh.faces.size(), kNone);
+  std::size_t at = 0, leaf = 0;
+  const std::uint16_t* corner = corners.data();
+  const std::uint32_t* vertex = leaf_vertices.data();
+  for (Node& node : nodes_)
+    for (int c = 0; c < kWidth; ++c) {
+      if (node.count[c] == 0 || node.child[c] == kEmpty) continue;
+      const std::uint32_t first = node.child[c], count = node.count[c];
+      const std::size_t nv = num_vertices_of_leaf[leaf++];
+      const std::size_t header = leaf_header_words(count);
+      auto* bytes = reinterpret_cast<unsigned char*>(&leaf_data_[at]);
+      std::memcpy(bytes, &first, 4);
+      std::memcpy(bytes + 4, &count, 4);
+      std::memcpy(bytes + 8, corner, 3 * count * sizeof(std::uint16_t));  // padding stays 0
+      corner += 3 * count;
+      double* v = &leaf_data_[at + header];
+      for (std::size_t k = 0; k < nv; ++k)
+        for (int a = 0; a < 3; ++a) v[3 * k + a] = mesh.vertices[vertex[k]][a];
+      vertex += nv;
+      for (std::uint32_t i = first; i < first + count; ++i)
+        leaf_of_face_[face_ids_[i]] = static_cast<std::uint32_t>(at);
+      node.child[c] = static_cast<std::uint32_t>(at);
+      at += header + 3 * nv;
+    }
 }
 
 namespace {
 
-// The nearest hit so far; t in the prepared ray's units.
-struct Nearest {
-  double t;
-  std::uint32_t id = kNone;
-  detail::Candidate hit{};
-};
+// 2^k for k in [-1074, 1023], exact (subnormal below -1022).
+double pow2(int k) {
+  if (k >= -1022) return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+  return std::bit_cast<double>(std::uint64_t{1} << (k + 1074));
+}
 
-[[gnu::always_inline]] inline void test_triangle(const detail::PreparedRay& r,
-                                                 const Bvh::Vertex* vertices,
-                                                 const std::array<std::uint32_t, 3>& face,
-                                                 std::uint32_t id, Nearest* best) {
-  detail::Candidate c;
-  if (detail::intersect(r, vertices[face[0]].p, vertices[face[1]].p, vertices[face[2]].p,
-                        best->t, &c) &&
-      detail::nearer(c.t, id, best->t, best->id)) {
-    best->hit = c;
-    best->t = c.t;
-    best->id = id;
+// detail::prepare_ray, the same result bit for bit, without its libm calls when the
+// largest direction component is a normal double below 2^1023: frexp is then the
+// exponent field, and ldexp by e is a multiplication by 2^e, which (like ldexp) is
+// exact or, for a subnormal or overflowing result, correctly rounded. Else the original.
+[[gnu::always_inline]] inline bool prepare_ray_fast(const Ray& ray, detail::PreparedRay* out) {
+  double max_abs = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = ray.direction[a];
+    const double o = ray.origin[a];
+    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > detail::kMaxCoordinate)
+      return false;
+    max_abs = std::max(max_abs, std::abs(d));
   }
+  if (max_abs == 0.0) return false;
+  if (!(ray.t_min <= ray.t_max)) return false;
+  const int field = static_cast<int>(std::bit_cast<std::uint64_t>(max_abs) >> 52) & 0x7ff;
+  const int e = field - 1022;  // max_abs = f * 2^e, f in [0.5, 1)
+  if (field == 0 || e > 1023) return detail::prepare_ray(ray, out);
+  const double down = pow2(-e), up = pow2(e);
+  for (int a = 0; a < 3; ++a) {
+    out->org[a] = ray.origin[a];
+    out->dir[a] = ray.direction[a] * down;
+  }
+  out->t_exponent = e;
+  out->t_min = ray.t_min * up;
+  out->t_max = ray.t_max * up;
+  int kz = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
+  int kx = (kz + 1) % 3;
+  int ky = (kx + 1) % 3;
+  if (out->dir[kz] < 0.0) std::swap(kx, ky);
+  out->kx = kx;
+  out->ky = ky;
+  out->kz = kz;
+  out->sx = out->dir[kx] / out->dir[kz];
+  out->sy = out->dir[ky] / out->dir[kz];
+  out->sz = 1.0 / out->dir[kz];
+  return true;
+}
+
+// detail::make_hit with ldexp(t, -t_exponent) as a multiplication where 2^-t_exponent is
+// a double (the same rounding as ldexp); else (a subnormal direction) ldexp itself.
+Hit make_hit_fast(const Ray& ray, const detail::PreparedRay& r, const detail::Candidate& c,
+                  std::uint32_t id) {
+  Hit hit;
+  const int k = -r.t_exponent;
+  hit.t = k >= -1074 && k <= 1023 ? c.t * pow2(k) : std::ldexp(c.t, k);
+  hit.triangle = id;
+  hit.u = c.u;
+  hit.v = c.v;
+  hit.point = ray.origin + hit.t * ray.direction;
+  return hit;
 }
 
 }  // namespace
 
 std::optional<Hit> Bvh::first_hit(const Ray& ray, std::uint32_t* hint) const {
   detail::PreparedRay r;
-  if (!detail::prepare_ray(ray, &r)) return std::nullopt;
+  if (!prepare_ray_fast(ray, &r)) return std::nullopt;
   Nearest best;
   best.t = r.t_max;
-  const Vertex* vertices = vertices_.data();
-  const std::array<std::uint32_t, 3>* faces = faces_.data();
+  const double* data = leaf_data_.data();
   const std::uint32_t* ids = face_ids_.data();
-  if (hint != nullptr && *hint < slot_of_face_.size() && slot_of_face_[*hint] != kNone) {
-    const std::uint32_t slot = slot_of_face_[*hint];
-    test_triangle(r, vertices, faces[slot], ids[slot], &best);
+  if (hint != nullptr && *hint < leaf_of_face_.size() && leaf_of_face_[*hint] != kNone) {
+    const LeafView leaf(data, leaf_of_face_[*hint]);
+    for (std::uint32_t k = 0; k < leaf.count; ++k)
+      if (ids[leaf.first_slot + k] == *hint) test_triangle(r, leaf, k, ids, &best);
   }
-  const BoxRay box_ray = make_box_ray(r);
-  traverse(nodes_, box_ray, &best.t, [&](std::uint32_t first, std::uint32_t count) {
-    for (std::uint32_t i = first; i < first + count; ++i)
-      test_triangle(r, vertices, faces[i], ids[i], &best);
-  });
+  if (!nodes_.empty()) {
+    WideRay w;
+    make_wide_ray(r, &w);
+    if (w.r.t_min >= 0.0f)
+      nearest_isa<true>(nodes_.data(), w, data, ids, r, &best);
+    else
+      nearest_isa<false>(nodes_.data(), w, data, ids, r, &best);
+  }
   if (best.id == kNone) return std::nullopt;
   if (hint != nullptr) *hint = best.id;
-  return detail::make_hit(ray, r, best.hit, best.id);
+  return make_hit_fast(ray, r, best.hit, best.id);
 }
 
 std::vector<Hit> Bvh::all_hits(const Ray& ray) const {
@@ -605,20 +910,24 @@ std::vector<Hit> Bvh::all_hits(const Ray& ray) const {
   detail::PreparedRay r;
   if (!detail::prepare_ray(ray, &r)) return hits;
   double t_max = r.t_max;
-  const BoxRay box_ray = make_box_ray(r);
-  traverse(nodes_, box_ray, &t_max, [&](std::uint32_t first, std::uint32_t count) {
-    for (std::uint32_t i = first; i < first + count; ++i) {
-      const auto& f = faces_[i];
+  traverse(nodes_, r, &t_max, [&](std::uint32_t ref, std::uint32_t count) {
+    const LeafView leaf(leaf_data_.data(), ref);
+    for (std::uint32_t k = 0; k < count; ++k) {
       detail::Candidate c;
-      if (detail::intersect(r, vertices_[f[0]].p, vertices_[f[1]].p, vertices_[f[2]].p,
-                            t_max, &c))
-        hits.push_back(detail::make_hit(ray, r, c, face_ids_[i]));
+      if (detail::intersect(r, leaf.corner(3 * k), leaf.corner(3 * k + 1),
+                            leaf.corner(3 * k + 2), t_max, &c))
+        hits.push_back(detail::make_hit(ray, r, c, face_ids_[leaf.first_slot + k]));
     }
   });
   std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
     return a.t < b.t || (a.t == b.t && a.triangle < b.triangle);
   });
   return hits;
+}
+
+std::span<const std::uint32_t> Bvh::leaf_faces(const Node& node, int c) const {
+  const LeafView leaf(leaf_data_.data(), node.child[c]);
+  return {face_ids_.data() + leaf.first_slot, leaf.count};
 }
 
 void Bvh::first_hits(std::span<const Ray> rays, std::span<std::optional<Hit>> hits,
@@ -655,7 +964,7 @@ void Bvh::first_hits(std::span<const Ray> rays, std::span<std::optional<Hit>> hi
   for (std::thread& t : pool) t.join();
 }
 
-std::size_t Bvh::num_triangles() const { return faces_.size(); }
+std::size_t Bvh::num_triangles() const { return face_ids_.size(); }
 
 std::size_t Bvh::num_nodes() const { return nodes_.size(); }
 
@@ -672,11 +981,21 @@ std::size_t allocated_bytes(const detail::HugeVector<T>& v) {
 }  // namespace
 
 std::size_t Bvh::memory_bytes() const {
-  return allocated_bytes(nodes_) + allocated_bytes(vertices_) + allocated_bytes(faces_) +
-         allocated_bytes(face_ids_) + allocated_bytes(slot_of_face_);
+  return allocated_bytes(nodes_) + allocated_bytes(leaf_data_) +
+         allocated_bytes(face_ids_) + allocated_bytes(leaf_of_face_);
 }
 
 namespace detail {
+
+bool force_bvh_isa(BvhIsa isa) {
+  if (!isa_supported(isa)) return false;
+  g_isa.store(isa, std::memory_order_relaxed);
+  return true;
+}
+
+BvhIsa bvh_isa() { return g_isa.load(std::memory_order_relaxed); }
+
+BvhIsa best_bvh_isa() { return best_isa(); }
 
 void advise_huge_pages(void* p, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)

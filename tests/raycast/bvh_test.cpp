@@ -128,6 +128,45 @@ TEST(Bvh, MatchesBruteForceFarFromTheOrigin) {
   EXPECT_GT(hits, 1500);
 }
 
+TEST(Bvh, MatchesBruteForceForDirectionsOfEveryScale) {
+  // The BVH scales the direction by a power of two without libm where it can (a normal
+  // largest component below 2^1023) and falls back elsewhere (subnormal, huge): t, u, v
+  // and the point must be the reference's bit for bit on both sides of each edge.
+  const TriangleMesh mesh = grid_mesh(12, 12, 0.5, [](int i, int j) {
+    return 0.3 * std::sin(0.9 * i + 0.4 * j);
+  });
+  const Bvh bvh(mesh);
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> xy(0.2, 5.3), tilt(-0.4, 0.4);
+  int hits = 0;
+  for (const int k : {-1074, -1070, -1050, -1023, -1022, -1021, -1000, -60, 0, 60, 1000,
+                      1021, 1022, 1023}) {
+    for (int n = 0; n < 40; ++n) {
+      Ray ray;
+      ray.origin = Vec3(xy(rng), xy(rng), 2.0);
+      const Vec3 d(tilt(rng), tilt(rng), -1.0);
+      ray.direction = Vec3(std::ldexp(d.x(), k), std::ldexp(d.y(), k), std::ldexp(d.z(), k));
+      if (n % 4 == 1) ray.t_max = std::ldexp(2.5, -k);  // a finite range, scaled alike
+      const auto expected = first_hit_brute_force(mesh, ray);
+      const auto got = bvh.first_hit(ray);
+      if (expected && !std::isfinite(expected->t)) {
+        // Below 2^-1023 the distance itself overflows (t = inf, the point NaN, in the
+        // reference too): the rest must still agree.
+        ASSERT_TRUE(got);
+        EXPECT_EQ(got->triangle, expected->triangle);
+        EXPECT_EQ(got->t, expected->t);
+        EXPECT_EQ(got->u, expected->u);
+        EXPECT_EQ(got->v, expected->v);
+      } else {
+        expect_same(got, expected, "2^" + std::to_string(k));
+      }
+      if (HasFailure()) return;
+      hits += expected.has_value();
+    }
+  }
+  EXPECT_GT(hits, 14 * 40 / 2);
+}
+
 TEST(Bvh, MatchesBruteForceForEveryLeafSizeAndBinCount) {
   const TriangleMesh mesh = random_soup(600, 5.0, 0.6, 9);
   for (const BvhOptions& options :
@@ -137,43 +176,112 @@ TEST(Bvh, MatchesBruteForceForEveryLeafSizeAndBinCount) {
   }
 }
 
+// The box test and leaf test exist as plain C++, SSE and AVX2 (chosen at run time): each
+// forced in turn must give the brute force's hits bit for bit (the plain C++ path is the
+// lane-by-lane reference of the SIMD ones), all_hits included.
+TEST(Bvh, EveryInstructionSetGivesTheSameHits) {
+  using detail::BvhIsa;
+  EXPECT_EQ(detail::bvh_isa(), detail::best_bvh_isa());
+  ASSERT_TRUE(detail::force_bvh_isa(BvhIsa::kScalar));  // always there
+  const TriangleMesh soup = random_soup(1500, 8.0, 0.8, 41);
+  const TriangleMesh field = grid_mesh(30, 30, 1.0, [](int i, int j) {
+    return std::round(2.0 * std::sin(0.4 * i) * std::cos(0.3 * j));  // ties on edges
+  });
+  const Bvh soup_bvh(soup), field_bvh(field);
+  int tested = 0;
+  for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2}) {
+    if (!detail::force_bvh_isa(isa)) continue;  // not on this CPU or build
+    SCOPED_TRACE("isa " + std::to_string(static_cast<int>(isa)));
+    ++tested;
+    check_against_brute_force(soup, soup_bvh, 4000, 500);
+    check_against_brute_force(field, field_bvh, 4000, 501);
+    for (const Ray& ray : random_rays(soup, 300, 502)) {
+      Ray line = ray;
+      line.t_min = -std::numeric_limits<double>::infinity();  // the t_min < 0 path too
+      for (const Ray& r : {ray, line}) {
+        const auto hits = soup_bvh.all_hits(r);
+        ASSERT_TRUE(detail::force_bvh_isa(BvhIsa::kScalar));
+        const auto reference = soup_bvh.all_hits(r);
+        ASSERT_TRUE(detail::force_bvh_isa(isa));
+        ASSERT_EQ(hits.size(), reference.size());
+        for (std::size_t k = 0; k < hits.size(); ++k) expect_same(hits[k], reference[k], "all_hits");
+        expect_same(soup_bvh.first_hit(r), first_hit_brute_force(soup, r), "line");
+      }
+    }
+    if (HasFailure()) break;
+  }
+  detail::force_bvh_isa(detail::best_bvh_isa());
+  EXPECT_GE(tested, 1);
+}
+
 TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   const TriangleMesh mesh = random_soup(3000, 10.0, 0.5, 4);
   const BvhOptions options{4, 12};
   const Bvh bvh(mesh, options);
   const auto nodes = bvh.nodes();
   ASSERT_EQ(nodes.size(), bvh.num_nodes());
+  std::vector<int> face_seen(mesh.faces.size(), 0), node_seen(nodes.size(), 0);
   std::size_t in_leaves = 0;
-  std::set<std::uint32_t> starts;
-  auto contains = [](const Bvh::Node& outer, const Bvh::Node& inner) {
+  // Child box c of n contains box (lo, hi) (lanes of another node, or a vertex).
+  auto contains = [](const Bvh::Node& n, int c, const double lo[3], const double hi[3]) {
     for (int a = 0; a < 3; ++a)
-      if (inner.bounds[a] < outer.bounds[a] || inner.bounds[3 + a] > outer.bounds[3 + a])
-        return false;
+      if (lo[a] < n.bounds[a][c] || hi[a] > n.bounds[3 + a][c]) return false;
     return true;
   };
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
+  // Every node once, children after their parent (depth-first), each child box around
+  // its subtree: around its leaf's triangles, or around every box of its child node
+  // (so, by induction, around every triangle below).
+  std::vector<std::uint32_t> todo = {0};
+  node_seen[0] = 1;
+  for (std::size_t step = 0; !todo.empty() && step < nodes.size(); ++step) {
+    const std::uint32_t i = todo.back();
+    todo.pop_back();
     const Bvh::Node& n = nodes[i];
-    if (n.count > 0) {
-      EXPECT_LE(n.count, 4u);
-      in_leaves += n.count;
-      EXPECT_TRUE(starts.insert(n.first_or_right).second);
-      continue;
+    int children = 0;
+    for (int c = 0; c < Bvh::kWidth; ++c) {
+      if (n.child[c] == Bvh::kEmpty) {
+        EXPECT_GT(n.bounds[0][c], n.bounds[3][c]) << "empty lane " << c << " of node " << i;
+        continue;
+      }
+      ++children;
+      if (n.count[c] > 0) {
+        EXPECT_LE(n.count[c], 4u);
+        const auto leaf = bvh.leaf_faces(n, c);
+        ASSERT_EQ(leaf.size(), n.count[c]);
+        for (const std::uint32_t f : leaf) {
+          ASSERT_LT(f, mesh.faces.size());
+          ++face_seen[f];
+          ++in_leaves;
+          for (int k = 0; k < 3; ++k) {
+            const Vec3& p = mesh.vertices[mesh.faces[f][k]];
+            const double q[3] = {p.x(), p.y(), p.z()};
+            EXPECT_TRUE(contains(n, c, q, q)) << "node " << i << " face " << f;
+          }
+        }
+        continue;
+      }
+      ASSERT_GT(n.child[c], i);
+      ASSERT_LT(n.child[c], nodes.size());
+      ASSERT_EQ(node_seen[n.child[c]]++, 0) << "node " << n.child[c] << " reached twice";
+      const Bvh::Node& m = nodes[n.child[c]];
+      for (int d = 0; d < Bvh::kWidth; ++d) {
+        if (m.child[d] == Bvh::kEmpty) continue;
+        const double lo[3] = {m.bounds[0][d], m.bounds[1][d], m.bounds[2][d]};
+        const double hi[3] = {m.bounds[3][d], m.bounds[4][d], m.bounds[5][d]};
+        EXPECT_TRUE(contains(n, c, lo, hi)) << "node " << i << " child " << c;
+      }
+      todo.push_back(n.child[c]);
     }
-    ASSERT_GT(n.first_or_right, i + 1);
-    ASSERT_LT(n.first_or_right, nodes.size());
-    EXPECT_TRUE(contains(n, nodes[i + 1])) << "node " << i;
-    EXPECT_TRUE(contains(n, nodes[n.first_or_right])) << "node " << i;
+    EXPECT_GE(children, i == 0 ? 1 : 2) << "node " << i;
   }
+  EXPECT_TRUE(todo.empty());
+  EXPECT_EQ(std::count(node_seen.begin(), node_seen.end(), 1),
+            static_cast<std::ptrdiff_t>(nodes.size()));
+  EXPECT_EQ(std::count(face_seen.begin(), face_seen.end(), 1), 3000);  // each face once
   EXPECT_EQ(in_leaves, 3000u);
   EXPECT_EQ(bvh.num_triangles(), 3000u);
-  EXPECT_LE(bvh.depth(), 80);
-  // Root box bounds every vertex.
-  for (const Vec3& p : mesh.vertices)
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_LE(nodes[0].bounds[a], p[a]);
-      EXPECT_GE(nodes[0].bounds[3 + a], p[a]);
-    }
-  EXPECT_GT(bvh.memory_bytes(), 3000u * 16u);
+  EXPECT_LE(bvh.depth(), 81);
+  EXPECT_GT(bvh.memory_bytes(), 3000u * 24u);
 }
 
 TEST(Bvh, AllHitsThroughAClosedCubeAreTwoFacesSorted) {

@@ -1,7 +1,8 @@
-// Bounding volume hierarchy over a triangle mesh (SAH build) with a watertight
-// ray–triangle test (Woop, Benthin, Wald 2013): a ray through a shared edge or vertex
-// hits one of the adjacent triangles, never none. Built once, immutable, shareable
-// between threads.
+// Bounding volume hierarchy over a triangle mesh (binned SAH build, collapsed into an
+// 8-wide tree with SIMD box tests; each leaf holds its triangles' vertices inline) with a
+// watertight ray–triangle test in double (Woop, Benthin, Wald 2013): a ray through a
+// shared edge or vertex hits one of the adjacent triangles, never none. Built once,
+// immutable, shareable between threads.
 #pragma once
 
 #include <array>
@@ -45,36 +46,60 @@ class Bvh {
 
   /// Triangles in the tree (the mesh's faces less the degenerate ones).
   std::size_t num_triangles() const;
+  /// Nodes of the 8-wide tree (0 for a tree without triangles).
   std::size_t num_nodes() const;
-  /// Heap bytes held by the BVH (nodes, its copy of vertices and faces).
+  /// Heap bytes held by the BVH (nodes, its copy of the triangles, the index maps).
   std::size_t memory_bytes() const;
   /// Depth of the deepest leaf (root = 0); bounded by the build, see bvh.cpp.
   int depth() const { return depth_; }
 
-  /// A 32-byte node: float box rounded outwards (bounds = lo x, y, z, hi x, y, z); a leaf
-  /// holds count triangles from first_or_right, an inner node (count == 0) has its
-  /// children at index + 1 and first_or_right (nodes in depth-first order).
-  struct Node {
-    float bounds[6];
-    std::uint32_t first_or_right;
-    std::uint32_t count;
+  /// Children per node.
+  static constexpr int kWidth = 8;
+  /// An 8-wide node of 256 bytes (layout in bvh.cpp): the float boxes of up to eight
+  /// children, rounded outwards, as bounds[k][c] with k = lo x, y, z, hi x, y, z and c the
+  /// child. count[c] == 0: child[c] is the index of an inner node (the root is node 0,
+  /// nodes depth-first, a child after its parent); count[c] > 0: child[c] is a leaf of
+  /// count[c] triangles whose data start at child[c] (see leaf_faces); child[c] == kEmpty:
+  /// no child (its box is empty, lo = +inf, hi = -inf).
+  struct alignas(64) Node {
+    float bounds[6][kWidth];
+    std::uint32_t child[kWidth];
+    std::uint8_t count[kWidth];
+    std::uint32_t pad[6];
   };
+  static constexpr std::uint32_t kEmpty = 0xffffffffu;
   /// The nodes, root first, depth-first (for tests and tools that draw the tree).
   std::span<const Node> nodes() const { return nodes_; }
-
-  /// One vertex of the BVH's own copy, in double so hits are exact to the mesh.
-  struct Vertex {
-    double p[3];
-  };
+  /// The mesh.faces indices of the triangles of leaf child c of node, one of nodes(),
+  /// for tests and tools; only for a leaf child (node.count[c] > 0; else undefined).
+  std::span<const std::uint32_t> leaf_faces(const Node& node, int c) const;
 
  private:
   detail::HugeVector<Node> nodes_;
-  detail::HugeVector<Vertex> vertices_;                     // renumbered in first-use order
-  detail::HugeVector<std::array<std::uint32_t, 3>> faces_;  // leaf order, into vertices_
-  detail::HugeVector<std::uint32_t> face_ids_;              // leaf order -> mesh.faces index
-  detail::HugeVector<std::uint32_t> slot_of_face_;          // mesh.faces index -> leaf order
+  // The leaves, each a header (first slot, count, local vertex indices) and its own
+  // vertices in double: layout in bvh.cpp.
+  detail::HugeVector<double> leaf_data_;
+  detail::HugeVector<std::uint32_t> face_ids_;      // slot (leaf order) -> mesh.faces index
+  detail::HugeVector<std::uint32_t> leaf_of_face_;  // mesh.faces index -> its leaf's data
   int depth_ = 0;
 };
+
+namespace detail {
+
+/// The instruction set of the BVH's box test: plain C++, SSE (two 4-lane halves of a
+/// node, the x86-64 baseline) or AVX2 (8 lanes at once, chosen at run time when the CPU
+/// has it). All cull the same boxes, so hits never depend on it.
+enum class BvhIsa { kScalar, kSse, kAvx2 };
+
+/// For tests and benchmarks: uses isa from now on in every Bvh (set it with no rays in
+/// flight). Returns false, changing nothing, when this CPU or build lacks it (AVX2 needs
+/// x86-64, GCC, and a CPU with AVX2 and FMA).
+bool force_bvh_isa(BvhIsa isa);
+/// The box test in use, and the one chosen at start-up.
+BvhIsa bvh_isa();
+BvhIsa best_bvh_isa();
+
+}  // namespace detail
 
 /// The reference: the paper's linear scan over every triangle (Möller–Trumbore style
 /// semantics, but with the same watertight test), for tests and as the baseline in bench.

@@ -1,0 +1,247 @@
+// The wide BVH traversal, included by bvh.cpp twice: once for the baseline target (SSE
+// box test, or the plain C++ one), once under #pragma GCC target("avx2,fma") with
+// AIMPATH_BVH_AVX2 defined (one 8-lane box test). Private to src/raycast; needs BoxRay,
+// WideRay, StackEntry, kBoxSlack, kInf, kStackSize, t_max_for_boxes from bvh.cpp.
+// (No #pragma once: included once per instruction set, each in its own namespace.)
+
+// Entry distances of a node's eight child boxes (lowered by the slack); the result has
+// bit c set when the ray meets box c within [t_min, t_max_f]. The lane arithmetic is the
+// scalar test of one box: std::max(acc, x) and maxps(x, acc) both keep acc when x is NaN,
+// and an infinite entry or exit of the wrong sign gives NaN in the widening, which
+// compares false (cmple / _CMP_LE_OQ are false on NaN). kSimd false: plain C++ lane by
+// lane (the reference for the SIMD paths, and the path on targets without SSE).
+template <bool kNonNegative, bool kSimd>
+[[gnu::always_inline]] inline unsigned child_entries(const Bvh::Node& node, const WideRay& w,
+                                                     float t_max_f, float* entry_out) {
+  const BoxRay& r = w.r;
+#if defined(AIMPATH_BVH_AVX2)
+  static_assert(kSimd);
+  auto plane = [&](int row, float org, float inv) {
+    return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[row]), _mm256_set1_ps(org)),
+                         _mm256_set1_ps(inv));
+  };
+  const __m256 n0 = plane(w.near_row[0], r.org_near[0], r.inv_near[0]);
+  const __m256 n1 = plane(w.near_row[1], r.org_near[1], r.inv_near[1]);
+  const __m256 n2 = plane(w.near_row[2], r.org_near[2], r.inv_near[2]);
+  const __m256 f0 = plane(w.far_row[0], r.org_far[0], r.inv_far[0]);
+  const __m256 f1 = plane(w.far_row[1], r.org_far[1], r.inv_far[1]);
+  const __m256 f2 = plane(w.far_row[2], r.org_far[2], r.inv_far[2]);
+  __m256 entry = _mm256_max_ps(n2, _mm256_max_ps(n1, _mm256_max_ps(n0, _mm256_set1_ps(r.t_min))));
+  __m256 exit = _mm256_min_ps(f2, _mm256_min_ps(f1, _mm256_min_ps(f0, _mm256_set1_ps(t_max_f))));
+  if constexpr (!kNonNegative) {
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 slack = _mm256_set1_ps(kBoxSlack);
+    entry = _mm256_sub_ps(entry, _mm256_mul_ps(slack, _mm256_and_ps(entry, abs_mask)));
+    exit = _mm256_add_ps(exit, _mm256_mul_ps(slack, _mm256_and_ps(exit, abs_mask)));
+  }
+  _mm256_store_ps(entry_out, entry);
+  return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(entry, exit, _CMP_LE_OQ)));
+#else
+#if defined(__SSE2__)
+  if constexpr (kSimd) {
+    unsigned mask = 0;
+    for (int half = 0; half < 2; ++half) {
+      const int o = 4 * half;
+      auto plane = [&](int row, float org, float inv) {
+        return _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bounds[row] + o), _mm_set1_ps(org)),
+                          _mm_set1_ps(inv));
+      };
+      const __m128 n0 = plane(w.near_row[0], r.org_near[0], r.inv_near[0]);
+      const __m128 n1 = plane(w.near_row[1], r.org_near[1], r.inv_near[1]);
+      const __m128 n2 = plane(w.near_row[2], r.org_near[2], r.inv_near[2]);
+      const __m128 f0 = plane(w.far_row[0], r.org_far[0], r.inv_far[0]);
+      const __m128 f1 = plane(w.far_row[1], r.org_far[1], r.inv_far[1]);
+      const __m128 f2 = plane(w.far_row[2], r.org_far[2], r.inv_far[2]);
+      __m128 entry = _mm_max_ps(n2, _mm_max_ps(n1, _mm_max_ps(n0, _mm_set1_ps(r.t_min))));
+      __m128 exit = _mm_min_ps(f2, _mm_min_ps(f1, _mm_min_ps(f0, _mm_set1_ps(t_max_f))));
+      if constexpr (!kNonNegative) {
+        const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+        const __m128 slack = _mm_set1_ps(kBoxSlack);
+        entry = _mm_sub_ps(entry, _mm_mul_ps(slack, _mm_and_ps(entry, abs_mask)));
+        exit = _mm_add_ps(exit, _mm_mul_ps(slack, _mm_and_ps(exit, abs_mask)));
+      }
+      _mm_store_ps(entry_out + o, entry);
+      mask |= static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(entry, exit))) << o;
+    }
+    return mask;
+  }
+#endif
+  unsigned mask = 0;
+  for (int c = 0; c < Bvh::kWidth; ++c) {
+    const float n0 = (node.bounds[w.near_row[0]][c] - r.org_near[0]) * r.inv_near[0];
+    const float n1 = (node.bounds[w.near_row[1]][c] - r.org_near[1]) * r.inv_near[1];
+    const float n2 = (node.bounds[w.near_row[2]][c] - r.org_near[2]) * r.inv_near[2];
+    const float f0 = (node.bounds[w.far_row[0]][c] - r.org_far[0]) * r.inv_far[0];
+    const float f1 = (node.bounds[w.far_row[1]][c] - r.org_far[1]) * r.inv_far[1];
+    const float f2 = (node.bounds[w.far_row[2]][c] - r.org_far[2]) * r.inv_far[2];
+    float entry = std::max(std::max(std::max(r.t_min, n0), n1), n2);
+    float exit = std::min(std::min(std::min(t_max_f, f0), f1), f2);
+    if constexpr (!kNonNegative) {
+      entry -= kBoxSlack * std::abs(entry);
+      exit += kBoxSlack * std::abs(exit);
+    }
+    entry_out[c] = entry;
+    mask |= entry <= exit ? (1u << c) : 0u;
+  }
+  return mask;
+#endif
+}
+
+// Depth-first traversal, nearest child first; leaf(first, count) may lower *t_max.
+template <bool kNonNegative, bool kSimd, class Leaf>
+void traverse_wide(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf& leaf) {
+  float t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+  StackEntry stack[kStackSize];
+  int sp = 0;
+  std::uint32_t current = 0;  // the root, always an inner node
+  for (;;) {
+    const Bvh::Node& node = nodes[current];
+    alignas(32) float entry[Bvh::kWidth];
+    unsigned mask = child_entries<kNonNegative, kSimd>(node, w, t_max_f, entry);
+    if (mask != 0) {
+      if ((mask & (mask - 1)) == 0) {  // one child: no sorting, no stack for a node
+        const int c = std::countr_zero(mask);
+        if (node.count[c] == 0) {
+          current = node.child[c];
+          continue;
+        }
+        stack[sp++] = StackEntry{node.child[c], node.count[c], entry[c]};
+      } else {
+        // The hit children onto the stack sorted by entry, nearest on top (insertion
+        // sort of <= 8 in place on the stack); their nodes prefetched.
+        const int base = sp;
+        for (; mask != 0; mask &= mask - 1) {
+          const int c = std::countr_zero(mask);
+          const StackEntry e{node.child[c], node.count[c], entry[c]};
+          if (e.count == 0) __builtin_prefetch(nodes + e.ref);
+          int k = sp++;
+          while (k > base && stack[k - 1].t < e.t) {
+            stack[k] = stack[k - 1];
+            --k;
+          }
+          stack[k] = e;
+        }
+        // The nearest straight on when it is an inner node (leaves are tested below, in
+        // the same loop as popped ones).
+        if (stack[sp - 1].count == 0) {
+          current = stack[--sp].ref;
+          continue;
+        }
+      }
+    }
+    for (;;) {  // pop the next box still within reach; test leaves on the way
+      if (sp == 0) return;
+      const StackEntry& e = stack[--sp];
+      if (!(e.t <= t_max_f)) continue;
+      if (e.count == 0) {
+        current = e.ref;
+        break;
+      }
+      const double before = *t_max;
+      leaf(e.ref, e.count);
+      if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+    }
+  }
+}
+
+// The nearest hit among a leaf's count triangles, into *best. With AVX2, four triangles
+// at once (gathered from the leaf's vertices): detail::intersect's very operations in the
+// same order (-ffp-contract=off: no FMA), so the same bits; a triangle with a zero edge
+// function goes to intersect() itself (its exact fallback), those with mixed signs are
+// rejected as intersect() rejects them, the rest finish here (det, t, u, v as there).
+[[gnu::always_inline]] inline void leaf_nearest(const detail::PreparedRay& r,
+                                                const LeafView& leaf, std::uint32_t count,
+                                                const std::uint32_t* ids, Nearest* best) {
+#if defined(AIMPATH_BVH_AVX2)
+  const double* v = leaf.vertices;
+  const __m256d ox = _mm256_set1_pd(r.org[r.kx]), oy = _mm256_set1_pd(r.org[r.ky]),
+                oz = _mm256_set1_pd(r.org[r.kz]);
+  const __m256d sx = _mm256_set1_pd(r.sx), sy = _mm256_set1_pd(r.sy);
+  const __m256d zero = _mm256_setzero_pd();
+  for (std::uint32_t k0 = 0; k0 < count; k0 += 4) {
+    const std::uint32_t n = std::min<std::uint32_t>(4, count - k0);
+    alignas(16) std::int32_t i0[4], i1[4], i2[4];
+    for (std::uint32_t j = 0; j < 4; ++j) {  // lanes past the leaf read vertex 0
+      const std::uint32_t k = j < n ? 3 * (k0 + j) : 0;
+      std::uint16_t c[3];
+      std::memcpy(c, leaf.idx + 2 * k, sizeof c);
+      i0[j] = j < n ? 3 * c[0] : 0;
+      i1[j] = j < n ? 3 * c[1] : 0;
+      i2[j] = j < n ? 3 * c[2] : 0;
+    }
+    const __m128i v0 = _mm_load_si128(reinterpret_cast<const __m128i*>(i0));
+    const __m128i v1 = _mm_load_si128(reinterpret_cast<const __m128i*>(i1));
+    const __m128i v2 = _mm_load_si128(reinterpret_cast<const __m128i*>(i2));
+    // The masked gather with a zero source (the plain one starts from an undefined
+    // vector, which GCC 12 warns about).
+    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    auto g = [&](__m128i vi, int axis) {
+      return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), v + axis, vi, all, 8);
+    };
+    const __m256d a_kz = _mm256_sub_pd(g(v0, r.kz), oz);
+    const __m256d b_kz = _mm256_sub_pd(g(v1, r.kz), oz);
+    const __m256d c_kz = _mm256_sub_pd(g(v2, r.kz), oz);
+    const __m256d ax = _mm256_sub_pd(_mm256_sub_pd(g(v0, r.kx), ox), _mm256_mul_pd(sx, a_kz));
+    const __m256d ay = _mm256_sub_pd(_mm256_sub_pd(g(v0, r.ky), oy), _mm256_mul_pd(sy, a_kz));
+    const __m256d bx = _mm256_sub_pd(_mm256_sub_pd(g(v1, r.kx), ox), _mm256_mul_pd(sx, b_kz));
+    const __m256d by = _mm256_sub_pd(_mm256_sub_pd(g(v1, r.ky), oy), _mm256_mul_pd(sy, b_kz));
+    const __m256d cx = _mm256_sub_pd(_mm256_sub_pd(g(v2, r.kx), ox), _mm256_mul_pd(sx, c_kz));
+    const __m256d cy = _mm256_sub_pd(_mm256_sub_pd(g(v2, r.ky), oy), _mm256_mul_pd(sy, c_kz));
+    const __m256d u = _mm256_sub_pd(_mm256_mul_pd(cx, by), _mm256_mul_pd(cy, bx));
+    const __m256d vv = _mm256_sub_pd(_mm256_mul_pd(ax, cy), _mm256_mul_pd(ay, cx));
+    const __m256d w = _mm256_sub_pd(_mm256_mul_pd(bx, ay), _mm256_mul_pd(by, ax));
+    const __m256d neg = _mm256_or_pd(
+        _mm256_or_pd(_mm256_cmp_pd(u, zero, _CMP_LT_OQ), _mm256_cmp_pd(vv, zero, _CMP_LT_OQ)),
+        _mm256_cmp_pd(w, zero, _CMP_LT_OQ));
+    const __m256d pos = _mm256_or_pd(
+        _mm256_or_pd(_mm256_cmp_pd(u, zero, _CMP_GT_OQ), _mm256_cmp_pd(vv, zero, _CMP_GT_OQ)),
+        _mm256_cmp_pd(w, zero, _CMP_GT_OQ));
+    const __m256d any_zero = _mm256_or_pd(
+        _mm256_or_pd(_mm256_cmp_pd(u, zero, _CMP_EQ_OQ), _mm256_cmp_pd(vv, zero, _CMP_EQ_OQ)),
+        _mm256_cmp_pd(w, zero, _CMP_EQ_OQ));
+    const unsigned mixed = static_cast<unsigned>(_mm256_movemask_pd(_mm256_and_pd(neg, pos)));
+    const unsigned zeros = static_cast<unsigned>(_mm256_movemask_pd(any_zero));
+    const unsigned lanes = (1u << n) - 1u;
+    // A zero edge function: intersect() itself (its exact fallback). None: the rest of
+    // intersect() here, lane by lane the same operations.
+    for (unsigned m = zeros & lanes; m != 0; m &= m - 1)
+      test_triangle(r, leaf, k0 + static_cast<std::uint32_t>(std::countr_zero(m)), ids, best);
+    unsigned same_sign = ~mixed & ~zeros & lanes;
+    if (same_sign == 0) continue;
+    const __m256d sz = _mm256_set1_pd(r.sz);
+    const __m256d det = _mm256_add_pd(_mm256_add_pd(u, vv), w);
+    const __m256d t_num = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(u, _mm256_mul_pd(sz, a_kz)),
+                      _mm256_mul_pd(vv, _mm256_mul_pd(sz, b_kz))),
+        _mm256_mul_pd(w, _mm256_mul_pd(sz, c_kz)));
+    same_sign &= ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(det, zero, _CMP_EQ_OQ)));
+    if (same_sign == 0) continue;
+    alignas(32) double t[4], bu[4], bv[4];
+    _mm256_store_pd(t, _mm256_div_pd(t_num, det));
+    _mm256_store_pd(bu, _mm256_div_pd(vv, det));
+    _mm256_store_pd(bv, _mm256_div_pd(w, det));
+    for (; same_sign != 0; same_sign &= same_sign - 1) {
+      const int j = std::countr_zero(same_sign);
+      if (!(t[j] >= r.t_min && t[j] <= best->t)) continue;
+      const std::uint32_t id = ids[leaf.first_slot + k0 + static_cast<std::uint32_t>(j)];
+      if (detail::nearer(t[j], id, best->t, best->id)) {
+        best->hit = detail::Candidate{t[j], bu[j], bv[j]};
+        best->t = t[j];
+        best->id = id;
+      }
+    }
+  }
+#else
+  for (std::uint32_t k = 0; k < count; ++k) test_triangle(r, leaf, k, ids, best);
+#endif
+}
+
+// The nearest hit in the tree, into *best (its t bounds the search).
+template <bool kNonNegative, bool kSimd>
+void nearest_hit(const Bvh::Node* nodes, const WideRay& w, const double* data,
+                 const std::uint32_t* ids, const detail::PreparedRay& r, Nearest* best) {
+  auto leaf = [&](std::uint32_t ref, std::uint32_t count) {
+    leaf_nearest(r, LeafView(data, ref), count, ids, best);
+  };
+  traverse_wide<kNonNegative, kSimd>(nodes, w, &best->t, leaf);
+}
