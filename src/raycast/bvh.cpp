@@ -815,74 +815,9 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
     }
 }
 
-namespace {
-
-// 2^k for k in [-1074, 1023], exact (subnormal below -1022).
-double pow2(int k) {
-  if (k >= -1022) return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
-  return std::bit_cast<double>(std::uint64_t{1} << (k + 1074));
-}
-
-// detail::prepare_ray, the same result bit for bit, without its libm calls when the
-// largest direction component is a normal double below 2^1023: frexp is then the
-// exponent field, and ldexp by e is a multiplication by 2^e, which (like ldexp) is
-// exact or, for a subnormal or overflowing result, correctly rounded. Else the original.
-[[gnu::always_inline]] inline bool prepare_ray_fast(const Ray& ray, detail::PreparedRay* out) {
-  double max_abs = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    const double d = ray.direction[a];
-    const double o = ray.origin[a];
-    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > detail::kMaxCoordinate)
-      return false;
-    max_abs = std::max(max_abs, std::abs(d));
-  }
-  if (max_abs == 0.0) return false;
-  if (!(ray.t_min <= ray.t_max)) return false;
-  const int field = static_cast<int>(std::bit_cast<std::uint64_t>(max_abs) >> 52) & 0x7ff;
-  const int e = field - 1022;  // max_abs = f * 2^e, f in [0.5, 1)
-  if (field == 0 || e > 1023) return detail::prepare_ray(ray, out);
-  const double down = pow2(-e), up = pow2(e);
-  for (int a = 0; a < 3; ++a) {
-    out->org[a] = ray.origin[a];
-    out->dir[a] = ray.direction[a] * down;
-  }
-  out->t_exponent = e;
-  out->t_min = ray.t_min * up;
-  out->t_max = ray.t_max * up;
-  int kz = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
-  int kx = (kz + 1) % 3;
-  int ky = (kx + 1) % 3;
-  if (out->dir[kz] < 0.0) std::swap(kx, ky);
-  out->kx = kx;
-  out->ky = ky;
-  out->kz = kz;
-  out->sx = out->dir[kx] / out->dir[kz];
-  out->sy = out->dir[ky] / out->dir[kz];
-  out->sz = 1.0 / out->dir[kz];
-  return true;
-}
-
-// detail::make_hit with ldexp(t, -t_exponent) as a multiplication where 2^-t_exponent is
-// a double (the same rounding as ldexp); else (a subnormal direction) ldexp itself.
-Hit make_hit_fast(const Ray& ray, const detail::PreparedRay& r, const detail::Candidate& c,
-                  std::uint32_t id) {
-  Hit hit;
-  const int k = -r.t_exponent;
-  hit.t = k >= -1074 && k <= 1023 ? c.t * pow2(k) : std::ldexp(c.t, k);
-  hit.triangle = id;
-  hit.u = c.u;
-  hit.v = c.v;
-  hit.point = ray.origin + hit.t * ray.direction;
-  return hit;
-}
-
-}  // namespace
-
 std::optional<Hit> Bvh::first_hit(const Ray& ray, std::uint32_t* hint) const {
   detail::PreparedRay r;
-  if (!prepare_ray_fast(ray, &r)) return std::nullopt;
+  if (!detail::prepare_ray(ray, &r)) return std::nullopt;
   Nearest best;
   best.t = r.t_max;
   const double* data = leaf_data_.data();
@@ -902,7 +837,7 @@ std::optional<Hit> Bvh::first_hit(const Ray& ray, std::uint32_t* hint) const {
   }
   if (best.id == kNone) return std::nullopt;
   if (hint != nullptr) *hint = best.id;
-  return make_hit_fast(ray, r, best.hit, best.id);
+  return detail::make_hit(ray, r, best.hit, best.id);
 }
 
 std::vector<Hit> Bvh::all_hits(const Ray& ray) const {

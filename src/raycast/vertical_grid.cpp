@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -16,40 +15,6 @@ namespace {
 
 // Keeps the grid at most this many cells per usable triangle (memory bound).
 constexpr double kMaxCellsPerTriangle = 4.0;
-
-// 2^e, exactly, for |e| <= 1022 (a normal number).
-double power_of_two(int e) { return std::bit_cast<double>(static_cast<std::uint64_t>(e + 1023) << 52); }
-
-// detail::prepare_ray for a ray known to be vertical, giving the same PreparedRay: the
-// scaling by 2^−e is a multiplication by an exact power of two (what ldexp computes, for
-// exponents far from the ends of the range), and kz = 2 with no search. Returns false
-// where prepare_ray would, and leaves the rare extreme exponents to it.
-bool prepare_vertical(const Ray& ray, detail::PreparedRay* out) {
-  const double dz = ray.direction.z();
-  for (int a = 0; a < 3; ++a) {
-    if (!std::isfinite(ray.origin[a]) || std::abs(ray.origin[a]) > detail::kMaxCoordinate) return false;
-  }
-  if (!std::isfinite(dz) || dz == 0.0 || !(ray.t_min <= ray.t_max)) return false;
-  // frexp's exponent (|dz| = f·2^e, f in [0.5, 1)) from the bits of a normal |dz|.
-  const int e = static_cast<int>(std::bit_cast<std::uint64_t>(dz) >> 52 & 0x7ff) - 1022;
-  if (e < -900 || e > 900) return detail::prepare_ray(ray, out);  // also subnormal dz
-  const double down = power_of_two(-e);
-  const double up = power_of_two(e);
-  for (int a = 0; a < 3; ++a) {
-    out->org[a] = ray.origin[a];
-    out->dir[a] = ray.direction[a] * down;
-  }
-  out->t_exponent = e;
-  out->t_min = ray.t_min * up;
-  out->t_max = ray.t_max * up;
-  out->kz = 2;
-  out->kx = out->dir[2] < 0.0 ? 1 : 0;
-  out->ky = 1 - out->kx;
-  out->sx = out->dir[out->kx] / out->dir[2];
-  out->sy = out->dir[out->ky] / out->dir[2];
-  out->sz = 1.0 / out->dir[2];
-  return true;
-}
 
 // detail::intersect for a vertical ray (kz = 2, and sx = sy = ±0, so the shear adds at
 // most the sign of a zero: the decisions and the hit are equal to detail::intersect's).
@@ -199,7 +164,7 @@ std::optional<Hit> VerticalGrid::first_hit(const Ray& ray) const {
   if (ray.direction.x() != 0.0 || ray.direction.y() != 0.0)
     throw InputError("vertical grid: the ray's direction must be vertical, (0, 0, ±k)");
   detail::PreparedRay r;
-  if (!prepare_vertical(ray, &r) || nx_ == 0) return std::nullopt;
+  if (!detail::prepare_ray(ray, &r) || nx_ == 0) return std::nullopt;
   const double x = ray.origin.x(), y = ray.origin.y();
   // Outside the grid's box no triangle can contain (x, y).
   if (x < x0_ || y < y0_ || x > x1_ || y > y1_) return std::nullopt;
@@ -226,14 +191,7 @@ std::optional<Hit> VerticalGrid::nearest_in_cell(const Ray& ray, const detail::P
     }
   }
   if (best_id == kNone) return std::nullopt;
-  // detail::make_hit, with its ldexp as the multiplication by 2^-e it is.
-  Hit hit;
-  hit.t = std::abs(r.t_exponent) <= 900 ? best.t * power_of_two(-r.t_exponent) : std::ldexp(best.t, -r.t_exponent);
-  hit.triangle = best_id;
-  hit.u = best.u;
-  hit.v = best.v;
-  hit.point = ray.origin + hit.t * ray.direction;
-  return hit;
+  return detail::make_hit(ray, r, best, best_id);
 }
 
 std::size_t VerticalGrid::memory_bytes() const {

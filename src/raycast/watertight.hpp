@@ -3,6 +3,8 @@
 // so both make bit-identical decisions. Private to src/raycast.
 #pragma once
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -29,9 +31,9 @@ struct PreparedRay {
 /// triangles are skipped and such rays never hit, in the BVH and the reference alike.
 inline constexpr double kMaxCoordinate = 1e30;
 
-/// Fills *out; false when the ray can hit nothing (non-finite or zero direction,
-/// non-finite origin, empty or NaN t range).
-inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
+/// prepare_ray as first written, with frexp and ldexp: the reference the fast one below
+/// is tested against, and its fallback for extreme directions.
+inline bool prepare_ray_reference(const Ray& ray, PreparedRay* out) {
   double max_abs = 0.0;
   for (int a = 0; a < 3; ++a) {
     const double d = ray.direction[a];
@@ -51,6 +53,54 @@ inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
   out->t_min = std::ldexp(ray.t_min, e);
   out->t_max = std::ldexp(ray.t_max, e);
 
+  int kz = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
+  int kx = (kz + 1) % 3;
+  int ky = (kx + 1) % 3;
+  if (out->dir[kz] < 0.0) std::swap(kx, ky);  // keeps the winding of the edge functions
+  out->kx = kx;
+  out->ky = ky;
+  out->kz = kz;
+  out->sx = out->dir[kx] / out->dir[kz];
+  out->sy = out->dir[ky] / out->dir[kz];
+  out->sz = 1.0 / out->dir[kz];
+  return true;
+}
+
+/// 2^k, exactly, for k in [-1074, 1023] (subnormal below -1022).
+inline double pow2(int k) {
+  if (k >= -1022) return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+  return std::bit_cast<double>(std::uint64_t{1} << (k + 1074));
+}
+
+/// Fills *out; false when the ray can hit nothing (non-finite or zero direction,
+/// non-finite origin, empty or NaN t range). The same result, bit for bit, as
+/// prepare_ray_reference, without its libm calls when the largest direction component is
+/// a normal double below 2^1023: frexp is then the exponent field, and ldexp by e is a
+/// multiplication by 2^e, which (like ldexp) is exact or, for a subnormal or overflowing
+/// result, correctly rounded. Else the reference.
+[[gnu::always_inline]] inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
+  double max_abs = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = ray.direction[a];
+    const double o = ray.origin[a];
+    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > kMaxCoordinate) return false;
+    max_abs = std::max(max_abs, std::abs(d));
+  }
+  if (max_abs == 0.0) return false;
+  if (!(ray.t_min <= ray.t_max)) return false;
+  const int field = static_cast<int>(std::bit_cast<std::uint64_t>(max_abs) >> 52) & 0x7ff;
+  const int e = field - 1022;  // max_abs = f * 2^e, f in [0.5, 1)
+  if (field == 0 || e > 1023) return prepare_ray_reference(ray, out);
+  const double down = pow2(-e), up = pow2(e);
+  for (int a = 0; a < 3; ++a) {
+    out->org[a] = ray.origin[a];
+    out->dir[a] = ray.direction[a] * down;
+  }
+  out->t_exponent = e;
+  out->t_min = ray.t_min * up;
+  out->t_max = ray.t_max * up;
   int kz = 0;
   for (int a = 1; a < 3; ++a)
     if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
@@ -135,11 +185,13 @@ inline bool nearer(double t, std::uint32_t id, double best_t, std::uint32_t best
   return t < best_t || (t == best_t && id < best_id);
 }
 
-/// The public Hit for a candidate of triangle id on the original ray.
-inline Hit make_hit(const Ray& ray, const PreparedRay& r, const Candidate& c,
-                    std::uint32_t id) {
+/// The public Hit for a candidate of triangle id on the original ray. ldexp(t,
+/// -t_exponent) is a multiplication where 2^-t_exponent is a double (the same rounding);
+/// ldexp itself otherwise (a subnormal direction).
+inline Hit make_hit(const Ray& ray, const PreparedRay& r, const Candidate& c, std::uint32_t id) {
   Hit hit;
-  hit.t = std::ldexp(c.t, -r.t_exponent);
+  const int k = -r.t_exponent;
+  hit.t = k >= -1074 && k <= 1023 ? c.t * pow2(k) : std::ldexp(c.t, k);
   hit.triangle = id;
   hit.u = c.u;
   hit.v = c.v;

@@ -4,3 +4,5 @@ aimpath_test(raycast_tests
     bvh_test.cpp
     vertical_grid_test.cpp
   DEPS aimpath::raycast GTest::gmock)
+# watertight_test also checks the private ray preparation (src/raycast/watertight.hpp).
+target_include_directories(raycast_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/raycast)

@@ -2,6 +2,8 @@
 // vertices, tiny triangles, bad rays, degenerate faces. Every case runs through both
 // the BVH and the brute-force reference.
 #include <cmath>
+#include <tuple>
+#include <bit>
 #include <limits>
 #include <random>
 
@@ -9,6 +11,7 @@
 
 #include "aimpath/raycast/bvh.hpp"
 #include "test_meshes.hpp"
+#include "watertight.hpp"
 
 namespace aimpath::raycast {
 namespace {
@@ -343,6 +346,45 @@ TEST(Watertight, OnlyDegenerateFacesBuildAnEmptyTree) {
   const Bvh empty(TriangleMesh{});
   EXPECT_FALSE(empty.first_hit(ray));
   EXPECT_TRUE(empty.all_hits(ray).empty());
+}
+
+// The ray preparation without libm calls gives the reference's PreparedRay bit for bit,
+// and make_hit the reference's ldexp, for directions of every scale (normal, subnormal,
+// near overflow), every sign and dominant axis, and finite and infinite t ranges.
+TEST(Watertight, FastRayPreparationEqualsTheReference) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> scale(-1074, 1023);
+  auto same = [](double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); };
+  int checked = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Ray ray;
+    ray.origin = Vec3(unit(rng), unit(rng), unit(rng)) * 10.0;
+    const int e = k < 200 ? -1074 + k : k < 400 ? 1023 - (k - 200) : scale(rng);
+    ray.direction = Vec3(unit(rng), unit(rng), unit(rng)) * std::ldexp(1.0, e);
+    if (k % 7 == 0) ray.direction[k % 3] = 0.0;
+    if (k % 5 == 0) ray.t_max = std::abs(unit(rng)) * 100.0;
+    if (k % 11 == 0) ray.t_min = -std::abs(unit(rng));
+    detail::PreparedRay fast, reference;
+    const bool ok_fast = detail::prepare_ray(ray, &fast);
+    const bool ok_reference = detail::prepare_ray_reference(ray, &reference);
+    ASSERT_EQ(ok_fast, ok_reference) << k;
+    if (!ok_fast) continue;
+    ++checked;
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_TRUE(same(fast.org[a], reference.org[a])) << k;
+      ASSERT_TRUE(same(fast.dir[a], reference.dir[a])) << k << " axis " << a;
+    }
+    ASSERT_EQ(fast.t_exponent, reference.t_exponent) << k;
+    ASSERT_TRUE(same(fast.t_min, reference.t_min)) << k;
+    ASSERT_TRUE(same(fast.t_max, reference.t_max)) << k;
+    ASSERT_EQ(std::tie(fast.kx, fast.ky, fast.kz), std::tie(reference.kx, reference.ky, reference.kz)) << k;
+    ASSERT_TRUE(same(fast.sx, reference.sx) && same(fast.sy, reference.sy) && same(fast.sz, reference.sz)) << k;
+    const detail::Candidate candidate{std::abs(unit(rng)) * std::ldexp(1.0, scale(rng) / 2), 0.25, 0.5};
+    const Hit hit = detail::make_hit(ray, fast, candidate, 3);
+    ASSERT_TRUE(same(hit.t, std::ldexp(candidate.t, -fast.t_exponent))) << k;
+  }
+  EXPECT_GT(checked, 18000);
 }
 
 }  // namespace
