@@ -31,12 +31,12 @@ void check_options(const OrganizedMeshOptions& options) {
 struct Row {
   const Vec3* p = nullptr;               // the row's points
   std::uint32_t first = 0;               // grid index of its first place
-  std::vector<double> range, inv_range;  // from the sensor; NaN and 0 where there is no point
+  std::vector<double> range;             // from the sensor; NaN where there is no point
   std::vector<std::uint8_t> right_ok;    // edge (c, c + 1) has valid ends and no depth step
   std::vector<double> right_length2;     // its squared length (where right_ok)
   std::vector<std::int32_t> out;         // output vertex, -1 until a face uses the place
 
-  explicit Row(std::size_t w) : range(w), inv_range(w), right_ok(w, 0), right_length2(w, 0.0), out(w) {}
+  explicit Row(std::size_t w) : range(w), right_ok(w, 0), right_length2(w, 0.0), out(w) {}
   bool valid(std::size_t c) const { return !std::isnan(range[c]); }
 };
 
@@ -76,7 +76,8 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   const bool sensor_at_origin = p_VS.isZero();
   // Edge a–b (place ca of row A, cb of row B, both valid) crosses no depth step. Squared
   // both sides; the chord between the unit rays, |u_a − u_b| = 2 sin(θ/2) ≈ θ, spares an
-  // acos per edge, and |u_a − u_b|² = 2 (1 − u_a·u_b) spares forming them.
+  // acos per edge, and |u_a − u_b|² = 2 (1 − u_a·u_b) = 2 (r_a r_b − a·b) / (r_a r_b)
+  // spares forming them; both sides times r_a r_b (> 0) spares the division.
   auto no_step = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb) {
     const double ra = A.range[ca], rb = B.range[cb];
     const double dr = ra - rb;
@@ -84,8 +85,8 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
     const Vec3& pa = A.p[ca];
     const Vec3& pb = B.p[cb];
     const double dot = sensor_at_origin ? pa.dot(pb) : (pa - p_VS).dot(pb - p_VS);
-    const double cos_angle = dot * A.inv_range[ca] * B.inv_range[cb];
-    return !(dr * dr > k2 * r * r * 2.0 * std::max(0.0, 1.0 - cos_angle));
+    const double rr = ra * rb;
+    return !(dr * dr * rr > k2 * r * r * 2.0 * std::max(0.0, rr - dot));
   };
   // Its squared length is computed once per edge: the faces' degeneracy test needs it too.
   auto edge_ok = [&](const Row& A, std::size_t ca, const Row& B, std::size_t cb, double length2) {
@@ -102,8 +103,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   auto load = [&](Row& R, std::size_t g) {
     R.first = static_cast<std::uint32_t>(g * w);
     R.p = cloud.points.data() + R.first;
-    // Without branches, so that the square roots and divisions of neighbouring places
-    // overlap (or vectorise).
+    // Without branches, so that the square roots of neighbouring places overlap.
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t c = 0; c < w; ++c) {
       const double* p = R.p[c].data();
@@ -112,7 +112,6 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const bool ok = finite & (r > 0.0);
       R.range[c] = ok ? r : nan;
-      R.inv_range[c] = ok ? 1.0 / r : 0.0;
       R.out[c] = -1;
       n_valid += ok;
     }
