@@ -39,10 +39,6 @@
 #define AIMPATH_BVH_HAVE_AVX2 1
 #include <immintrin.h>
 #endif
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "aimpath/core/error.hpp"
 #include "watertight.hpp"
 
@@ -931,15 +927,6 @@ bool force_bvh_isa(BvhIsa isa) {
 BvhIsa bvh_isa() { return g_isa.load(std::memory_order_relaxed); }
 
 BvhIsa best_bvh_isa() { return best_isa(); }
-
-void advise_huge_pages(void* p, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  madvise(p, bytes, MADV_HUGEPAGE);
-#else
-  (void)p;
-  (void)bytes;
-#endif
-}
 
 }  // namespace detail
 }  // namespace aimpath::raycast

@@ -8,10 +8,9 @@
 #include <new>
 #include <vector>
 
-namespace aimpath::raycast::detail {
+#include "aimpath/core/huge_pages.hpp"
 
-/// madvise(MADV_HUGEPAGE) on Linux, nothing elsewhere; advice only, failure is harmless.
-void advise_huge_pages(void* p, std::size_t bytes);
+namespace aimpath::raycast::detail {
 
 /// std::allocator, except that blocks of 2 MiB and more are 2 MiB aligned and, on Linux,
 /// advised to use transparent huge pages: building over a million triangles otherwise
@@ -30,7 +29,7 @@ struct HugePageAllocator {
     if (bytes < kHuge) return std::allocator<T>{}.allocate(n);
     void* p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
     if (p == nullptr) throw std::bad_alloc();
-    advise_huge_pages(p, bytes);
+    aimpath::advise_huge_pages(p, bytes);
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) {
