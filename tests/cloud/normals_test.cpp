@@ -10,6 +10,7 @@
 #include <functional>
 #include <numbers>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "aimpath/core/error.hpp"
@@ -152,8 +153,8 @@ TEST(Normals, NoisyTiltedPlaneWithOutliersMeetsTheGoals) {
   EXPECT_NEAR(n.choice.noise, kSigma, 0.15 * kSigma);  // the pilot's median, ±15 %
   EXPECT_NEAR(n.choice.spacing, kSpacing, 0.15 * kSpacing);
   const Errors e = errors(s, n, 0.5, n.radius);
-  EXPECT_LT(quantile(e.angle_deg, 0.5), kMedianGoalDeg);  // measured 1.9°
-  EXPECT_LT(quantile(e.angle_deg, 1.0), kWorstGoalDeg);   // measured 6.2°
+  EXPECT_LT(quantile(e.angle_deg, 0.5), kMedianGoalDeg);  // measured 1.4°
+  EXPECT_LT(quantile(e.angle_deg, 1.0), kWorstGoalDeg);   // measured 6.0°
   // the predicted 1σ matches the measured RMS (±30 %: thousands of points, but the
   // prediction ignores the spatial correlation of neighbouring fits)
   EXPECT_NEAR(rms(e.angle_sigma_deg), rms(e.angle_deg), 0.3 * rms(e.angle_deg));
@@ -165,7 +166,7 @@ TEST(Normals, NoisySinusoidMeetsTheGoalsAndSmoothingHalvesThePositionError) {
   const Sampled s = sample(sinusoid(), 0.5, kSpacing, kSigma, 0.02, 3);
   const PointNormals n = estimate_normals(s.cloud);
   const Errors e = errors(s, n, 0.5, n.radius);
-  EXPECT_LT(quantile(e.angle_deg, 0.5), kMedianGoalDeg);  // measured 1.7°
+  EXPECT_LT(quantile(e.angle_deg, 0.5), kMedianGoalDeg);  // measured 1.3°
   EXPECT_LT(quantile(e.angle_deg, 1.0), kWorstGoalDeg);   // measured 5.5°
   EXPECT_NEAR(rms(e.position), kSigma, 0.1 * kSigma);     // raw: the noise itself
   NormalOptions o;
@@ -257,16 +258,37 @@ TEST(Normals, SeedBlendIsAsGoodAsFittingEveryPoint) {
   }
 }
 
+// Every result, bit for bit, whatever the number of threads and from run to run: on a
+// seabed with outliers, smoothed (the pilot, seeds, blends, own fits and the projection),
+// and across the valley's edge (the edge refits).
 TEST(Normals, ThreadsGiveTheSameResult) {
-  const Sampled s = sample(sinusoid(), 0.3, kSpacing, kSigma, 0.02, 6);
-  NormalOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
-  one.smooth_radius = two.smooth_radius = kSmoothAtNormalRadius;
-  const PointNormals a = estimate_normals(s.cloud, one), b = estimate_normals(s.cloud, two);
-  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
-    ASSERT_EQ(a.normal[i], b.normal[i]) << i;
-    ASSERT_EQ(a.position[i], b.position[i]) << i;
+  for (const auto& [surface, outliers, smooth] :
+       {std::tuple{sinusoid(), 0.02, true}, std::tuple{valley(), 0.0, false}}) {
+    const Sampled s = sample(surface, 0.3, kSpacing, kSigma, outliers, 6);
+    NormalOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    one.smooth_radius = two.smooth_radius = smooth ? kSmoothAtNormalRadius : 0.0;
+    const PointNormals a = estimate_normals(s.cloud, one), b = estimate_normals(s.cloud, two),
+                       again = estimate_normals(s.cloud, two);
+    ASSERT_EQ(a.radius, b.radius);
+    ASSERT_EQ(a.choice.noise, b.choice.noise);
+    std::size_t edges = 0;
+    for (const PointNormals* c : {&b, &again}) {
+      for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+        ASSERT_EQ(a.normal[i], c->normal[i]) << i;
+        ASSERT_EQ(a.position[i], c->position[i]) << i;
+        ASSERT_EQ(a.noise[i], c->noise[i]) << i;
+        ASSERT_EQ(a.position_sigma[i], c->position_sigma[i]) << i;
+        ASSERT_EQ(a.angle_sigma_rad[i], c->angle_sigma_rad[i]) << i;
+        ASSERT_EQ(a.neighbours[i], c->neighbours[i]) << i;
+        ASSERT_EQ(a.edge[i], c->edge[i]) << i;
+        edges += c->edge[i];
+      }
+    }
+    if (!smooth) {
+      EXPECT_GT(edges, 0u);  // the valley's refits were compared too
+    }
   }
 }
 

@@ -29,9 +29,11 @@
 //                    that holds any; every other point blends the fits of the seeds within
 //                    0.75 r (weights (1 − d²/(0.75 r)²)², the normals normalized, the
 //                    statistics averaged). Neighbouring points' fits share most of their
-//                    neighbours, so the blend loses nothing measurable; a point whose seeds
-//                    disagree by more than crease_angle, or that has fewer than 3, is
-//                    fitted itself. NormalOptions::every_point fits every point.
+//                    neighbours, so the blend loses nothing measurable; a point with fewer
+//                    than 3 seeds, a seed at an edge (σ above the edge test's), or a seed
+//                    whose normal is further from the blend than 3 of its own approach 1σ
+//                    (clamped to 5°–6.5°) is fitted itself. NormalOptions::every_point fits
+//                    every point.
 // Automatic radius: the predicted RMS approach error of that fit is about
 // 1.95 σ / (r² √ρ) for noise σ and point density ρ (points per m²), so
 //   r = max(min_radius, sqrt(1.95 σ / (θ √ρ)), sqrt(3 · min_neighbours / (π ρ)))
