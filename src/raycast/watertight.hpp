@@ -31,28 +31,22 @@ struct PreparedRay {
 /// triangles are skipped and such rays never hit, in the BVH and the reference alike.
 inline constexpr double kMaxCoordinate = 1e30;
 
-/// prepare_ray as first written, with frexp and ldexp: the reference the fast one below
-/// is tested against, and its fallback for extreme directions.
-inline bool prepare_ray_reference(const Ray& ray, PreparedRay* out) {
+/// The largest |direction component| of a ray that can hit something; 0 when its
+/// direction is zero or not finite or its origin not finite or beyond kMaxCoordinate.
+inline double largest_direction_component(const Ray& ray) {
   double max_abs = 0.0;
   for (int a = 0; a < 3; ++a) {
     const double d = ray.direction[a];
     const double o = ray.origin[a];
-    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > kMaxCoordinate) return false;
+    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > kMaxCoordinate) return 0.0;
     max_abs = std::max(max_abs, std::abs(d));
   }
-  if (max_abs == 0.0) return false;
-  if (!(ray.t_min <= ray.t_max)) return false;  // also rejects NaN
-  int e = 0;
-  std::frexp(max_abs, &e);  // max_abs = f * 2^e, f in [0.5, 1)
-  for (int a = 0; a < 3; ++a) {
-    out->org[a] = ray.origin[a];
-    out->dir[a] = std::ldexp(ray.direction[a], -e);
-  }
-  out->t_exponent = e;
-  out->t_min = std::ldexp(ray.t_min, e);
-  out->t_max = std::ldexp(ray.t_max, e);
+  return max_abs;
+}
 
+/// The shear of WBW §3 from out->dir: kz the dominant axis, kx and ky the others in the
+/// order that keeps the edge functions' winding, and the constants sx, sy, sz.
+inline void set_shear(PreparedRay* out) {
   int kz = 0;
   for (int a = 1; a < 3; ++a)
     if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
@@ -65,6 +59,24 @@ inline bool prepare_ray_reference(const Ray& ray, PreparedRay* out) {
   out->sx = out->dir[kx] / out->dir[kz];
   out->sy = out->dir[ky] / out->dir[kz];
   out->sz = 1.0 / out->dir[kz];
+}
+
+/// prepare_ray as first written, with frexp and ldexp: the reference the fast one below
+/// is tested against, and its fallback for extreme directions.
+inline bool prepare_ray_reference(const Ray& ray, PreparedRay* out) {
+  const double max_abs = largest_direction_component(ray);
+  if (!(max_abs > 0.0)) return false;
+  if (!(ray.t_min <= ray.t_max)) return false;  // also rejects NaN
+  int e = 0;
+  std::frexp(max_abs, &e);  // max_abs = f * 2^e, f in [0.5, 1)
+  for (int a = 0; a < 3; ++a) {
+    out->org[a] = ray.origin[a];
+    out->dir[a] = std::ldexp(ray.direction[a], -e);
+  }
+  out->t_exponent = e;
+  out->t_min = std::ldexp(ray.t_min, e);
+  out->t_max = std::ldexp(ray.t_max, e);
+  set_shear(out);
   return true;
 }
 
@@ -81,14 +93,8 @@ inline double pow2(int k) {
 /// multiplication by 2^e, which (like ldexp) is exact or, for a subnormal or overflowing
 /// result, correctly rounded. Else the reference.
 [[gnu::always_inline]] inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
-  double max_abs = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    const double d = ray.direction[a];
-    const double o = ray.origin[a];
-    if (!std::isfinite(d) || !std::isfinite(o) || std::abs(o) > kMaxCoordinate) return false;
-    max_abs = std::max(max_abs, std::abs(d));
-  }
-  if (max_abs == 0.0) return false;
+  const double max_abs = largest_direction_component(ray);
+  if (!(max_abs > 0.0)) return false;
   if (!(ray.t_min <= ray.t_max)) return false;
   const int field = static_cast<int>(std::bit_cast<std::uint64_t>(max_abs) >> 52) & 0x7ff;
   const int e = field - 1022;  // max_abs = f * 2^e, f in [0.5, 1)
@@ -101,18 +107,7 @@ inline double pow2(int k) {
   out->t_exponent = e;
   out->t_min = ray.t_min * up;
   out->t_max = ray.t_max * up;
-  int kz = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(out->dir[a]) > std::abs(out->dir[kz])) kz = a;
-  int kx = (kz + 1) % 3;
-  int ky = (kx + 1) % 3;
-  if (out->dir[kz] < 0.0) std::swap(kx, ky);  // keeps the winding of the edge functions
-  out->kx = kx;
-  out->ky = ky;
-  out->kz = kz;
-  out->sx = out->dir[kx] / out->dir[kz];
-  out->sy = out->dir[ky] / out->dir[kz];
-  out->sz = 1.0 / out->dir[kz];
+  set_shear(out);
   return true;
 }
 
