@@ -35,8 +35,9 @@ struct Row {
   std::vector<std::uint8_t> right_ok;    // edge (c, c + 1) has valid ends and no depth step
   std::vector<double> right_length2;     // its squared length (where right_ok)
   std::vector<std::int32_t> out;         // output vertex, -1 until a face uses the place
+  std::vector<Vec3> normal_sum;          // the place's faces' normals, summed
 
-  explicit Row(std::size_t w) : range(w), right_ok(w, 0), right_length2(w, 0.0), out(w) {}
+  explicit Row(std::size_t w) : range(w), right_ok(w, 0), right_length2(w, 0.0), out(w), normal_sum(w) {}
   bool valid(std::size_t c) const { return !std::isnan(range[c]); }
 };
 
@@ -113,6 +114,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
       const bool ok = finite & (r > 0.0);
       R.range[c] = ok ? r : nan;
       R.out[c] = -1;
+      R.normal_sum[c].setZero();
       n_valid += ok;
     }
     for (std::size_t c = 0; c + 1 < w; ++c) {
@@ -131,9 +133,10 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   mesh.vertices.resize(n);
   result.source_index.resize(n);
   // Vertex normals are summed as faces are made (area-weighted: the unnormalized cross
-  // product), sparing a second pass over the faces.
+  // product) in the rows' scratch, sparing a second pass over the faces, and each is
+  // written once, when its row is finished.
   std::vector<Vec3>& normals = mesh.vertex_normals;
-  normals.assign(n, Vec3::Zero());
+  normals.resize(n);
   std::uint32_t n_used = 0;
   auto out = [&, vertices = mesh.vertices.data(), source = result.source_index.data()](Row& R, std::size_t c) AIMPATH_INLINE {
     std::int32_t& index = R.out[c];
@@ -176,8 +179,8 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
       nx = -nx, ny = -ny, nz = -nz;
     }
     mesh.faces.push_back(face);
-    for (std::uint32_t v : face) {
-      double* sum = normals[v].data();
+    for (auto [R, c] : {std::pair{&A, ca}, std::pair{&B, cb}, std::pair{&C, cc}}) {
+      double* sum = R->normal_sum[c].data();
       sum[0] += nx, sum[1] += ny, sum[2] += nz;
     }
     return true;
@@ -200,16 +203,16 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   };
 
   // A grid row's vertices are complete once the cells below it are made: their normal
-  // sums are turned to unit normals then, while they are still in cache (a zero sum,
-  // from faces that cancel, stays zero).
+  // sums become the output's unit normals then (a zero sum, from faces that cancel, stays
+  // zero).
   auto retire = [&](const Row& R) {
     for (std::size_t c = 0; c < w; ++c) {
       if (R.out[c] < 0) continue;
+      const double* sum = R.normal_sum[c].data();
       double* normal = normals[static_cast<std::size_t>(R.out[c])].data();
-      const double length2 = normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2];
-      if (!(length2 > 0.0)) continue;
-      const double scale = 1.0 / std::sqrt(length2);
-      normal[0] *= scale, normal[1] *= scale, normal[2] *= scale;
+      const double length2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
+      const double scale = length2 > 0.0 ? 1.0 / std::sqrt(length2) : 0.0;
+      normal[0] = sum[0] * scale, normal[1] = sum[1] * scale, normal[2] = sum[2] * scale;
     }
   };
 
