@@ -41,16 +41,14 @@ struct Row {
   bool valid(std::size_t c) const { return !std::isnan(range[c]); }
 };
 
-}  // namespace
-
-void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options, MeshResult& result) {
+// The body of mesh_organized. The output arrays keep their size from the call before and
+// are only grown to what this grid could need, then cut to what it used: a stream of pings
+// writes its output once instead of clearing, zero-filling and writing it (each array is
+// several megabytes). Leaves result to be cleared by the caller when it throws.
+void mesh_into(const PointCloud& cloud, const OrganizedMeshOptions& options, MeshResult& result) {
   MeshStats& stats = result.stats;
   TriangleMesh& mesh = result.mesh;
   stats = MeshStats{};
-  mesh.vertices.clear();
-  mesh.faces.clear();
-  mesh.vertex_normals.clear();
-  result.source_index.clear();
 
   check_options(options);
   if (!cloud.organized()) {
@@ -128,16 +126,24 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   };
 
   // Output vertices are numbered as faces first use them (grid order, so coherent). The
-  // output arrays are sized for every point and cut to the used ones at the end.
-  mesh.faces.reserve(2 * (w - 1) * (h - 1));
-  mesh.vertices.resize(n);
-  result.source_index.resize(n);
+  // output arrays are sized for every point and cell and cut to the used ones at the end.
+  auto grow = [](auto& array, std::size_t size) {
+    if (array.size() < size) array.resize(size);
+  };
+  grow(mesh.faces, 2 * (w - 1) * (h - 1));
+  grow(mesh.vertices, n);
+  grow(result.source_index, n);
   // Vertex normals are summed as faces are made (area-weighted: the unnormalized cross
   // product) in the rows' scratch, sparing a second pass over the faces, and each is
   // written once, when its row is finished.
   std::vector<Vec3>& normals = mesh.vertex_normals;
-  normals.resize(n);
+  grow(normals, n);
   std::uint32_t n_used = 0;
+  Face* const faces = mesh.faces.data();
+  std::size_t n_faces = 0;
+  // Counted in locals: the compiler cannot keep a count in a register across the stores
+  // to the output when the count lives in result too.
+  std::size_t dropped_long_edges = 0, dropped_degenerate = 0;
   auto out = [&, vertices = mesh.vertices.data(), source = result.source_index.data()](Row& R, std::size_t c) AIMPATH_INLINE {
     std::int32_t& index = R.out[c];
     if (index < 0) {
@@ -153,7 +159,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   auto try_face = [&](Row& A, std::size_t ca, Row& B, std::size_t cb, Row& C, std::size_t cc, bool edges_ok,
                       double longest2) AIMPATH_INLINE {
     if (!edges_ok) {
-      ++stats.dropped_long_edges;
+      ++dropped_long_edges;
       return false;
     }
     // In scalars: Eigen's 3-vectors here compile to more shuffles than arithmetic.
@@ -165,7 +171,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
     double nx = aby * acz - abz * acy, ny = abz * acx - abx * acz, nz = abx * acy - aby * acx;
     // detail::degenerate_by_edges, unrolled.
     if (!(nx * nx + ny * ny + nz * nz > kDegenerateRelativeArea * kDegenerateRelativeArea * longest2 * longest2)) {
-      ++stats.dropped_degenerate;
+      ++dropped_degenerate;
       return false;
     }
     // Grid order says nothing about which side the sensor is on: wind each face by it.
@@ -178,7 +184,7 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
       face = {out(A, ca), out(C, cc), out(B, cb)};
       nx = -nx, ny = -ny, nz = -nz;
     }
-    mesh.faces.push_back(face);
+    faces[n_faces++] = face;
     for (auto [R, c] : {std::pair{&A, ca}, std::pair{&B, cb}, std::pair{&C, cc}}) {
       double* sum = R->normal_sum[c].data();
       sum[0] += nx, sum[1] += ny, sum[2] += nz;
@@ -322,10 +328,13 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
     retire(top);
   }
   retire(rows[(h - 1) & 1]);
+  mesh.faces.resize(n_faces);
   mesh.vertices.resize(n_used);
   normals.resize(n_used);
   result.source_index.resize(n_used);
   stats.points_invalid = n - n_valid;
+  stats.dropped_long_edges = dropped_long_edges;
+  stats.dropped_degenerate = dropped_degenerate;
   if (n_valid < 3) {
     throw ProcessingError("organized meshing: " + std::to_string(n_valid) + " valid points of " +
                           std::to_string(n) + ", need at least 3");
@@ -339,6 +348,20 @@ void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options
   stats.points_used = mesh.vertices.size();
   stats.points_dropped = stats.points_in - stats.points_used;
   if (want_border) stats.boundary_loops = count_edge_loops(border);
+}
+
+}  // namespace
+
+void mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options, MeshResult& result) {
+  try {
+    mesh_into(cloud, options, result);
+  } catch (...) {
+    result.mesh.vertices.clear();
+    result.mesh.faces.clear();
+    result.mesh.vertex_normals.clear();
+    result.source_index.clear();
+    throw;
+  }
 }
 
 MeshResult mesh_organized(const PointCloud& cloud, const OrganizedMeshOptions& options) {

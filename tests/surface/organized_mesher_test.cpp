@@ -206,6 +206,14 @@ TEST(OrganizedMesher, ReusedResultMatchesFreshCalls) {
   EXPECT_TRUE(reused.mesh.vertices.empty());
   EXPECT_TRUE(reused.mesh.vertex_normals.empty());
   EXPECT_TRUE(reused.source_index.empty());
+  // And the next ping after the failed one is whole again.
+  const PointCloud after = ping(30, 30, 0.05);
+  mesh_organized(after, {}, reused);
+  const MeshResult fresh = mesh_organized(after);
+  EXPECT_EQ(reused.mesh.faces, fresh.mesh.faces);
+  EXPECT_EQ(reused.mesh.vertices, fresh.mesh.vertices);
+  EXPECT_EQ(reused.mesh.vertex_normals, fresh.mesh.vertex_normals);
+  EXPECT_EQ(reused.source_index, fresh.source_index);
 }
 
 TEST(OrganizedMesher, BadInput) {
