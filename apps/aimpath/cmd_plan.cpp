@@ -78,7 +78,7 @@ path::MeshSurfaceOptions mesh_options(const PlanArgs& args) {
   return options;
 }
 
-LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
+LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode, const surface::MeshOptions& mesher,
                            std::vector<std::string>& warnings) {
   io::LoadOptions load;
   if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
@@ -102,7 +102,7 @@ LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode,
                             mode == path::PlanMode::kTemplate ||
                             (mode == path::PlanMode::kAuto && !out.plane_fit->flat);
     if (wants_mesh) {
-      surface::MeshResult meshed = mesh_cloud(loaded.cloud, mesher_options(args.mesher), args.surface_path);
+      surface::MeshResult meshed = mesh_cloud(loaded.cloud, mesher, args.surface_path);
       out.mesh = path::make_mesh_surface(std::move(meshed.mesh), mesh_options(args));
     }
   }
@@ -126,7 +126,8 @@ int run_plan(const PlanArgs& args) {
   if (args.mesher.any_given() && io::is_mesh_file(args.surface_path))
     throw UsageError("plan: the mesher options (--method, --max-edge, --voxel, --outliers, --view, --sensor, "
                      "--discontinuity) apply to a cloud --surface, not to the mesh " + args.surface_path);
-  (void)mesher_options(args.mesher);  // a bad option is a usage error before any file is read
+  // A bad mesher option is a usage error before any file is read.
+  const surface::MeshOptions mesher = mesher_options(args.mesher);
 
   path::PlanRequest request;
   request.mode = mode;
@@ -147,7 +148,7 @@ int run_plan(const PlanArgs& args) {
   request.indications = path::read_targets_json(args.targets_path);
 
   std::vector<std::string> warnings;
-  LoadedSurface surface = load_surface(args, mode, warnings);
+  LoadedSurface surface = load_surface(args, mode, mesher, warnings);
   request.plane_fit = surface.plane_fit;
   request.mesh = surface.mesh;
   path::PlanResult result = path::plan(request);
