@@ -1,6 +1,7 @@
 // Meshing speed, one thread. Targets (docs/performance.md): a 256×512 organized range
 // image in ≤ 5 ms (a ping of a stream); 1M unorganized points in ≤ 1.3 s including our pre/post-processing,
-// against CGAL's Delaunay alone on the same points (BM_CgalDelaunayOnly).
+// against CGAL's Delaunay alone on the same points (BM_CgalDelaunayOnly); and the mesher's
+// own triangulator alone (BM_Delaunay2dOnly).
 #include <benchmark/benchmark.h>
 
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -11,6 +12,8 @@
 #include <cmath>
 #include <random>
 
+#include "../../src/surface/delaunay2d.hpp"      // private: the mesher's triangulator
+#include "../../src/surface/hilbert_order.hpp"   // private: its insertion order
 #include "../common/inputs.hpp"
 #include "aimpath/surface/delaunay_mesher.hpp"
 #include "aimpath/surface/organized_mesher.hpp"
@@ -103,6 +106,39 @@ void BM_CgalDelaunayOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CgalDelaunayOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The mesher's phases alone, on the same points: the Hilbert sort of the plane
+// coordinates, and the triangulation of the sorted points (detail::triangulate, flat
+// arrays) — against BM_CgalDelaunayOnly.
+std::vector<aimpath::surface::detail::Point2> plane_points(const PointCloud& cloud) {
+  std::vector<aimpath::surface::detail::Point2> xy;
+  for (const Vec3& p : cloud.points) xy.push_back({p.x(), p.y()});
+  return xy;
+}
+
+void BM_HilbertOrder(benchmark::State& state) {
+  const auto xy = plane_points(unorganized(static_cast<std::size_t>(state.range(0))));
+  for (auto _ : state) {
+    const auto order = aimpath::surface::detail::hilbert_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+    benchmark::DoNotOptimize(order.data());
+  }
+}
+BENCHMARK(BM_HilbertOrder)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_Delaunay2dOnly(benchmark::State& state) {
+  const auto xy = plane_points(unorganized(static_cast<std::size_t>(state.range(0))));
+  const auto order = aimpath::surface::detail::hilbert_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+  std::vector<aimpath::surface::detail::Point2> sorted;
+  for (std::uint32_t i : order) sorted.push_back(xy[i]);
+  std::size_t fallbacks = 0;
+  for (auto _ : state) {
+    const auto t = aimpath::surface::detail::triangulate(sorted.data(), sorted.size());
+    fallbacks = t.exact_fallbacks;
+    benchmark::DoNotOptimize(t.triangles.data());
+  }
+  state.counters["exact_fallbacks"] = static_cast<double>(fallbacks);
+}
+BENCHMARK(BM_Delaunay2dOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_BuildTopology(benchmark::State& state) {
   const auto result = aimpath::surface::mesh_organized(range_image(256, 512));

@@ -6,6 +6,7 @@ aimpath_module(surface
     topology.cpp
     mesh_ops.cpp
     organized_mesher.cpp
+    delaunay2d.cpp
     delaunay_mesher.cpp
     mesher.cpp
   DEPS aimpath::cloud

@@ -1,19 +1,5 @@
 #include "aimpath/surface/delaunay_mesher.hpp"
 
-// The triangulation's vertex and face blocks come from a HugeArena while the mesher runs
-// (see huge_arena.hpp). CGAL takes its containers' allocator from this macro; it must be
-// set before the first CGAL header. The triangulation's types hold a type of this file's
-// anonymous namespace (FaceSlot), so their instantiations with this allocator are this
-// file's own and meet no other translation unit's.
-#include "huge_arena.hpp"
-#define CGAL_ALLOCATOR(T) aimpath::surface::detail::ArenaAllocator<T>
-
-#include <CGAL/Delaunay_triangulation_2.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_data_structure_2.h>
-#include <CGAL/Triangulation_face_base_with_info_2.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -23,25 +9,12 @@
 #include "aimpath/core/huge_pages.hpp"
 #include "aimpath/surface/mesh_ops.hpp"
 #include "aimpath/surface/topology.hpp"
+#include "delaunay2d.hpp"
 #include "hilbert_order.hpp"
 #include "mesh_detail.hpp"
 
 namespace aimpath::surface {
 namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-
-// A triangulation vertex's info is its place in the Hilbert order: the index of its
-// height and source point in the sorted arrays (4 bytes per vertex, and lookups that
-// follow the triangulation's own memory order).
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, Kernel>;
-// A face's info: its index in the output mesh, or -1 where it is not kept.
-struct FaceSlot {
-  std::int32_t index = -1;
-};
-using FaceBase = CGAL::Triangulation_face_base_with_info_2<FaceSlot, Kernel>;
-using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
-using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 
 void check_options(const DelaunayMeshOptions& options) {
   detail::require_positive("--max-edge", options.max_edge);
@@ -71,8 +44,7 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
 
   // The finite points, inserted in Hilbert order. CGAL's range insertion sorts too, but
   // through an index array into the points (a cache miss per comparison); a radix sort on
-  // the curve index is several times faster. Nothing but indices is copied: on a machine
-  // where first touching memory is slow, every megabyte not allocated counts.
+  // the curve index is several times faster.
   // The big arrays get transparent huge pages (core/huge_pages.hpp): on a VM a first
   // touched 4 KiB page costs ~10 µs, which would be a third of the time at 10^6 points.
   std::vector<std::uint32_t> finite;
@@ -86,6 +58,9 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     throw ProcessingError("delaunay meshing: " + std::to_string(n_finite) + " finite points of " +
                           std::to_string(cloud.size()) + ", need at least 3");
   }
+  if (n_finite > detail::kMaxTriangulationPoints) {
+    throw InputError("delaunay meshing: more than " + std::to_string(detail::kMaxTriangulationPoints) + " finite points");
+  }
   auto to_P = [&](std::uint32_t i) -> Vec3 { return identity ? cloud.points[i] : Vec3(R_PV * cloud.points[i]); };
   std::vector<std::uint32_t> order = detail::hilbert_order(n_finite, [&](std::size_t k) {
     const Vec3 p_P = to_P(finite[k]);
@@ -94,62 +69,55 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   for (std::uint32_t& i : order) i = finite[i];  // place -> source point
   finite = {};
 
-  // Each point is located from the face of the one inserted before. Of points with the
-  // same projection the last one inserted is kept. A vertex's info is its place k in
-  // this order, which indexes its height and its source point. Every stride-th vertex is
-  // kept as a sample for the default max edge (insertion never removes a vertex, so the
-  // handles stay valid).
-  constexpr std::size_t kMaxSampleVertices = 10000;
-  const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
-  std::vector<Delaunay::Vertex_handle> samples;
-  samples.reserve(n_finite / sample_stride + 1);
+  // By place k in that order: the point's plane coordinates (the triangulation's input),
+  // its height and its source index, read once in that order (the triangulation and the
+  // face pass then read memory that follows the plane). A vertex is named by its place.
+  std::vector<detail::Point2> xy;
   std::vector<double> sorted_z;
   std::vector<std::uint32_t> sorted_source;
+  reserve_huge(xy, n_finite);
   reserve_huge(sorted_z, n_finite);
   reserve_huge(sorted_source, n_finite);
-  sorted_z.resize(n_finite);
-  sorted_source.resize(n_finite);
-  const detail::HugeArena arena;  // outlives dt, which frees its blocks into it
-  Delaunay dt;
-  Delaunay::Face_handle hint;
-  constexpr std::size_t kPrefetch = 8;  // the source points are read in random order
-  for (std::uint32_t k = 0; k < n_finite; ++k) {
+  constexpr std::size_t kPrefetch = 16;  // the source points are read in random order
+  for (std::size_t k = 0; k < n_finite; ++k) {
     if (k + kPrefetch < n_finite) __builtin_prefetch(&cloud.points[order[k + kPrefetch]]);
     const std::uint32_t source = order[k];
     const Vec3 p_P = to_P(source);
-    sorted_z[k] = p_P.z();
-    sorted_source[k] = source;
-    const Delaunay::Vertex_handle v = dt.insert(Kernel::Point_2(p_P.x(), p_P.y()), hint);
-    v->info() = k;
-    hint = v->face();
-    if (k % sample_stride == 0) samples.push_back(v);
+    xy.push_back({p_P.x(), p_P.y()});
+    sorted_z.push_back(p_P.z());
+    sorted_source.push_back(source);
   }
   order = {};
-  if (dt.dimension() < 2) {
+
+  // Each point is located from the triangle of the one inserted before (delaunay2d.hpp:
+  // exact predicates, flat arrays). Of points with the same projection the last one
+  // inserted is kept: the sort is stable, so the last in the cloud.
+  const detail::Triangulation2 dt = detail::triangulate(xy.data(), n_finite);
+  if (dt.empty()) {
     throw ProcessingError("delaunay meshing: all " + std::to_string(n_finite) +
                           " points are collinear seen along the view direction");
   }
-  auto point_P = [&](const Delaunay::Vertex_handle& v) {
-    const Kernel::Point_2& q = v->point();
-    return Vec3(q.x(), q.y(), sorted_z[v->info()]);
-  };
+  const std::vector<detail::Triangle2>& triangles = dt.triangles;
+  auto point_P = [&](std::uint32_t v) { return Vec3(xy[v].x, xy[v].y, sorted_z[v]); };
 
   double max_edge = 0.0;
   if (options.max_edge) {
     max_edge = *options.max_edge;
   } else {
-    // Median over the edges at an evenly spread sample of vertices (each edge is met from
-    // either end, as it is from either face): within a fraction of a percent of the full
-    // median, without a pass over every face.
+    // Median over the edges at the vertices of every stride-th place (each edge is met
+    // from either end, as it is from either face): within a fraction of a percent of the
+    // full median, without a pass over every face.
+    constexpr std::size_t kMaxSampleVertices = 10000;
+    const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
     std::vector<double> length2;
-    length2.reserve(8 * samples.size());
-    for (const Delaunay::Vertex_handle& v : samples) {
+    length2.reserve(8 * (n_finite / sample_stride + 1));
+    for (std::size_t k = 0; k < n_finite; k += sample_stride) {
+      const std::uint32_t v = dt.vertex_of[k];
       const Vec3 p = point_P(v);
-      Delaunay::Vertex_circulator neighbour = dt.incident_vertices(v), done = neighbour;
-      if (neighbour == nullptr) continue;
-      do {
-        if (!dt.is_infinite(neighbour)) length2.push_back((point_P(neighbour) - p).squaredNorm());
-      } while (++neighbour != done);
+      detail::for_each_incident(dt, v, [&](std::uint32_t t, int i) {
+        const std::uint32_t neighbour = triangles[t].v[static_cast<std::size_t>((i + 1) % 3)];
+        if (neighbour != detail::kInfiniteVertex) length2.push_back((point_P(neighbour) - p).squaredNorm());
+      });
     }
     auto mid = length2.begin() + static_cast<std::ptrdiff_t>(length2.size() / 2);
     std::nth_element(length2.begin(), mid, length2.end());
@@ -158,22 +126,26 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   stats.max_edge = max_edge;
 
   // Keep a face unless an edge is too long or it is degenerate in 3D. Output vertices are
-  // numbered as kept faces first use them: the triangulation's spatial order, so the
-  // mesh is memory-coherent whatever the input order.
+  // numbered as kept faces first use them: the triangulation's creation order, which
+  // follows the Hilbert order, so the mesh is memory-coherent whatever the input order.
   const double max2 = max_edge * max_edge;
   TriangleMesh& mesh = result.mesh;
-  reserve_huge(mesh.faces, dt.number_of_faces());
-  reserve_huge(result.source_index, dt.number_of_vertices());
+  reserve_huge(mesh.faces, triangles.size());
+  reserve_huge(result.source_index, dt.vertices);
+  reserve_huge(mesh.vertices, dt.vertices);
   // Area-weighted vertex normals, summed in P (a rotation commutes with the sum), then
   // normalized and turned to V in place.
   std::vector<Vec3>& normals_P = mesh.vertex_normals;
-  reserve_huge(normals_P, dt.number_of_vertices());
-  std::vector<std::int32_t> out_index;  // output vertex by sorted place
+  reserve_huge(normals_P, dt.vertices);
+  std::vector<std::int32_t> out_index;  // output vertex by place
   reserve_huge(out_index, n_finite);
   out_index.assign(n_finite, -1);
-  for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh) {
-    fh->info().index = -1;
-    const Vec3 a = point_P(fh->vertex(0)), b = point_P(fh->vertex(1)), c = point_P(fh->vertex(2));
+  std::vector<std::uint8_t> kept;  // by triangle: 1 where it is an output face (0 for ghosts)
+  reserve_huge(kept, triangles.size());
+  for (const detail::Triangle2& tri : triangles) {
+    kept.push_back(0);
+    if (detail::Triangulation2::is_ghost(tri)) continue;
+    const Vec3 a = point_P(tri.v[0]), b = point_P(tri.v[1]), c = point_P(tri.v[2]);
     if ((b - a).squaredNorm() > max2 || (c - b).squaredNorm() > max2 || (a - c).squaredNorm() > max2) {
       ++stats.dropped_long_edges;
       continue;
@@ -185,13 +157,18 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
       ++stats.dropped_degenerate;
       continue;
     }
-    fh->info().index = static_cast<std::int32_t>(mesh.faces.size());
+    kept.back() = 1;
+    const Vec3* corner_P[3] = {&a, &b, &c};
     Face face;
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t place = fh->vertex(k)->info();
+      const std::uint32_t place = tri.v[static_cast<std::size_t>(k)];
       if (out_index[place] < 0) {
         out_index[place] = static_cast<std::int32_t>(result.source_index.size());
-        result.source_index.push_back(sorted_source[place]);
+        const std::uint32_t source = sorted_source[place];
+        result.source_index.push_back(source);
+        // For the default view the point in P is the cloud's point itself, bit for bit,
+        // and at hand (the cloud would be read in random order).
+        mesh.vertices.push_back(identity ? *corner_P[k] : cloud.points[source]);
         normals_P.push_back(Vec3::Zero());
       }
       face[k] = static_cast<std::uint32_t>(out_index[place]);
@@ -204,25 +181,21 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   }
 
   if (options.compute_boundary_loops) {
-    // A border edge lies between a kept face and a dropped or infinite one; CGAL's
-    // neighbor(k) is across the edge opposite vertex k.
+    // A border edge lies between a kept face and a dropped or ghost one; adjacent[k] is
+    // across the edge opposite vertex k.
     std::vector<std::array<std::uint32_t, 2>> border;
-    for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh) {
-      if (fh->info().index < 0) continue;
-      for (int k = 0; k < 3; ++k) {
-        const auto nb = fh->neighbor(k);
-        if (!dt.is_infinite(nb) && nb->info().index >= 0) continue;
-        border.push_back({static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::ccw(k))->info()]),
-                          static_cast<std::uint32_t>(out_index[fh->vertex(Delaunay::cw(k))->info()])});
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      if (!kept[t]) continue;
+      const detail::Triangle2& tri = triangles[t];
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (kept[tri.adjacent[k] / 3]) continue;
+        border.push_back({static_cast<std::uint32_t>(out_index[tri.v[(k + 1) % 3]]),
+                          static_cast<std::uint32_t>(out_index[tri.v[(k + 2) % 3]])});
       }
     }
     stats.boundary_loops = count_edge_loops(border);
   }
-  dt.clear();
 
-  reserve_huge(mesh.vertices, result.source_index.size());
-  mesh.vertices.resize(result.source_index.size());
-  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) mesh.vertices[v] = cloud.points[result.source_index[v]];
   const Mat3 R_VP = R_PV.transpose();
   for (Vec3& normal : mesh.vertex_normals) normal = identity ? normal.normalized() : Vec3(R_VP * normal.normalized());
 

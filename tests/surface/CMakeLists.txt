@@ -8,7 +8,9 @@ aimpath_test(surface_tests
     delaunay_mesher_test.cpp
     mesher_test.cpp
     hilbert_order_test.cpp
-    huge_arena_test.cpp
+    delaunay2d_test.cpp
   DEPS aimpath::surface)
-# hilbert_order_test and huge_arena_test check private helpers of the Delaunay mesher.
+# hilbert_order_test and delaunay2d_test check private helpers of the Delaunay mesher;
+# delaunay2d_test compares with CGAL's triangulation.
 target_include_directories(surface_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/surface)
+target_link_libraries(surface_tests PRIVATE CGAL::CGAL)

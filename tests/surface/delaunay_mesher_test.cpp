@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -233,6 +237,50 @@ TEST(DelaunayMesher, InvalidAndDuplicatePointsAreDropped) {
   EXPECT_EQ(r.stats.points_used, n);
   EXPECT_EQ(r.stats.points_dropped, 3u);
   expect_valid_mesh(cloud, r, -Vec3::UnitZ());
+}
+
+TEST(DelaunayMesher, SameProjectionKeepsTheLastPoint) {
+  // Points with the same xy: the last in the cloud is the vertex (its height, its index).
+  PointCloud cloud = seabed_cloud();
+  const std::size_t n = cloud.size();
+  cloud.points.push_back(cloud.points[20] + Vec3(0, 0, 0.01));
+  cloud.points.push_back(cloud.points[20] + Vec3(0, 0, 0.02));
+  cloud.points.push_back(cloud.points[0] + Vec3(0, 0, 0.03));  // at a corner of the grid
+  cloud.width = cloud.points.size();
+  const MeshResult r = mesh_delaunay(cloud);
+  expect_valid_mesh(cloud, r, -Vec3::UnitZ());
+  EXPECT_EQ(r.stats.points_used, n);
+  const std::set<std::uint32_t> sources(r.source_index.begin(), r.source_index.end());
+  EXPECT_EQ(sources.count(20), 0u);
+  EXPECT_EQ(sources.count(static_cast<std::uint32_t>(n)), 0u);
+  EXPECT_EQ(sources.count(static_cast<std::uint32_t>(n + 1)), 1u);
+  EXPECT_EQ(sources.count(0), 0u);
+  EXPECT_EQ(sources.count(static_cast<std::uint32_t>(n + 2)), 1u);
+}
+
+TEST(DelaunayMesher, AllFacesKeptAreCgalsDelaunayTriangulation) {
+  // With no face dropped, the mesh is the Delaunay triangulation of the projected points
+  // (unique for these points in general position): CGAL's, by source index and winding.
+  const PointCloud cloud = jittered_grid(-1.0, 1.0, 0.04, 0.45, 29, [](double x, double y) { return 0.2 * x * y; });
+  DelaunayMeshOptions options;
+  options.max_edge = 100.0;
+  const MeshResult r = mesh_delaunay(cloud, options);
+  EXPECT_EQ(r.stats.dropped_long_edges, 0u);
+  EXPECT_EQ(r.stats.dropped_degenerate, 0u);
+  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Vb = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, Kernel>;
+  using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, CGAL::Triangulation_data_structure_2<Vb>>;
+  std::vector<std::pair<Kernel::Point_2, std::uint32_t>> input;
+  for (std::uint32_t i = 0; i < cloud.size(); ++i) input.emplace_back(Kernel::Point_2(cloud.points[i].x(), cloud.points[i].y()), i);
+  const Delaunay dt(input.begin(), input.end());
+  std::set<std::array<std::uint32_t, 3>> expected;
+  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+    std::array<std::uint32_t, 3> s{f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
+    std::rotate(s.begin(), std::min_element(s.begin(), s.end()), s.end());  // CGAL's faces are CCW too
+    expected.insert(s);
+  }
+  EXPECT_EQ(face_set(r), expected);
+  EXPECT_EQ(r.stats.boundary_loops, 1u);
 }
 
 TEST(DelaunayMesher, ExplicitMaxEdge) {

@@ -1,5 +1,6 @@
-// Meshing an unorganized cloud by 2.5D Delaunay triangulation (CGAL, exact predicates)
-// in the plane perpendicular to the sensor's viewing direction.
+// Meshing an unorganized cloud by 2.5D Delaunay triangulation (our own triangulator on
+// flat arrays, exact predicates with CGAL's as the fallback) in the plane perpendicular to
+// the sensor's viewing direction.
 #pragma once
 
 #include <optional>

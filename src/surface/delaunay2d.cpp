@@ -1,0 +1,376 @@
+#include "delaunay2d.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "aimpath/core/huge_pages.hpp"
+
+namespace aimpath::surface::detail {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+// Shewchuk, "Adaptive precision floating-point arithmetic and fast robust geometric
+// predicates" (1997): with ε = 2^-53, the rounded orient2d determinant has the exact
+// sign when |det| > (3 + 16ε)·ε·(|l| + |r|), and incircle's when |det| > (10 + 96ε)·ε
+// times its permanent. The bounds assume no underflow: below kMinPermanent (products
+// may be subnormal) and for inf / NaN (overflow) the filter gives up too.
+constexpr double kEpsilon = 0x1p-53;
+constexpr double kOrientBound = (3.0 + 16.0 * kEpsilon) * kEpsilon;
+constexpr double kInCircleBound = (10.0 + 96.0 * kEpsilon) * kEpsilon;
+constexpr double kMinPermanent = 1e-250;
+
+int exact_orientation(const Point2& a, const Point2& b, const Point2& c) {
+  return static_cast<int>(CGAL::orientation(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y), Kernel::Point_2(c.x, c.y)));
+}
+
+int exact_in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+  return static_cast<int>(CGAL::side_of_oriented_circle(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y),
+                                                        Kernel::Point_2(c.x, c.y), Kernel::Point_2(d.x, d.y)));
+}
+
+inline int orient(const Point2& a, const Point2& b, const Point2& c, std::size_t& fallbacks) {
+  const double left = (a.x - c.x) * (b.y - c.y);
+  const double right = (a.y - c.y) * (b.x - c.x);
+  const double det = left - right;
+  const double permanent = std::abs(left) + std::abs(right);
+  const double bound = kOrientBound * permanent;
+  if (permanent >= kMinPermanent) {  // false for NaN
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+  }
+  ++fallbacks;
+  return exact_orientation(a, b, c);
+}
+
+inline int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d, std::size_t& fallbacks) {
+  const double adx = a.x - d.x, ady = a.y - d.y;
+  const double bdx = b.x - d.x, bdy = b.y - d.y;
+  const double cdx = c.x - d.x, cdy = c.y - d.y;
+  const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+  const double cdxady = cdx * ady, adxcdy = adx * cdy;
+  const double adxbdy = adx * bdy, bdxady = bdx * ady;
+  const double alift = adx * adx + ady * ady;
+  const double blift = bdx * bdx + bdy * bdy;
+  const double clift = cdx * cdx + cdy * cdy;
+  const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+  const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * alift + (std::abs(cdxady) + std::abs(adxcdy)) * blift +
+                           (std::abs(adxbdy) + std::abs(bdxady)) * clift;
+  const double bound = kInCircleBound * permanent;
+  if (permanent >= kMinPermanent) {
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+  }
+  ++fallbacks;
+  return exact_in_circle(a, b, c, d);
+}
+
+constexpr std::uint32_t kInf = kInfiniteVertex;
+
+inline std::uint32_t next3(std::uint32_t k) { return k == 2 ? 0 : k + 1; }
+inline std::uint32_t prev3(std::uint32_t k) { return k == 0 ? 2 : k - 1; }
+
+class Builder {
+ public:
+  Builder(const Point2* xy, std::size_t n, Triangulation2& out)
+      : xy_(xy), n_(n), out_(out), tri_(out.triangles), vtri_(out.vertex_triangle) {}
+
+  void run() {
+    if (n_ < 3) return;
+    // The first triangle: point 0, the first point elsewhere, the first point off their line.
+    std::size_t j = 1;
+    while (j < n_ && xy_[j].x == xy_[0].x && xy_[j].y == xy_[0].y) ++j;
+    if (j == n_) return;
+    std::size_t k = j + 1;
+    int turn = 0;
+    for (; k < n_; ++k) {
+      turn = orient(xy_[0], xy_[j], xy_[k], fallbacks_);
+      if (turn != 0) break;
+    }
+    if (k == n_) return;
+
+    reserve_huge(tri_, 2 * n_);
+    reserve_huge(vtri_, n_);
+    vtri_.resize(n_);
+    std::vector<std::uint32_t>& vertex_of = out_.vertex_of;
+    reserve_huge(vertex_of, n_);
+    vertex_of.resize(n_);
+    stack_.reserve(64);
+
+    start(0, static_cast<std::uint32_t>(turn > 0 ? j : k), static_cast<std::uint32_t>(turn > 0 ? k : j));
+    vertex_of[0] = 0, vertex_of[j] = static_cast<std::uint32_t>(j), vertex_of[k] = static_cast<std::uint32_t>(k);
+    vertices_ = 3;
+    for (std::size_t i = 1; i < k; ++i) {
+      if (i != j) insert(static_cast<std::uint32_t>(i));
+    }
+    for (std::size_t i = k + 1; i < n_; ++i) insert(static_cast<std::uint32_t>(i));
+    resolve_duplicates();
+    out_.vertices = vertices_;
+    out_.exact_fallbacks = fallbacks_;
+  }
+
+ private:
+  enum class Where { kInside, kEdge, kVertex, kOutside };
+  struct Location {
+    Where where;
+    std::uint32_t t;
+    std::uint32_t k;  // the edge (opposite v[k]) or the vertex v[k]
+  };
+
+  void set_vertex_triangle(std::uint32_t v, std::uint32_t t) {
+    if (v != kInf) vtri_[v] = t;
+  }
+
+  void link(std::uint32_t c, std::uint32_t d) {
+    tri_[c / 3].adjacent[c % 3] = d;
+    tri_[d / 3].adjacent[d % 3] = c;
+  }
+
+  // a, b, c counter-clockwise: the triangle and the three ghosts beyond its edges.
+  void start(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    tri_.resize(4);
+    tri_[0].v = {a, b, c};
+    tri_[1].v = {c, b, kInf};  // across b -> c
+    tri_[2].v = {a, c, kInf};  // across c -> a
+    tri_[3].v = {b, a, kInf};  // across a -> b
+    link(0, 3 * 1 + 2), link(1, 3 * 2 + 2), link(2, 3 * 3 + 2);
+    link(3 * 1 + 0, 3 * 3 + 1);  // b -> inf
+    link(3 * 1 + 1, 3 * 2 + 0);  // inf -> c
+    link(3 * 2 + 1, 3 * 3 + 0);  // inf -> a
+    vtri_[a] = vtri_[b] = vtri_[c] = 0;
+    last_ = 0;
+  }
+
+  static int infinite_index(const Triangle2& t) {
+    return t.v[0] == kInf ? 0 : t.v[1] == kInf ? 1 : t.v[2] == kInf ? 2 : -1;
+  }
+
+  Location classify(std::uint32_t t, unsigned zero_mask) const {
+    switch (zero_mask) {
+      case 0: return {Where::kInside, t, 0};
+      case 1: return {Where::kEdge, t, 0};
+      case 2: return {Where::kEdge, t, 1};
+      case 4: return {Where::kEdge, t, 2};
+      case 3: return {Where::kVertex, t, 2};  // on the edges opposite 0 and 1: at v[2]
+      case 5: return {Where::kVertex, t, 1};
+      case 6: return {Where::kVertex, t, 0};
+      default: throw std::logic_error("delaunay2d: a degenerate triangle");
+    }
+  }
+
+  // Visibility walk from the last triangle: cross any edge p is strictly beyond. In a
+  // Delaunay triangulation it cannot cycle (Edelsbrunner); bounded anyway, with a scan
+  // of all triangles as the fallback.
+  Location locate(const Point2& p) {
+    std::uint32_t t = last_;
+    if (const int g = infinite_index(tri_[t]); g >= 0) t = tri_[t].adjacent[static_cast<std::size_t>(g)] / 3;
+    std::uint32_t entry = 3;  // the index in t across which the walk came in (3: none)
+    const std::size_t max_steps = tri_.size() + 2;
+    for (std::size_t step = 0; step < max_steps; ++step) {
+      const Triangle2& T = tri_[t];
+      if (infinite_index(T) >= 0) return {Where::kOutside, t, 0};  // came in over its hull edge
+      // The edges after the one the walk came in by (p is strictly inside that one), in
+      // turn; from a random one at the start.
+      std::uint32_t first = entry == 3 ? 0 : next3(entry);
+      if (entry == 3) {
+        rng_ = rng_ * 1664525u + 1013904223u;
+        first = static_cast<std::uint32_t>((static_cast<std::uint64_t>(rng_) * 3) >> 32);
+      }
+      unsigned zero_mask = 0;
+      bool moved = false;
+      for (std::uint32_t s = 0, i = first; s < 3; ++s, i = next3(i)) {
+        if (i == entry) continue;
+        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, fallbacks_);
+        if (o < 0) {
+          const std::uint32_t corner = T.adjacent[i];
+          t = corner / 3;
+          entry = corner % 3;
+          moved = true;
+          break;
+        }
+        if (o == 0) zero_mask |= 1u << i;
+      }
+      if (!moved) return classify(t, zero_mask);
+    }
+    return locate_by_scan(p);
+  }
+
+  Location locate_by_scan(const Point2& p) {
+    std::uint32_t outside = kInf;
+    for (std::uint32_t t = 0; t < tri_.size(); ++t) {
+      const Triangle2& T = tri_[t];
+      const int g = infinite_index(T);
+      if (g >= 0) {
+        const auto gi = static_cast<std::uint32_t>(g);
+        if (outside == kInf && orient(xy_[T.v[next3(gi)]], xy_[T.v[prev3(gi)]], p, fallbacks_) > 0) outside = t;
+        continue;
+      }
+      unsigned zero_mask = 0;
+      bool inside = true;
+      for (std::uint32_t i = 0; i < 3 && inside; ++i) {
+        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, fallbacks_);
+        if (o < 0) inside = false;
+        if (o == 0) zero_mask |= 1u << i;
+      }
+      if (inside) return classify(t, zero_mask);
+    }
+    if (outside == kInf) throw std::logic_error("delaunay2d: a point in no triangle");
+    return {Where::kOutside, outside, 0};
+  }
+
+  void insert(std::uint32_t p) {
+    out_.vertex_of[p] = p;
+    const Location loc = locate(xy_[p]);
+    switch (loc.where) {
+      case Where::kVertex: {
+        const std::uint32_t v = tri_[loc.t].v[loc.k];
+        out_.vertex_of[p] = v;
+        duplicates_.emplace_back(v, p);
+        last_ = loc.t;
+        return;
+      }
+      case Where::kInside:
+      case Where::kOutside: split_triangle(loc.t, p); break;
+      case Where::kEdge: split_edge(loc.t, loc.k, p); break;
+    }
+    ++vertices_;
+    legalize();
+  }
+
+  // T = (v0, v1, v2) -> (p, v1, v2), (p, v2, v0), (p, v0, v1). Also for a ghost T
+  // (p beyond its hull edge): the triangle on that edge and two ghosts.
+  void split_triangle(std::uint32_t t, std::uint32_t p) {
+    const Triangle2 T = tri_[t];
+    const auto b = static_cast<std::uint32_t>(tri_.size()), c = b + 1;
+    tri_.resize(tri_.size() + 2);
+    tri_[t].v = {p, T.v[1], T.v[2]};
+    tri_[b].v = {p, T.v[2], T.v[0]};
+    tri_[c].v = {p, T.v[0], T.v[1]};
+    link(3 * t, T.adjacent[0]), link(3 * b, T.adjacent[1]), link(3 * c, T.adjacent[2]);
+    link(3 * t + 1, 3 * b + 2), link(3 * t + 2, 3 * c + 1), link(3 * b + 1, 3 * c + 2);
+    vtri_[p] = t;
+    set_vertex_triangle(T.v[0], b);
+    last_ = t;
+    stack_.push_back(t), stack_.push_back(b), stack_.push_back(c);
+  }
+
+  // p on the edge b -> c of T = (a, b, c) (a = v[k]), U = (q, c, b) beyond it (q may be
+  // the infinite vertex): four triangles (p, a, b), (p, c, a), (p, q, c), (p, b, q).
+  void split_edge(std::uint32_t t, std::uint32_t k, std::uint32_t p) {
+    const Triangle2 T = tri_[t];
+    const std::uint32_t a = T.v[k], b = T.v[next3(k)], c = T.v[prev3(k)];
+    const std::uint32_t u = T.adjacent[k] / 3, j = T.adjacent[k] % 3;
+    const Triangle2 U = tri_[u];
+    const std::uint32_t q = U.v[j];
+    const std::uint32_t n_c = T.adjacent[prev3(k)], n_b = T.adjacent[next3(k)];
+    const std::uint32_t m_c = U.adjacent[next3(j)], m_b = U.adjacent[prev3(j)];
+    const auto t2 = static_cast<std::uint32_t>(tri_.size()), u2 = t2 + 1;
+    tri_.resize(tri_.size() + 2);
+    tri_[t].v = {p, a, b};
+    tri_[t2].v = {p, c, a};
+    tri_[u].v = {p, q, c};
+    tri_[u2].v = {p, b, q};
+    link(3 * t, n_c), link(3 * t2, n_b), link(3 * u, m_b), link(3 * u2, m_c);
+    link(3 * t + 1, 3 * u2 + 2), link(3 * t + 2, 3 * t2 + 1), link(3 * t2 + 2, 3 * u + 1), link(3 * u + 2, 3 * u2 + 1);
+    vtri_[p] = t;
+    vtri_[a] = t, vtri_[b] = t, vtri_[c] = u;
+    set_vertex_triangle(q, u);
+    last_ = t;
+    stack_.push_back(t), stack_.push_back(t2), stack_.push_back(u), stack_.push_back(u2);
+  }
+
+  // Whether the edge x -> y of T = (p, x, y) must flip, q being the apex beyond it. A
+  // ghost's "circumcircle" is the open half-plane beyond its hull edge: a ghost edge
+  // flips when the hull would otherwise turn the wrong way at x or y.
+  bool must_flip(std::uint32_t p, std::uint32_t x, std::uint32_t y, std::uint32_t q) {
+    if (q == kInf) return false;  // x -> y is a hull edge
+    if (x == kInf) return orient(xy_[q], xy_[y], xy_[p], fallbacks_) > 0;
+    if (y == kInf) return orient(xy_[p], xy_[x], xy_[q], fallbacks_) > 0;
+    return in_circle(xy_[p], xy_[x], xy_[y], xy_[q], fallbacks_) > 0;
+  }
+
+  // Lawson flips around the new vertex p: every triangle on the stack has p at v[0].
+  // Each flip raises p's degree by one, so a bound of two pops per triangle is generous.
+  void legalize() {
+    std::size_t budget = 2 * tri_.size() + 16;
+    while (!stack_.empty()) {
+      if (budget-- == 0) throw std::logic_error("delaunay2d: flip bound exceeded");
+      const std::uint32_t t = stack_.back();
+      stack_.pop_back();
+      const Triangle2 T = tri_[t];
+      const std::uint32_t u = T.adjacent[0] / 3, j = T.adjacent[0] % 3;
+      const Triangle2& U = tri_[u];
+      const std::uint32_t q = U.v[j];
+      if (!must_flip(T.v[0], T.v[1], T.v[2], q)) continue;
+      // (p, x, y) + (q, y, x) -> (p, x, q) + (p, q, y).
+      const std::uint32_t p = T.v[0], x = T.v[1], y = T.v[2];
+      const std::uint32_t c = U.adjacent[next3(j)], d = U.adjacent[prev3(j)];
+      tri_[t].v = {p, x, q};
+      tri_[u].v = {p, q, y};
+      link(3 * t, c), link(3 * t + 1, 3 * u + 2), link(3 * u, d), link(3 * u + 1, T.adjacent[1]);
+      set_vertex_triangle(x, t);
+      set_vertex_triangle(y, u);
+      stack_.push_back(t), stack_.push_back(u);
+    }
+  }
+
+  // Each duplicate group's vertex goes to its highest input index (the last inserted).
+  void resolve_duplicates() {
+    std::vector<std::uint32_t>& vertex_of = out_.vertex_of;
+    std::sort(duplicates_.begin(), duplicates_.end());
+    for (std::size_t g = 0; g < duplicates_.size();) {
+      const std::uint32_t v = duplicates_[g].first;
+      std::size_t end = g;
+      std::uint32_t holder = v;
+      while (end < duplicates_.size() && duplicates_[end].first == v) holder = std::max(holder, duplicates_[end++].second);
+      vertex_of[v] = holder;
+      for (; g < end; ++g) vertex_of[duplicates_[g].second] = holder;
+      if (holder == v) continue;
+      for_each_incident(out_, v, [&](std::uint32_t tri, int k) { tri_[tri].v[static_cast<std::size_t>(k)] = holder; });
+      vtri_[holder] = vtri_[v];
+    }
+  }
+
+  const Point2* xy_;
+  std::size_t n_;
+  Triangulation2& out_;
+  std::vector<Triangle2>& tri_;
+  std::vector<std::uint32_t>& vtri_;
+  std::vector<std::uint32_t> stack_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> duplicates_;  // (vertex, point)
+  std::uint32_t last_ = 0;
+  std::uint32_t rng_ = 0x9E3779B9u;
+  std::size_t vertices_ = 0;
+  std::size_t fallbacks_ = 0;
+};
+
+}  // namespace
+
+std::size_t Triangulation2::finite_triangles() const {
+  std::size_t count = 0;
+  for (const Triangle2& t : triangles) count += is_ghost(t) ? 0 : 1;
+  return count;
+}
+
+Triangulation2 triangulate(const Point2* xy, std::size_t n) {
+  if (n > kMaxTriangulationPoints) throw std::length_error("delaunay2d: more than 7e8 points");
+  Triangulation2 out;
+  Builder(xy, n, out).run();
+  return out;
+}
+
+int orientation(const Point2& a, const Point2& b, const Point2& c) {
+  std::size_t fallbacks = 0;
+  return orient(a, b, c, fallbacks);
+}
+
+int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+  std::size_t fallbacks = 0;
+  return in_circle(a, b, c, d, fallbacks);
+}
+
+}  // namespace aimpath::surface::detail
