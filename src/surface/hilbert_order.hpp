@@ -46,10 +46,14 @@ inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
   return d;
 }
 
+/// Below this many points hilbert_order sorts by comparison, above by radix.
+inline constexpr std::size_t kHilbertRadixMin = 1u << 14;
+
 /// The permutation that puts n points, given by xy(i) -> (x, y) (finite), in Hilbert
 /// order over their bounding square: order[k] is the index of the k-th point. Points in
 /// one cell keep their input order (the sort is stable). O(n): xy is called twice per
-/// point in index order, then a 16-bit radix sort in two passes on the curve index.
+/// point in index order, then a 16-bit radix sort in two passes on the curve index (a
+/// comparison sort below kHilbertRadixMin points).
 template <class XY>
 std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
   auto array = [n] {  // written once, read a few times: huge pages (core/huge_pages.hpp)
@@ -77,6 +81,15 @@ std::vector<std::uint32_t> hilbert_order(std::size_t n, XY xy) {
     const auto cx = static_cast<std::uint32_t>((x - x_min) * scale);
     const auto cy = static_cast<std::uint32_t>((y - y_min) * scale);
     key[i] = hilbert_index(std::min(cx, 65535u), std::min(cy, 65535u));
+  }
+  if (n < kHilbertRadixMin) {
+    // Few points: a comparison sort of (key, index) is cheaper than the radix sort's two
+    // passes over 2^16 counts. The index in the low half keeps equal keys in input order.
+    std::vector<std::uint64_t> packed(n);
+    for (std::size_t i = 0; i < n; ++i) packed[i] = std::uint64_t{key[i]} << 32 | i;
+    std::sort(packed.begin(), packed.end());
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(packed[i]);
+    return order;
   }
   // LSD radix: low 16 bits into tmp, then high 16 bits into order.
   std::vector<std::uint32_t> tmp = array();

@@ -61,30 +61,34 @@ TEST(HilbertOrder, WholeCurveStepsToNeighbours) {
   }
 }
 
+// Both sorts: by comparison below kHilbertRadixMin points, by radix from there on.
 TEST(HilbertOrder, OrderIsAStableSortByIndex) {
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-3.0, 7.0);
-  std::vector<Vec3> points(20000);
-  for (Vec3& p : points) p = Vec3(u(rng), 0.25 * u(rng), u(rng));
-  points[17] = points[3];  // a duplicate keeps its input order
-  const std::vector<std::uint32_t> order = hilbert_order_xy(points);
-  ASSERT_EQ(order.size(), points.size());
-  std::vector<std::uint32_t> seen(order);
-  std::sort(seen.begin(), seen.end());
-  std::vector<std::uint32_t> all(points.size());
-  std::iota(all.begin(), all.end(), 0u);
-  ASSERT_EQ(seen, all);  // a permutation
+  for (const std::size_t n : {std::size_t{1000}, kHilbertRadixMin - 1, kHilbertRadixMin, std::size_t{20000}}) {
+    SCOPED_TRACE(n);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-3.0, 7.0);
+    std::vector<Vec3> points(n);
+    for (Vec3& p : points) p = Vec3(u(rng), 0.25 * u(rng), u(rng));
+    points[17] = points[3];  // a duplicate keeps its input order
+    const std::vector<std::uint32_t> order = hilbert_order_xy(points);
+    ASSERT_EQ(order.size(), points.size());
+    std::vector<std::uint32_t> seen(order);
+    std::sort(seen.begin(), seen.end());
+    std::vector<std::uint32_t> all(points.size());
+    std::iota(all.begin(), all.end(), 0u);
+    ASSERT_EQ(seen, all);  // a permutation
 
-  // The reference: a stable sort by the curve index over the same bounding square.
-  double x0 = points[0].x(), x1 = x0, y0 = points[0].y(), y1 = y0;
-  for (const Vec3& p : points) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
-  const double scale = 65535.0 / std::max(x1 - x0, y1 - y0);
-  auto key = [&](std::uint32_t i) {
-    return hilbert_index(static_cast<std::uint32_t>((points[i].x() - x0) * scale), static_cast<std::uint32_t>((points[i].y() - y0) * scale));
-  };
-  std::vector<std::uint32_t> reference = all;
-  std::stable_sort(reference.begin(), reference.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
-  EXPECT_EQ(order, reference);
+    // The reference: a stable sort by the curve index over the same bounding square.
+    double x0 = points[0].x(), x1 = x0, y0 = points[0].y(), y1 = y0;
+    for (const Vec3& p : points) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+    const double scale = 65535.0 / std::max(x1 - x0, y1 - y0);
+    auto key = [&](std::uint32_t i) {
+      return hilbert_index(static_cast<std::uint32_t>((points[i].x() - x0) * scale), static_cast<std::uint32_t>((points[i].y() - y0) * scale));
+    };
+    std::vector<std::uint32_t> reference = all;
+    std::stable_sort(reference.begin(), reference.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    EXPECT_EQ(order, reference);
+  }
 }
 
 TEST(HilbertOrder, DegenerateInputs) {
