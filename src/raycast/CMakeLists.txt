@@ -3,6 +3,8 @@ aimpath_module(raycast
   SOURCES
     bvh.cpp
     bvh_traverse.inc
+    float_round.hpp
+    box_ray.hpp
     brute_force.cpp
     vertical_grid.cpp
   DEPS aimpath::core Threads::Threads)

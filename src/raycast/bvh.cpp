@@ -14,11 +14,13 @@
 //   bytes 224..231  uint8 count[8]: triangles of a leaf child, 0 for an inner child
 //   bytes 232..255  padding
 // Leaf data (layout at leaf_header_words): the first slot and count, the corners as
-// 16-bit indices into the leaf's own distinct vertices, then those vertices in double;
-// a leaf's test reads one run of memory and no mesh-wide index. face_ids_[slot] is the
-// mesh face (read only for a hit), leaf_of_face_ the leaf holding a face (the hint).
-// Memory on the 1M-triangle seabed: 58 k nodes (15 MB), leaf data 50 MB (~50 bytes a
-// triangle: a heightfield leaf of 4 triangles has about 6 distinct vertices), 8 MB maps.
+// 16-bit offsets into the leaf's own distinct vertices (in groups of four triangles, the
+// AVX2 test's gather offsets as stored), then those vertices in double; a leaf's test
+// reads one run of memory and no mesh-wide index. face_ids_[slot] is the mesh face (read
+// only for a hit), leaf_of_face_ the leaf holding a face (the hint).
+// Memory on the 1M-triangle seabed: 58 k nodes (15 MB), leaf data 52 MB (~52 bytes a
+// triangle: a heightfield leaf of 4 triangles has about 6 distinct vertices), 8 MB maps;
+// memory_bytes() 73.4 MB.
 #include "aimpath/raycast/bvh.hpp"
 
 #include <algorithm>
@@ -30,6 +32,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -40,6 +43,8 @@
 #include <immintrin.h>
 #endif
 #include "aimpath/core/error.hpp"
+#include "box_ray.hpp"
+#include "float_round.hpp"
 #include "watertight.hpp"
 
 namespace aimpath::raycast {
@@ -77,25 +82,8 @@ struct BinNode {
 static_assert(sizeof(BinNode) == 32);
 static_assert(sizeof(Bvh::Node) == 256);
 
-// The next float towards +inf / -inf, for finite x (cheaper than std::nextafter).
-inline float next_up(float x) {
-  if (x == 0.0f) return std::numeric_limits<float>::denorm_min();
-  const auto bits = std::bit_cast<std::uint32_t>(x);
-  return std::bit_cast<float>(x > 0.0f ? bits + 1 : bits - 1);
-}
-
-float next_down(float x) { return -next_up(-x); }
-
-// double -> float rounded down / up (±inf beyond the float range).
-inline float round_down(double x) {
-  const float f = static_cast<float>(x);
-  return (static_cast<double>(f) > x && std::isfinite(f)) ? next_down(f) : f;
-}
-
-inline float round_up(double x) {
-  const float f = static_cast<float>(x);
-  return (static_cast<double>(f) < x && std::isfinite(f)) ? next_up(f) : f;
-}
+using detail::round_down;
+using detail::round_up;
 
 // Boxes and primitive references use 4 float lanes so the compiler can grow them with
 // one SIMD min and max; lane 3 is padding (for PrimRef::hi it carries the face index,
@@ -388,78 +376,29 @@ class Builder {
   Bin bins_scratch_odd_[64];
 };
 
-// The ray's data for the float box test, made conservative — a box that holds a hit is
-// never culled:
-// - the float origin is moved one float step past the double origin, towards the near
-//   plane for near-plane distances and away for far-plane ones: rounding the origin
-//   never shrinks a slab, and b − origin is never 0 for a plane b at or beyond the
-//   origin, so a ray lying in a box face (d = 0, o = b: vertical rays through grid
-//   vertices) gets (b − o)·(1/d) = ±inf, i.e. the whole line, not 0·inf; the sign of
-//   every distance is then exact;
-// - the relative error of subtraction, reciprocal and product (< 4 float ulps) is
-//   covered by kBoxSlack: when t_min >= 0 only non-negative distances matter, so the
-//   reciprocal is shrunk by (1 − kBoxSlack) for near planes and grown by (1 + kBoxSlack)
-//   for far planes (no extra work per box); otherwise (a line, t_min < 0) the entry and
-//   exit are widened by kBoxSlack·|t| per box;
-// - a NaN (0·inf, only for a box face exactly one float step outside the origin) is
-//   dropped by the min/max order, which leaves that axis unbounded.
-// Direction components below 2^-127 of the largest (inverse beyond float) are clamped.
-constexpr float kBoxSlack = 0x1p-20f;
-
-struct BoxRay {
-  float org_near[3];
-  float org_far[3];
-  float inv_near[3];
-  float inv_far[3];
-  float t_min;
-  unsigned signs = 0;  // bit a set: direction[a] negative (sign bit, so -0 counts)
-};
-
-// Fills *out in place (field by field: a copy of the struct right after its scalar
-// stores would stall on store forwarding).
-[[gnu::always_inline]] inline void make_box_ray(const detail::PreparedRay& r, BoxRay* out) {
-  constexpr float kFloatMax = std::numeric_limits<float>::max();
-  const bool non_negative = r.t_min >= 0.0;
-  BoxRay& b = *out;
-  b.signs = 0;
-  for (int a = 0; a < 3; ++a) {
-    const bool negative = std::signbit(r.dir[a]);
-    float inv = kInf;
-    if (r.dir[a] != 0.0) {
-      const double inv_d = 1.0 / std::abs(r.dir[a]);
-      inv = inv_d < kFloatMax ? static_cast<float>(inv_d) : kFloatMax;
-    }
-    const float inv_near = non_negative ? inv * (1.0f - kBoxSlack) : inv;
-    const float inv_far = non_negative ? inv * (1.0f + kBoxSlack) : inv;
-    b.inv_near[a] = negative ? -inv_near : inv_near;
-    b.inv_far[a] = negative ? -inv_far : inv_far;
-    const float up = next_up(round_up(r.org[a]));
-    const float down = next_down(round_down(r.org[a]));
-    b.org_near[a] = negative ? down : up;
-    b.org_far[a] = negative ? up : down;
-    b.signs |= negative ? (1u << a) : 0u;
-  }
-  b.t_min = round_down(r.t_min);
-}
-
-inline float t_max_for_boxes(double t_max, bool non_negative) {
-  const float t = round_up(t_max);
-  return non_negative ? t : t + kBoxSlack * std::abs(t);
-}
+using detail::BoxRay;
+using detail::kBoxSlack;
+using detail::make_box_ray;
+using detail::t_max_for_boxes;
 
 // The ray's box data with the near/far plane rows of a Node chosen by the direction signs.
 struct WideRay {
   BoxRay r;
   int near_row[3];  // row of Node::bounds holding the near plane of axis a
   int far_row[3];
+  std::ptrdiff_t near_bytes[3];  // the same rows as byte offsets into Node::bounds
+  std::ptrdiff_t far_bytes[3];
 };
 
 [[gnu::always_inline]] inline void make_wide_ray(const detail::PreparedRay& r, WideRay* w) {
   make_box_ray(r, &w->r);
+  constexpr int kRowBytes = sizeof(Bvh::Node::bounds[0]);
   for (int a = 0; a < 3; ++a) {
-    const bool negative = std::signbit(r.dir[a]);
-    w->near_row[a] = negative ? 3 + a : a;
-    w->far_row[a] = negative ? a : 3 + a;
+    const int negative = static_cast<int>(w->r.signs >> a) & 1;  // signbit(r.dir[a])
+    w->near_row[a] = a + 3 * negative;
+    w->far_row[a] = a + 3 - 3 * negative;
+    w->near_bytes[a] = kRowBytes * w->near_row[a];
+    w->far_bytes[a] = kRowBytes * w->far_row[a];
   }
 }
 
@@ -467,17 +406,24 @@ struct WideRay {
 // its first word, count[c] its triangles):
 //   bytes 0..3                uint32 first slot (into face_ids_)
 //   bytes 4..7                uint32 count (for the hint)
-//   bytes 8..8 + 6 count - 1  uint16 local vertex index of each corner, triangle by
-//                             triangle (zero padding to a whole word)
+//   bytes 8..                 the corners in groups of four triangles (24 bytes a group):
+//                             uint16 c0[4], c1[4], c2[4], corner j of the group's triangle
+//                             l as the offset (3 × its local vertex index) of its vertex
+//                             in the leaf's vertices; lanes past count are 0
 //   then                      the leaf's distinct vertices, 3 doubles each
 // Vertices shared inside a leaf are stored once (a heightfield leaf of 4 triangles has
 // about 6 distinct vertices): the exact test reads them from the leaf's own cache lines.
-std::size_t leaf_header_words(std::size_t count) { return (8 + 6 * count + 7) / 8; }
+// A group's three rows are the gather offsets of the AVX2 leaf test as they are (one
+// zero-extending load each: no index vector assembled on the stack).
+constexpr std::size_t kLeafGroupBytes = 24;
+std::size_t leaf_header_words(std::size_t count) {
+  return (8 + kLeafGroupBytes * ((count + 3) / 4) + 7) / 8;
+}
 
 struct LeafView {
   std::uint32_t first_slot;
   std::uint32_t count;
-  const unsigned char* idx;  // uint16 per corner
+  const unsigned char* idx;  // the corner groups
   const double* vertices;
 
   LeafView(const double* data, std::uint32_t ref) {
@@ -487,10 +433,20 @@ struct LeafView {
     idx = bytes + 8;
     vertices = data + ref + leaf_header_words(count);
   }
-  const double* corner(std::uint32_t k) const {
+  // With the count known (the node's count[c], equal to the header's): the vertices'
+  // address then does not wait for the header's load.
+  LeafView(const double* data, std::uint32_t ref, std::uint32_t known_count) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(data + ref);
+    std::memcpy(&first_slot, bytes, 4);
+    count = known_count;
+    idx = bytes + 8;
+    vertices = data + ref + leaf_header_words(known_count);
+  }
+  // Corner j (0..2) of triangle k of the leaf.
+  const double* corner(std::uint32_t k, int j) const {
     std::uint16_t i;
-    std::memcpy(&i, idx + 2 * k, 2);
-    return vertices + 3 * i;
+    std::memcpy(&i, idx + kLeafGroupBytes * (k / 4) + 8 * j + 2 * (k % 4), 2);
+    return vertices + i;
   }
 };
 
@@ -505,8 +461,8 @@ struct Nearest {
                                                  const LeafView& leaf, std::uint32_t k,
                                                  const std::uint32_t* ids, Nearest* best) {
   detail::Candidate c;
-  if (detail::intersect(r, leaf.corner(3 * k), leaf.corner(3 * k + 1), leaf.corner(3 * k + 2),
-                        best->t, &c)) {
+  if (detail::intersect(r, leaf.corner(k, 0), leaf.corner(k, 1), leaf.corner(k, 2), best->t,
+                        &c)) {
     const std::uint32_t id = ids[leaf.first_slot + k];
     if (detail::nearer(c.t, id, best->t, best->id)) {
       best->hit = c;
@@ -562,16 +518,17 @@ detail::BvhIsa best_isa() {
 std::atomic<detail::BvhIsa> g_isa{best_isa()};
 
 template <bool kNonNegative, class Leaf>
-void traverse_isa(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf& leaf) {
+void traverse_isa(const Bvh::Node* nodes, const double* data, const WideRay& w, double* t_max,
+                  Leaf& leaf) {
   switch (g_isa.load(std::memory_order_relaxed)) {
 #if defined(AIMPATH_BVH_HAVE_AVX2)
     case detail::BvhIsa::kAvx2:
-      return avx2::traverse_wide<kNonNegative, true>(nodes, w, t_max, leaf);
+      return avx2::traverse_wide<kNonNegative, true>(nodes, data, w, t_max, leaf);
 #endif
     case detail::BvhIsa::kSse:
-      return base::traverse_wide<kNonNegative, true>(nodes, w, t_max, leaf);
+      return base::traverse_wide<kNonNegative, true>(nodes, data, w, t_max, leaf);
     default:
-      return base::traverse_wide<kNonNegative, false>(nodes, w, t_max, leaf);
+      return base::traverse_wide<kNonNegative, false>(nodes, data, w, t_max, leaf);
   }
 }
 
@@ -591,13 +548,13 @@ void nearest_isa(const Bvh::Node* nodes, const WideRay& w, const double* data,
 }
 
 template <class Leaf>
-void traverse(const detail::HugeVector<Bvh::Node>& nodes, const detail::PreparedRay& r,
-              double* t_max, Leaf&& leaf) {
+void traverse(const detail::HugeVector<Bvh::Node>& nodes, const double* data,
+              const detail::PreparedRay& r, double* t_max, Leaf&& leaf) {
   if (nodes.empty()) return;
   WideRay w;
   make_wide_ray(r, &w);
-  if (w.r.t_min >= 0.0f) return traverse_isa<true>(nodes.data(), w, t_max, leaf);
-  traverse_isa<false>(nodes.data(), w, t_max, leaf);
+  if (w.r.t_min >= 0.0f) return traverse_isa<true>(nodes.data(), data, w, t_max, leaf);
+  traverse_isa<false>(nodes.data(), data, w, t_max, leaf);
 }
 
 // Collapses the binary tree into the 8-wide one: each wide node takes the two children
@@ -798,7 +755,11 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
       auto* bytes = reinterpret_cast<unsigned char*>(&leaf_data_[at]);
       std::memcpy(bytes, &first, 4);
       std::memcpy(bytes + 4, &count, 4);
-      std::memcpy(bytes + 8, corner, 3 * count * sizeof(std::uint16_t));  // padding stays 0
+      for (std::uint32_t k = 0; k < count; ++k)  // lanes past count and padding stay 0
+        for (int j = 0; j < 3; ++j) {
+          const auto offset = static_cast<std::uint16_t>(3 * corner[3 * k + j]);
+          std::memcpy(bytes + 8 + kLeafGroupBytes * (k / 4) + 8 * j + 2 * (k % 4), &offset, 2);
+        }
       corner += 3 * count;
       double* v = &leaf_data_[at + header];
       for (std::size_t k = 0; k < nv; ++k)
@@ -841,12 +802,12 @@ std::vector<Hit> Bvh::all_hits(const Ray& ray) const {
   detail::PreparedRay r;
   if (!detail::prepare_ray(ray, &r)) return hits;
   double t_max = r.t_max;
-  traverse(nodes_, r, &t_max, [&](std::uint32_t ref, std::uint32_t count) {
+  traverse(nodes_, leaf_data_.data(), r, &t_max, [&](std::uint32_t ref, std::uint32_t count) {
     const LeafView leaf(leaf_data_.data(), ref);
     for (std::uint32_t k = 0; k < count; ++k) {
       detail::Candidate c;
-      if (detail::intersect(r, leaf.corner(3 * k), leaf.corner(3 * k + 1),
-                            leaf.corner(3 * k + 2), t_max, &c))
+      if (detail::intersect(r, leaf.corner(k, 0), leaf.corner(k, 1), leaf.corner(k, 2), t_max,
+                            &c))
         hits.push_back(detail::make_hit(ray, r, c, face_ids_[leaf.first_slot + k]));
     }
   });

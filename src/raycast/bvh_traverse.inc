@@ -1,33 +1,45 @@
 // The wide BVH traversal, included by bvh.cpp twice: once for the baseline target (SSE
 // box test, or the plain C++ one), once under #pragma GCC target("avx2,fma") with
 // AIMPATH_BVH_AVX2 defined (one 8-lane box test). Private to src/raycast; needs BoxRay,
-// WideRay, StackEntry, kBoxSlack, kInf, kStackSize, t_max_for_boxes from bvh.cpp.
+// WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf, kStackSize,
+// kLeafGroupBytes, t_max_for_boxes from bvh.cpp.
 // (No #pragma once: included once per instruction set, each in its own namespace.)
+
+// maxps / minps of one lane: the second operand when either is NaN.
+inline float maxps(float a, float b) { return a > b ? a : b; }
+inline float minps(float a, float b) { return a < b ? a : b; }
 
 // Entry distances of a node's eight child boxes (lowered by the slack); the result has
 // bit c set when the ray meets box c within [t_min, t_max_f]. The lane arithmetic is the
-// scalar test of one box: std::max(acc, x) and maxps(x, acc) both keep acc when x is NaN,
-// and an infinite entry or exit of the wrong sign gives NaN in the widening, which
-// compares false (cmple / _CMP_LE_OQ are false on NaN). kSimd false: plain C++ lane by
-// lane (the reference for the SIMD paths, and the path on targets without SSE).
+// scalar test of one box (maxps and minps above, lane by lane as the instructions do).
+// The three distances and t_min are reduced as a tree (two steps, not three, on the
+// critical path of the traversal): a NaN distance (0 · inf, see make_box_ray) either is
+// dropped or drops its partner, and the last step, whose second operand holds t_min
+// (t_max_f) and so is never NaN, never returns NaN; a distance dropped only lowers the
+// entry (raises the exit), so no box that holds a hit is culled. An infinite entry or
+// exit of the wrong sign gives NaN in the widening, which compares false (cmple /
+// _CMP_LE_OQ are false on NaN). kSimd false: plain C++ lane by lane (the reference for
+// the SIMD paths, and the path on targets without SSE).
 template <bool kNonNegative, bool kSimd>
 [[gnu::always_inline]] inline unsigned child_entries(const Bvh::Node& node, const WideRay& w,
                                                      float t_max_f, float* entry_out) {
   const BoxRay& r = w.r;
 #if defined(AIMPATH_BVH_AVX2)
   static_assert(kSimd);
-  auto plane = [&](int row, float org, float inv) {
-    return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[row]), _mm256_set1_ps(org)),
+  const char* bounds = reinterpret_cast<const char*>(node.bounds);
+  auto plane = [&](std::ptrdiff_t row_bytes, float org, float inv) {
+    const float* row = reinterpret_cast<const float*>(bounds + row_bytes);
+    return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(row), _mm256_set1_ps(org)),
                          _mm256_set1_ps(inv));
   };
-  const __m256 n0 = plane(w.near_row[0], r.org_near[0], r.inv_near[0]);
-  const __m256 n1 = plane(w.near_row[1], r.org_near[1], r.inv_near[1]);
-  const __m256 n2 = plane(w.near_row[2], r.org_near[2], r.inv_near[2]);
-  const __m256 f0 = plane(w.far_row[0], r.org_far[0], r.inv_far[0]);
-  const __m256 f1 = plane(w.far_row[1], r.org_far[1], r.inv_far[1]);
-  const __m256 f2 = plane(w.far_row[2], r.org_far[2], r.inv_far[2]);
-  __m256 entry = _mm256_max_ps(n2, _mm256_max_ps(n1, _mm256_max_ps(n0, _mm256_set1_ps(r.t_min))));
-  __m256 exit = _mm256_min_ps(f2, _mm256_min_ps(f1, _mm256_min_ps(f0, _mm256_set1_ps(t_max_f))));
+  const __m256 n0 = plane(w.near_bytes[0], r.org_near[0], r.inv_near[0]);
+  const __m256 n1 = plane(w.near_bytes[1], r.org_near[1], r.inv_near[1]);
+  const __m256 n2 = plane(w.near_bytes[2], r.org_near[2], r.inv_near[2]);
+  const __m256 f0 = plane(w.far_bytes[0], r.org_far[0], r.inv_far[0]);
+  const __m256 f1 = plane(w.far_bytes[1], r.org_far[1], r.inv_far[1]);
+  const __m256 f2 = plane(w.far_bytes[2], r.org_far[2], r.inv_far[2]);
+  __m256 entry = _mm256_max_ps(_mm256_max_ps(n0, n1), _mm256_max_ps(n2, _mm256_set1_ps(r.t_min)));
+  __m256 exit = _mm256_min_ps(_mm256_min_ps(f0, f1), _mm256_min_ps(f2, _mm256_set1_ps(t_max_f)));
   if constexpr (!kNonNegative) {
     const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
     const __m256 slack = _mm256_set1_ps(kBoxSlack);
@@ -42,18 +54,19 @@ template <bool kNonNegative, bool kSimd>
     unsigned mask = 0;
     for (int half = 0; half < 2; ++half) {
       const int o = 4 * half;
-      auto plane = [&](int row, float org, float inv) {
-        return _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bounds[row] + o), _mm_set1_ps(org)),
-                          _mm_set1_ps(inv));
+      const char* bounds = reinterpret_cast<const char*>(node.bounds);
+      auto plane = [&](std::ptrdiff_t row_bytes, float org, float inv) {
+        const float* row = reinterpret_cast<const float*>(bounds + row_bytes) + o;
+        return _mm_mul_ps(_mm_sub_ps(_mm_load_ps(row), _mm_set1_ps(org)), _mm_set1_ps(inv));
       };
-      const __m128 n0 = plane(w.near_row[0], r.org_near[0], r.inv_near[0]);
-      const __m128 n1 = plane(w.near_row[1], r.org_near[1], r.inv_near[1]);
-      const __m128 n2 = plane(w.near_row[2], r.org_near[2], r.inv_near[2]);
-      const __m128 f0 = plane(w.far_row[0], r.org_far[0], r.inv_far[0]);
-      const __m128 f1 = plane(w.far_row[1], r.org_far[1], r.inv_far[1]);
-      const __m128 f2 = plane(w.far_row[2], r.org_far[2], r.inv_far[2]);
-      __m128 entry = _mm_max_ps(n2, _mm_max_ps(n1, _mm_max_ps(n0, _mm_set1_ps(r.t_min))));
-      __m128 exit = _mm_min_ps(f2, _mm_min_ps(f1, _mm_min_ps(f0, _mm_set1_ps(t_max_f))));
+      const __m128 n0 = plane(w.near_bytes[0], r.org_near[0], r.inv_near[0]);
+      const __m128 n1 = plane(w.near_bytes[1], r.org_near[1], r.inv_near[1]);
+      const __m128 n2 = plane(w.near_bytes[2], r.org_near[2], r.inv_near[2]);
+      const __m128 f0 = plane(w.far_bytes[0], r.org_far[0], r.inv_far[0]);
+      const __m128 f1 = plane(w.far_bytes[1], r.org_far[1], r.inv_far[1]);
+      const __m128 f2 = plane(w.far_bytes[2], r.org_far[2], r.inv_far[2]);
+      __m128 entry = _mm_max_ps(_mm_max_ps(n0, n1), _mm_max_ps(n2, _mm_set1_ps(r.t_min)));
+      __m128 exit = _mm_min_ps(_mm_min_ps(f0, f1), _mm_min_ps(f2, _mm_set1_ps(t_max_f)));
       if constexpr (!kNonNegative) {
         const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
         const __m128 slack = _mm_set1_ps(kBoxSlack);
@@ -74,8 +87,8 @@ template <bool kNonNegative, bool kSimd>
     const float f0 = (node.bounds[w.far_row[0]][c] - r.org_far[0]) * r.inv_far[0];
     const float f1 = (node.bounds[w.far_row[1]][c] - r.org_far[1]) * r.inv_far[1];
     const float f2 = (node.bounds[w.far_row[2]][c] - r.org_far[2]) * r.inv_far[2];
-    float entry = std::max(std::max(std::max(r.t_min, n0), n1), n2);
-    float exit = std::min(std::min(std::min(t_max_f, f0), f1), f2);
+    float entry = maxps(maxps(n0, n1), maxps(n2, r.t_min));
+    float exit = minps(minps(f0, f1), minps(f2, t_max_f));
     if constexpr (!kNonNegative) {
       entry -= kBoxSlack * std::abs(entry);
       exit += kBoxSlack * std::abs(exit);
@@ -87,33 +100,72 @@ template <bool kNonNegative, bool kSimd>
 #endif
 }
 
+// The cache lines of a leaf's data (leaf_data + ref), fetched when it is put on the
+// stack: the leaf test reads its corner groups (line 0) and only then the vertices (the
+// lines after), otherwise a second trip to L2 after the first (on the 1M seabed a row of
+// camera rays touches more nodes and leaves than L1 holds). Likewise a node's child and
+// count (line 3), fetched with its bounds (lines 0-2) rather than after the box test.
+[[gnu::always_inline]] inline void prefetch_leaf(const double* leaf_data, std::uint32_t ref) {
+  const char* p = reinterpret_cast<const char*>(leaf_data + ref);
+  for (int line = 0; line < 3; ++line) __builtin_prefetch(p + 64 * line);
+}
+
 // Depth-first traversal, nearest child first; leaf(first, count) may lower *t_max.
+// leaf_data: where leaf references point (Bvh::leaf_data_), for prefetching only.
 template <bool kNonNegative, bool kSimd, class Leaf>
-void traverse_wide(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf& leaf) {
+void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRay& w,
+                   double* t_max, Leaf& leaf) {
   float t_max_f = t_max_for_boxes(*t_max, kNonNegative);
   StackEntry stack[kStackSize];
   int sp = 0;
   std::uint32_t current = 0;  // the root, always an inner node
   for (;;) {
     const Bvh::Node& node = nodes[current];
+    // child and count (line 3) with the bounds, not after them
+    __builtin_prefetch(reinterpret_cast<const char*>(&node) + 192);
     alignas(32) float entry[Bvh::kWidth];
     unsigned mask = child_entries<kNonNegative, kSimd>(node, w, t_max_f, entry);
     if (mask != 0) {
-      if ((mask & (mask - 1)) == 0) {  // one child: no sorting, no stack for a node
+      if ((mask & (mask - 1)) == 0) {  // one child: no sorting, no stack
         const int c = std::countr_zero(mask);
         if (node.count[c] == 0) {
           current = node.child[c];
           continue;
         }
-        stack[sp++] = StackEntry{node.child[c], node.count[c], entry[c]};
+        // A leaf: tested at once (its entry is within t_max_f: the box test said so).
+        const double before = *t_max;
+        leaf(node.child[c], node.count[c]);
+        if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+      } else if (const unsigned rest = mask & (mask - 1); (rest & (rest - 1)) == 0) {
+        // Two children (most of the rest): the farther onto the stack, the nearer straight
+        // on (an inner node) or tested at once (a leaf).
+        int near = std::countr_zero(mask), far = std::countr_zero(rest);
+        if (entry[far] < entry[near]) std::swap(near, far);
+        const StackEntry e{node.child[far], node.count[far], entry[far]};
+        if (e.count == 0)
+          __builtin_prefetch(nodes + e.ref);
+        else
+          prefetch_leaf(leaf_data, e.ref);
+        stack[sp++] = e;
+        if (node.count[near] == 0) {
+          current = node.child[near];
+          continue;
+        }
+        const double before = *t_max;
+        leaf(node.child[near], node.count[near]);
+        if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
       } else {
         // The hit children onto the stack sorted by entry, nearest on top (insertion
-        // sort of <= 8 in place on the stack); their nodes prefetched.
+        // sort of <= 8 in place on the stack); their nodes (first line) and leaves
+        // prefetched.
         const int base = sp;
         for (; mask != 0; mask &= mask - 1) {
           const int c = std::countr_zero(mask);
           const StackEntry e{node.child[c], node.count[c], entry[c]};
-          if (e.count == 0) __builtin_prefetch(nodes + e.ref);
+          if (e.count == 0)
+            __builtin_prefetch(nodes + e.ref);
+          else
+            prefetch_leaf(leaf_data, e.ref);
           int k = sp++;
           while (k > base && stack[k - 1].t < e.t) {
             stack[k] = stack[k - 1];
@@ -160,18 +212,12 @@ void traverse_wide(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf
   const __m256d zero = _mm256_setzero_pd();
   for (std::uint32_t k0 = 0; k0 < count; k0 += 4) {
     const std::uint32_t n = std::min<std::uint32_t>(4, count - k0);
-    alignas(16) std::int32_t i0[4], i1[4], i2[4];
-    for (std::uint32_t j = 0; j < 4; ++j) {  // lanes past the leaf read vertex 0
-      const std::uint32_t k = j < n ? 3 * (k0 + j) : 0;
-      std::uint16_t c[3];
-      std::memcpy(c, leaf.idx + 2 * k, sizeof c);
-      i0[j] = j < n ? 3 * c[0] : 0;
-      i1[j] = j < n ? 3 * c[1] : 0;
-      i2[j] = j < n ? 3 * c[2] : 0;
-    }
-    const __m128i v0 = _mm_load_si128(reinterpret_cast<const __m128i*>(i0));
-    const __m128i v1 = _mm_load_si128(reinterpret_cast<const __m128i*>(i1));
-    const __m128i v2 = _mm_load_si128(reinterpret_cast<const __m128i*>(i2));
+    // The group's gather offsets, as stored (lanes past the leaf are 0: vertex 0).
+    const unsigned char* group = leaf.idx + kLeafGroupBytes * (k0 / 4);
+    auto offsets = [&](int j) {
+      return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(group + 8 * j)));
+    };
+    const __m128i v0 = offsets(0), v1 = offsets(1), v2 = offsets(2);
     // The masked gather with a zero source (the plain one starts from an undefined
     // vector, which GCC 12 warns about).
     const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
@@ -216,19 +262,27 @@ void traverse_wide(const Bvh::Node* nodes, const WideRay& w, double* t_max, Leaf
         _mm256_mul_pd(w, _mm256_mul_pd(sz, c_kz)));
     same_sign &= ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(det, zero, _CMP_EQ_OQ)));
     if (same_sign == 0) continue;
-    alignas(32) double t[4], bu[4], bv[4];
+    // t for all lanes; u and v (v / det, w / det: the same correctly rounded divisions
+    // as intersect()'s) only for the lane that becomes the nearest.
+    alignas(32) double t[4], num_u[4], num_v[4], den[4];
     _mm256_store_pd(t, _mm256_div_pd(t_num, det));
-    _mm256_store_pd(bu, _mm256_div_pd(vv, det));
-    _mm256_store_pd(bv, _mm256_div_pd(w, det));
+    int nearest = -1;
     for (; same_sign != 0; same_sign &= same_sign - 1) {
       const int j = std::countr_zero(same_sign);
       if (!(t[j] >= r.t_min && t[j] <= best->t)) continue;
       const std::uint32_t id = ids[leaf.first_slot + k0 + static_cast<std::uint32_t>(j)];
       if (detail::nearer(t[j], id, best->t, best->id)) {
-        best->hit = detail::Candidate{t[j], bu[j], bv[j]};
         best->t = t[j];
         best->id = id;
+        nearest = j;
       }
+    }
+    if (nearest >= 0) {
+      _mm256_store_pd(num_u, vv);
+      _mm256_store_pd(num_v, w);
+      _mm256_store_pd(den, det);
+      best->hit = detail::Candidate{t[nearest], num_u[nearest] / den[nearest],
+                                    num_v[nearest] / den[nearest]};
     }
   }
 #else
@@ -241,7 +295,7 @@ template <bool kNonNegative, bool kSimd>
 void nearest_hit(const Bvh::Node* nodes, const WideRay& w, const double* data,
                  const std::uint32_t* ids, const detail::PreparedRay& r, Nearest* best) {
   auto leaf = [&](std::uint32_t ref, std::uint32_t count) {
-    leaf_nearest(r, LeafView(data, ref), count, ids, best);
+    leaf_nearest(r, LeafView(data, ref, count), count, ids, best);
   };
-  traverse_wide<kNonNegative, kSimd>(nodes, w, &best->t, leaf);
+  traverse_wide<kNonNegative, kSimd>(nodes, data, w, &best->t, leaf);
 }

@@ -214,6 +214,41 @@ TEST(Bvh, EveryInstructionSetGivesTheSameHits) {
   EXPECT_GE(tested, 1);
 }
 
+// Leaves of more than four triangles hold their corners in several groups of four (the
+// AVX2 test's gather offsets), read by every instruction set's leaf test: each leaf size
+// around the group boundaries, each instruction set, against the brute force.
+TEST(Bvh, LeavesOfSeveralCornerGroupsUnderEveryInstructionSet) {
+  using detail::BvhIsa;
+  const TriangleMesh soup = random_soup(900, 6.0, 0.7, 77);
+  const TriangleMesh field = grid_mesh(24, 24, 1.0, [](int i, int j) {
+    return std::round(1.5 * std::sin(0.5 * i) * std::cos(0.4 * j));  // ties on edges
+  });
+  int tested = 0;
+  for (const int leaf_size : {3, 4, 5, 8, 9, 13}) {
+    const Bvh soup_bvh(soup, BvhOptions{leaf_size, 12});
+    const Bvh field_bvh(field, BvhOptions{leaf_size, 12});
+    if (leaf_size > 4) {  // not vacuous: some leaf has a second group
+      int largest = 0;
+      for (const Bvh::Node& node : soup_bvh.nodes())
+        for (int c = 0; c < Bvh::kWidth; ++c)
+          if (node.child[c] != Bvh::kEmpty) largest = std::max<int>(largest, node.count[c]);
+      EXPECT_GT(largest, 4) << "leaf " << leaf_size;
+    }
+    for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2}) {
+      if (!detail::force_bvh_isa(isa)) continue;
+      SCOPED_TRACE("leaf " + std::to_string(leaf_size) + " isa " +
+                   std::to_string(static_cast<int>(isa)));
+      ++tested;
+      check_against_brute_force(soup, soup_bvh, 600, 900 + leaf_size);
+      check_against_brute_force(field, field_bvh, 600, 950 + leaf_size);
+      if (HasFailure()) break;
+    }
+    if (HasFailure()) break;
+  }
+  detail::force_bvh_isa(detail::best_bvh_isa());
+  EXPECT_GE(tested, 6);
+}
+
 TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   const TriangleMesh mesh = random_soup(3000, 10.0, 0.5, 4);
   const BvhOptions options{4, 12};
