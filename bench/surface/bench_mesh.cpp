@@ -140,6 +140,59 @@ void BM_Delaunay2dOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_Delaunay2dOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// An exact grid (gridded bathymetry, DEM exports, quantized sensors): side × side points
+// x = i·h, y = j·h over the same 10 m square as unorganized(), no jitter, shuffled. With
+// h = 10/side (Arg 0: 0.01, rounded) each cell's corners are cocircular up to rounding;
+// with h = 2^-7 (Arg 1: exact binary) exactly. Either way the float filter cannot decide
+// most in-circle tests of the cells' diagonals (the exact stages' worst case).
+PointCloud grid(std::size_t side, bool binary_spacing) {
+  const double h = binary_spacing ? 0x1p-7 : 10.0 / static_cast<double>(side);
+  PointCloud cloud;
+  cloud.points.reserve(side * side);
+  for (std::size_t j = 0; j < side; ++j) {
+    for (std::size_t i = 0; i < side; ++i) {
+      const double x = static_cast<double>(i) * h, y = static_cast<double>(j) * h;
+      cloud.points.emplace_back(x, y, seabed_z(x, y));
+    }
+  }
+  std::mt19937 rng(3);
+  std::shuffle(cloud.points.begin(), cloud.points.end(), rng);
+  cloud.width = cloud.points.size();
+  return cloud;
+}
+
+void BM_Delaunay2dGrid(benchmark::State& state) {
+  const auto xy = plane_points(grid(1000, state.range(0) != 0));
+  const auto order = aimpath::surface::detail::hilbert_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+  std::vector<aimpath::surface::detail::Point2> sorted;
+  for (std::uint32_t i : order) sorted.push_back(xy[i]);
+  aimpath::surface::detail::PredicateCounts counts;
+  for (auto _ : state) {
+    const auto t = aimpath::surface::detail::triangulate(sorted.data(), sorted.size());
+    counts = t.counts;
+    benchmark::DoNotOptimize(t.triangles.data());
+  }
+  // The calls the float filter left, and which exact stage decided them.
+  state.counters["exact_fallbacks"] = static_cast<double>(counts.undecided_by_filter);
+  state.counters["integer"] = static_cast<double>(counts.stage_integer);
+  state.counters["stage_b"] = static_cast<double>(counts.stage_b);
+  state.counters["stage_exact"] = static_cast<double>(counts.stage_exact);
+  state.counters["cgal"] = static_cast<double>(counts.cgal);
+}
+BENCHMARK(BM_Delaunay2dGrid)->ArgName("binary_h")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_DelaunayMeshGrid(benchmark::State& state) {
+  const PointCloud cloud = grid(1000, state.range(0) != 0);
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const auto result = aimpath::surface::mesh_delaunay(cloud);
+    triangles = result.stats.triangles;
+    benchmark::DoNotOptimize(result.mesh.faces.data());
+  }
+  state.counters["triangles"] = static_cast<double>(triangles);
+}
+BENCHMARK(BM_DelaunayMeshGrid)->ArgName("binary_h")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 void BM_BuildTopology(benchmark::State& state) {
   const auto result = aimpath::surface::mesh_organized(range_image(256, 512));
   for (auto _ : state) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "aimpath/core/huge_pages.hpp"
+#include "exact_predicates.hpp"
 
 namespace aimpath::surface::detail {
 namespace {
@@ -17,23 +18,64 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 // Shewchuk, "Adaptive precision floating-point arithmetic and fast robust geometric
 // predicates" (1997): with ε = 2^-53, the rounded orient2d determinant has the exact
 // sign when |det| > (3 + 16ε)·ε·(|l| + |r|), and incircle's when |det| > (10 + 96ε)·ε
-// times its permanent. The bounds assume no underflow: below kMinPermanent (products
-// may be subnormal) and for inf / NaN (overflow) the filter gives up too.
+// times its permanent (97ε here, for underflow: in_circle_test). The bounds assume no underflow: below kMinPermanent (products
+// may be subnormal) and for inf / NaN (overflow) the filter gives up too. Undecided
+// calls go to our exact stages (exact_predicates.hpp), and outside their range to CGAL.
 constexpr double kEpsilon = 0x1p-53;
 constexpr double kOrientBound = (3.0 + 16.0 * kEpsilon) * kEpsilon;
-constexpr double kInCircleBound = (10.0 + 96.0 * kEpsilon) * kEpsilon;
+constexpr double kInCircleBound = (10.0 + 97.0 * kEpsilon) * kEpsilon;  // 97: see in_circle_test
 constexpr double kMinPermanent = 1e-250;
 
-int exact_orientation(const Point2& a, const Point2& b, const Point2& c) {
+int cgal_orientation(const Point2& a, const Point2& b, const Point2& c) {
   return static_cast<int>(CGAL::orientation(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y), Kernel::Point_2(c.x, c.y)));
 }
 
-int exact_in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+int cgal_in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
   return static_cast<int>(CGAL::side_of_oriented_circle(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y),
                                                         Kernel::Point_2(c.x, c.y), Kernel::Point_2(d.x, d.y)));
 }
 
-inline int orient(const Point2& a, const Point2& b, const Point2& c, std::size_t& fallbacks) {
+void count(expansion::Stage stage, PredicateCounts& counts) {
+  if (stage == expansion::Stage::kInteger) {
+    ++counts.stage_integer;
+  } else if (stage == expansion::Stage::kB) {
+    ++counts.stage_b;
+  } else {
+    ++counts.stage_exact;
+  }
+}
+
+// The stages after the float filter, out of line (the filter decides nearly every call).
+[[gnu::noinline]] int exact_orientation(const Point2& a, const Point2& b, const Point2& c, double permanent,
+                                        PredicateCounts& counts) {
+  ++counts.undecided_by_filter;
+  using expansion::in_range;
+  if (in_range(a.x) && in_range(a.y) && in_range(b.x) && in_range(b.y) && in_range(c.x) && in_range(c.y)) {
+    expansion::Stage stage{};
+    const int s = expansion::orient(a.x, a.y, b.x, b.y, c.x, c.y, permanent, stage);
+    count(stage, counts);
+    return s;
+  }
+  ++counts.cgal;
+  return cgal_orientation(a, b, c);
+}
+
+[[gnu::noinline]] int exact_in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d, double permanent,
+                                      PredicateCounts& counts) {
+  ++counts.undecided_by_filter;
+  using expansion::in_range;
+  if (in_range(a.x) && in_range(a.y) && in_range(b.x) && in_range(b.y) && in_range(c.x) && in_range(c.y) &&
+      in_range(d.x) && in_range(d.y)) {
+    expansion::Stage stage{};
+    const int s = expansion::in_circle(a.x, a.y, b.x, b.y, c.x, c.y, d.x, d.y, permanent, stage);
+    count(stage, counts);
+    return s;
+  }
+  ++counts.cgal;
+  return cgal_in_circle(a, b, c, d);
+}
+
+inline int orient(const Point2& a, const Point2& b, const Point2& c, PredicateCounts& counts) {
   const double left = (a.x - c.x) * (b.y - c.y);
   const double right = (a.y - c.y) * (b.x - c.x);
   const double det = left - right;
@@ -43,11 +85,10 @@ inline int orient(const Point2& a, const Point2& b, const Point2& c, std::size_t
     if (det > bound) return 1;
     if (-det > bound) return -1;
   }
-  ++fallbacks;
-  return exact_orientation(a, b, c);
+  return exact_orientation(a, b, c, permanent, counts);
 }
 
-inline int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d, std::size_t& fallbacks) {
+inline int in_circle_test(const Point2& a, const Point2& b, const Point2& c, const Point2& d, PredicateCounts& counts) {
   const double adx = a.x - d.x, ady = a.y - d.y;
   const double bdx = b.x - d.x, bdy = b.y - d.y;
   const double cdx = c.x - d.x, cdy = c.y - d.y;
@@ -58,15 +99,21 @@ inline int in_circle(const Point2& a, const Point2& b, const Point2& c, const Po
   const double blift = bdx * bdx + bdy * bdy;
   const double clift = cdx * cdx + cdy * cdy;
   const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-  const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * alift + (std::abs(cdxady) + std::abs(adxcdy)) * blift +
-                           (std::abs(adxbdy) + std::abs(bdxady)) * clift;
+  const double a_minor = std::abs(bdxcdy) + std::abs(cdxbdy);
+  const double b_minor = std::abs(cdxady) + std::abs(adxcdy);
+  const double c_minor = std::abs(adxbdy) + std::abs(bdxady);
+  const double permanent = a_minor * alift + b_minor * blift + c_minor * clift;
   const double bound = kInCircleBound * permanent;
-  if (permanent >= kMinPermanent) {
+  // A product of the second level (a lift, a minor's term) may underflow even when the
+  // permanent is large, and its absolute error (< 2^-1074) is then scaled by the third
+  // level. With every factor <= 2^940 permanent, the six such errors stay below
+  // 2^-131 permanent < ε² permanent, which the bound's 97ε (not Shewchuk's 96ε) covers.
+  const double largest = std::max({alift, blift, clift, a_minor, b_minor, c_minor});
+  if (permanent >= kMinPermanent && largest <= permanent * 0x1p940) {
     if (det > bound) return 1;
     if (-det > bound) return -1;
   }
-  ++fallbacks;
-  return exact_in_circle(a, b, c, d);
+  return exact_in_circle(a, b, c, d, permanent, counts);
 }
 
 constexpr std::uint32_t kInf = kInfiniteVertex;
@@ -88,7 +135,7 @@ class Builder {
     std::size_t k = j + 1;
     int turn = 0;
     for (; k < n_; ++k) {
-      turn = orient(xy_[0], xy_[j], xy_[k], fallbacks_);
+      turn = orient(xy_[0], xy_[j], xy_[k], counts_);
       if (turn != 0) break;
     }
     if (k == n_) return;
@@ -110,7 +157,8 @@ class Builder {
     for (std::size_t i = k + 1; i < n_; ++i) insert(static_cast<std::uint32_t>(i));
     resolve_duplicates();
     out_.vertices = vertices_;
-    out_.exact_fallbacks = fallbacks_;
+    out_.exact_fallbacks = counts_.undecided_by_filter;
+    out_.counts = counts_;
   }
 
  private:
@@ -184,7 +232,7 @@ class Builder {
       bool moved = false;
       for (std::uint32_t s = 0, i = first; s < 3; ++s, i = next3(i)) {
         if (i == entry) continue;
-        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, fallbacks_);
+        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, counts_);
         if (o < 0) {
           const std::uint32_t corner = T.adjacent[i];
           t = corner / 3;
@@ -206,13 +254,13 @@ class Builder {
       const int g = infinite_index(T);
       if (g >= 0) {
         const auto gi = static_cast<std::uint32_t>(g);
-        if (outside == kInf && orient(xy_[T.v[next3(gi)]], xy_[T.v[prev3(gi)]], p, fallbacks_) > 0) outside = t;
+        if (outside == kInf && orient(xy_[T.v[next3(gi)]], xy_[T.v[prev3(gi)]], p, counts_) > 0) outside = t;
         continue;
       }
       unsigned zero_mask = 0;
       bool inside = true;
       for (std::uint32_t i = 0; i < 3 && inside; ++i) {
-        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, fallbacks_);
+        const int o = orient(xy_[T.v[next3(i)]], xy_[T.v[prev3(i)]], p, counts_);
         if (o < 0) inside = false;
         if (o == 0) zero_mask |= 1u << i;
       }
@@ -288,9 +336,9 @@ class Builder {
   // flips when the hull would otherwise turn the wrong way at x or y.
   bool must_flip(std::uint32_t p, std::uint32_t x, std::uint32_t y, std::uint32_t q) {
     if (q == kInf) return false;  // x -> y is a hull edge
-    if (x == kInf) return orient(xy_[q], xy_[y], xy_[p], fallbacks_) > 0;
-    if (y == kInf) return orient(xy_[p], xy_[x], xy_[q], fallbacks_) > 0;
-    return in_circle(xy_[p], xy_[x], xy_[y], xy_[q], fallbacks_) > 0;
+    if (x == kInf) return orient(xy_[q], xy_[y], xy_[p], counts_) > 0;
+    if (y == kInf) return orient(xy_[p], xy_[x], xy_[q], counts_) > 0;
+    return in_circle_test(xy_[p], xy_[x], xy_[y], xy_[q], counts_) > 0;
   }
 
   // Lawson flips around the new vertex p: every triangle on the stack has p at v[0].
@@ -345,7 +393,7 @@ class Builder {
   std::uint32_t last_ = 0;
   std::uint32_t rng_ = 0x9E3779B9u;
   std::size_t vertices_ = 0;
-  std::size_t fallbacks_ = 0;
+  PredicateCounts counts_;
 };
 
 }  // namespace
@@ -364,13 +412,19 @@ Triangulation2 triangulate(const Point2* xy, std::size_t n) {
 }
 
 int orientation(const Point2& a, const Point2& b, const Point2& c) {
-  std::size_t fallbacks = 0;
-  return orient(a, b, c, fallbacks);
+  PredicateCounts counts;
+  return orient(a, b, c, counts);
 }
 
 int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
-  std::size_t fallbacks = 0;
-  return in_circle(a, b, c, d, fallbacks);
+  PredicateCounts counts;
+  return in_circle_test(a, b, c, d, counts);
+}
+
+int orientation(const Point2& a, const Point2& b, const Point2& c, PredicateCounts& counts) { return orient(a, b, c, counts); }
+
+int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d, PredicateCounts& counts) {
+  return in_circle_test(a, b, c, d, counts);
 }
 
 }  // namespace aimpath::surface::detail

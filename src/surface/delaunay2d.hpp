@@ -7,9 +7,13 @@
 // so the triangulation is Delaunay up to the hull.
 //
 // Predicates are exact: orientation and in-circle first in floating point with
-// Shewchuk's static error bound (stage A of orient2d / incircle), and where that cannot
-// decide, CGAL's filtered exact predicates (Epick: interval arithmetic, then exact). No
-// epsilon anywhere, so grids and other cocircular sets are safe.
+// Shewchuk's static error bound (stage A of orient2d / incircle); where that cannot
+// decide, our exact stages (exact_predicates.hpp: 256-bit integers where the coordinate
+// differences are exact and on one scale, as on grids; else Shewchuk's expansion
+// arithmetic, stage B, then the exact differences' determinant); and for coordinates
+// outside that arithmetic's range (0 or magnitudes in [2^-200, 2^200]), CGAL's filtered
+// exact predicates (Epick: interval arithmetic, then exact). No epsilon anywhere, so
+// grids and other cocircular sets are safe.
 #pragma once
 
 #include <array>
@@ -18,6 +22,16 @@
 #include <vector>
 
 namespace aimpath::surface::detail {
+
+/// Which stage decided the predicate calls the float filter (stage A) could not: counts
+/// for diagnostics and the tests.
+struct PredicateCounts {
+  std::size_t undecided_by_filter = 0;  ///< = the sum of the three below
+  std::size_t stage_integer = 0;        ///< exact differences on one scale, in 256-bit integers (exact_predicates.hpp)
+  std::size_t stage_b = 0;              ///< expansion of the rounded differences (exact_predicates.hpp)
+  std::size_t stage_exact = 0;          ///< expansion of the exact differences
+  std::size_t cgal = 0;                 ///< CGAL's exact predicates (coordinates out of the expansions' range)
+};
 
 /// A point of the plane.
 struct Point2 {
@@ -54,6 +68,8 @@ struct Triangulation2 {
   /// Predicate calls the float filter could not decide (diagnostics: how often the exact
   /// fallback ran).
   std::size_t exact_fallbacks = 0;
+  /// How those were decided (counts.undecided_by_filter == exact_fallbacks).
+  PredicateCounts counts;
 
   bool empty() const { return triangles.empty(); }
   static bool is_ghost(const Triangle2& t) {
@@ -93,7 +109,11 @@ void for_each_incident(const Triangulation2& t, std::uint32_t v, F f) {
 /// Exact predicates (exposed for the tests): > 0 when a, b, c turn counter-clockwise,
 /// < 0 clockwise, 0 collinear; and > 0 when d lies strictly inside the circle through the
 /// counter-clockwise a, b, c, < 0 outside, 0 on it.
+/// The counts overloads add to `counts` the stage that decided (nothing when the float
+/// filter did).
 int orientation(const Point2& a, const Point2& b, const Point2& c);
 int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d);
+int orientation(const Point2& a, const Point2& b, const Point2& c, PredicateCounts& counts);
+int in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d, PredicateCounts& counts);
 
 }  // namespace aimpath::surface::detail

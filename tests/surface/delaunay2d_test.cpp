@@ -19,6 +19,7 @@
 #include <set>
 #include <vector>
 
+#include "exact_predicates.hpp"
 #include "hilbert_order.hpp"
 
 namespace aimpath::surface::detail {
@@ -214,6 +215,293 @@ TEST(Delaunay2d, PredicatesAgreeWithCgalNearDegeneracy) {
   EXPECT_EQ(orientation({0, 0}, {1e200, 0}, {0, 1e200}), 1);
   EXPECT_EQ(in_circle({0, 0}, {1e-100, 0}, {0, 1e-100}, {5e-101, 5e-101}), 1);
   EXPECT_EQ(in_circle({0, 0}, {1e100, 0}, {0, 1e100}, {5e99, 5e99}), 1);
+}
+
+// ---- The exact stages (exact_predicates.hpp) against CGAL's exact predicates ----------
+
+int cgal_orientation(const Point2& a, const Point2& b, const Point2& c) {
+  return static_cast<int>(CGAL::orientation(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y), Kernel::Point_2(c.x, c.y)));
+}
+
+int cgal_in_circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+  return static_cast<int>(CGAL::side_of_oriented_circle(Kernel::Point_2(a.x, a.y), Kernel::Point_2(b.x, b.y),
+                                                        Kernel::Point_2(c.x, c.y), Kernel::Point_2(d.x, d.y)));
+}
+
+// Compares both predicates with CGAL on every permutation-free call it is given, keeping
+// the counts of the stages that decided and of the exact zeros met.
+struct PredicateCheck {
+  PredicateCounts counts;
+  std::size_t orient_calls = 0, in_circle_calls = 0, zeros = 0, mismatches = 0;
+
+  void orient(const Point2& a, const Point2& b, const Point2& c) {
+    const int ours = orientation(a, b, c, counts);
+    const int cgal = cgal_orientation(a, b, c);
+    ++orient_calls;
+    zeros += cgal == 0 ? 1 : 0;
+    if (ours != cgal && ++mismatches <= 5) {
+      ADD_FAILURE() << std::hexfloat << "orientation (" << a.x << ", " << a.y << ") (" << b.x << ", " << b.y << ") (" << c.x
+                    << ", " << c.y << "): " << ours << " vs CGAL " << cgal;
+    }
+  }
+  void circle(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+    const int ours = in_circle(a, b, c, d, counts);
+    const int cgal = cgal_in_circle(a, b, c, d);
+    ++in_circle_calls;
+    zeros += cgal == 0 ? 1 : 0;
+    if (ours != cgal && ++mismatches <= 5) {
+      ADD_FAILURE() << std::hexfloat << "in_circle (" << a.x << ", " << a.y << ") (" << b.x << ", " << b.y << ") (" << c.x
+                    << ", " << c.y << ") (" << d.x << ", " << d.y << "): " << ours << " vs CGAL " << cgal;
+    }
+  }
+  std::size_t expansion_decided() const { return counts.stage_integer + counts.stage_b + counts.stage_exact; }
+};
+
+// x moved by k ulps (k may be negative).
+double ulps(double x, int k) {
+  for (int i = 0; i < std::abs(k); ++i) x = std::nextafter(x, k > 0 ? HUGE_VAL : -HUGE_VAL);
+  return x;
+}
+
+TEST(Delaunay2dPredicates, ExactGridsMatchCgalAndStayInTheExpansionStages) {
+  // (a) Points of an exact grid offset + h·(i, j), i, j < 1000, in windows of 4×4 around a
+  // random cell: each cell's corners are cocircular (exactly when h·i is exact), rows,
+  // columns and diagonals collinear.
+  std::mt19937 rng(20261215);
+  std::uniform_int_distribution<int> cell(0, 995), near(0, 3);
+  PredicateCheck check;
+  for (const double h : {0.01, 0.1, 1.0, 0.3}) {
+    for (const double offset : {0.0, 1e3, 1e6}) {
+      auto at = [&](int i, int j) { return Point2{offset + h * i, offset + h * j}; };
+      for (int trial = 0; trial < 6000; ++trial) {
+        const int i = cell(rng), j = cell(rng);
+        // The cell's corners, counter-clockwise, then the fourth against the circle.
+        check.circle(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+        check.circle(at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+        Point2 p[4];
+        for (Point2& q : p) q = at(i + near(rng), j + near(rng));
+        check.circle(p[0], p[1], p[2], p[3]);
+        check.orient(p[0], p[1], p[2]);
+        const int k = 1 + near(rng);
+        check.orient(at(i, j), at(i + k, j + k), at(i + 2 * k, j + 2 * k));  // a diagonal
+        check.orient(at(i, j), at(i + k, j), at(i + 3, j));                   // a row
+      }
+    }
+  }
+  EXPECT_EQ(check.mismatches, 0u);
+  EXPECT_EQ(check.orient_calls + check.in_circle_calls, 4u * 3u * 6000u * 6u);
+  EXPECT_GT(check.zeros, 50000u);  // the degenerate cases the stages are for
+  // The new stages, not CGAL, decide what the filter cannot: all of it on grids.
+  EXPECT_GT(check.counts.undecided_by_filter, 100000u);
+  EXPECT_EQ(check.counts.cgal, 0u);
+  EXPECT_EQ(check.expansion_decided(), check.counts.undecided_by_filter);
+  // Nearby grid coordinates differ exactly (Sterbenz), on one scale: the integer stage
+  // decides nearly all.
+  EXPECT_GT(check.counts.stage_integer, 0.99 * static_cast<double>(check.counts.undecided_by_filter));
+}
+
+TEST(Delaunay2dPredicates, PerturbedCocircularAndNearCollinearMatchCgal) {
+  // (b) The 20 integer points at radius 25 (cocircular), scaled and offset, one
+  // coordinate of one point moved by ±1..4 ulps.
+  std::vector<Point2> circle;
+  for (const auto& [u, v] : std::vector<std::pair<double, double>>{{7, 24}, {15, 20}, {25, 0}}) {
+    for (double sx : {-1.0, 1.0}) {
+      for (double sy : {-1.0, 1.0}) {
+        circle.push_back({sx * u, sy * v});
+        circle.push_back({sx * v, sy * u});
+      }
+    }
+  }
+  std::mt19937 rng(77);
+  std::uniform_int_distribution<std::size_t> pick(0, circle.size() - 1);
+  std::uniform_int_distribution<int> shift(1, 4), which(0, 3), coin(0, 1);
+  PredicateCheck check;
+  for (const double scale : {1.0, 0.1, 1e-3, 0.3}) {
+    for (const double offset : {0.0, 1e3, 1e6}) {
+      for (int trial = 0; trial < 8000; ++trial) {
+        Point2 p[4];
+        for (Point2& q : p) {
+          const Point2& c = circle[pick(rng)];
+          q = {offset + scale * c.x, offset - scale * c.y};
+        }
+        Point2& moved = p[which(rng)];
+        double& x = coin(rng) != 0 ? moved.x : moved.y;
+        x = ulps(x, coin(rng) != 0 ? shift(rng) : -shift(rng));
+        check.circle(p[0], p[1], p[2], p[3]);
+      }
+    }
+  }
+  // (c) Near-collinear triples: on the line through o with direction (1, m), at offsets
+  // up to 1e15, one coordinate moved by ±1..4 ulps (or not at all).
+  std::uniform_real_distribution<double> t(-100.0, 100.0);
+  for (const double offset : {1e6, 1e9, 1e12, 1e15}) {
+    for (const double m : {1.0, 0.5, 1.0 / 3.0, 7.0, -2.5}) {
+      for (int trial = 0; trial < 4000; ++trial) {
+        Point2 p[3];
+        for (Point2& q : p) {
+          const double s = std::round(t(rng) * 64) / 64;
+          q = {offset + s, offset + m * s};
+        }
+        if (trial % 4 != 0) {
+          Point2& moved = p[which(rng) % 3];
+          double& x = coin(rng) != 0 ? moved.x : moved.y;
+          x = ulps(x, coin(rng) != 0 ? shift(rng) : -shift(rng));
+        }
+        check.orient(p[0], p[1], p[2]);
+      }
+    }
+  }
+  // Exactly collinear points whose differences round (magnitudes far apart): the stage-B
+  // determinant is zero but the true one need not be, so the exact stage decides.
+  for (int k = 1; k <= 2000; ++k) {
+    const double a = 0.1 * k, b = 1e17 + 64.0 * k, c = 3.3 / k;
+    check.orient({a, a}, {b, b}, {c, c});
+    check.orient({a, 3 * a}, {b, ulps(3 * b, k % 5 - 2)}, {c, 3 * c});
+    check.circle({a, 0.5}, {-b, 0.25}, {c, -0.125}, {0.75 * a, ulps(c, k % 7 - 3)});
+  }
+  EXPECT_EQ(check.mismatches, 0u);
+  EXPECT_EQ(check.orient_calls + check.in_circle_calls, 4u * 3u * 8000u + 4u * 5u * 4000u + 3u * 2000u);
+  EXPECT_GT(check.zeros, 5000u);
+  // A 0 coordinate moved by ulps is subnormal, out of the expansions' range: CGAL's.
+  EXPECT_LT(check.counts.cgal, check.counts.undecided_by_filter / 10);
+  EXPECT_GT(check.counts.stage_exact, 1000u);  // the exact stage is exercised, not only B
+  EXPECT_GT(check.counts.stage_b, 100u);
+  EXPECT_GT(check.counts.stage_integer, 10000u);
+}
+
+TEST(Delaunay2dPredicates, RandomAndExtremeMagnitudesMatchCgal) {
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> small(-3, 3);
+  PredicateCheck check;
+  auto random_point = [&](int kind, double scale) {
+    if (kind == 0) return Point2{scale * u(rng), scale * u(rng)};
+    return Point2{scale * small(rng), scale * small(rng)};  // a coarse lattice: degeneracies
+  };
+  // (d) Random points, and (e) the same at tiny and huge magnitudes: inside the
+  // expansions' range (2^-190, 2^190), at its ends, and outside it (CGAL's), down to
+  // subnormal differences and up to where products overflow.
+  const std::vector<double> scales = {1.0,     1e-5,       1e5,        0x1p-190, 0x1p190, 0x1p-200, 0x1p200, 0x1p-210,
+                                      0x1p210, 1e-150,     1e150,      1e-300,   1e300,   0x1p-1070, 1e-320, 1e-310};
+  for (const double scale : scales) {
+    for (int kind = 0; kind < 2; ++kind) {
+      for (int trial = 0; trial < 3000; ++trial) {
+        Point2 p[4];
+        for (Point2& q : p) q = random_point(kind, scale);
+        check.orient(p[0], p[1], p[2]);
+        check.circle(p[0], p[1], p[2], p[3]);
+      }
+    }
+  }
+  // Subnormal differences next to a normal offset: points ulps apart at 2^-1000.
+  for (int trial = 0; trial < 3000; ++trial) {
+    Point2 p[4];
+    for (Point2& q : p) q = {ulps(0x1p-1000, small(rng)), ulps(-0x1p-1000, small(rng))};
+    check.orient(p[0], p[1], p[2]);
+    check.circle(p[0], p[1], p[2], p[3]);
+  }
+  // Exact differences too far apart in scale for the integer stage (0, 2^-70, 1, 2^40
+  // times small integers): stage B's expansion, exact there, decides.
+  std::uniform_int_distribution<int> level(0, 3);
+  const double levels[4] = {0.0, 0x1p-70, 1.0, 0x1p40};
+  const std::size_t b_before = check.counts.stage_b;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Point2 p[4];
+    for (Point2& q : p) q = {levels[level(rng)] * small(rng), levels[level(rng)] * small(rng)};
+    check.orient(p[0], p[1], p[2]);
+    check.circle(p[0], p[1], p[2], p[3]);
+  }
+  EXPECT_GT(check.counts.stage_b - b_before, 100u);
+  EXPECT_EQ(check.mismatches, 0u);
+  EXPECT_EQ(check.orient_calls + check.in_circle_calls, (scales.size() * 2 * 3000 + 2 * 3000) * 2);
+  EXPECT_GT(check.zeros, 10000u);
+  EXPECT_GT(check.counts.cgal, 1000u);        // out of range: CGAL decides
+  EXPECT_GT(check.expansion_decided(), 1000u);  // in range: the expansions
+}
+
+TEST(Delaunay2dPredicates, ExactStagesAloneMatchCgal) {
+  // The stages after the filter called directly (with the filter's permanent), also on
+  // inputs the filter would decide: random and lattice points at several scales and
+  // offsets, coordinates spread over 2^40 (so that differences round: the exact stage).
+  std::mt19937 rng(31337);
+  std::uniform_int_distribution<int> small(-3, 3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t calls = 0, mismatches = 0, by_stage[3] = {0, 0, 0};
+  for (int trial = 0; trial < 60000; ++trial) {
+    const double scale = trial % 3 == 0 ? 0.1 : trial % 3 == 1 ? 1e5 : 0x1p-100;
+    const double offset = trial % 5 == 0 ? 1e6 : 0.0;
+    double c[8];
+    for (double& x : c) {
+      x = trial % 2 != 0 ? offset + scale * small(rng) : offset + scale * u(rng) * std::ldexp(1.0, static_cast<int>(rng() % 40));
+    }
+    const double o_permanent = std::abs((c[0] - c[4]) * (c[3] - c[5])) + std::abs((c[1] - c[5]) * (c[2] - c[4]));
+    const double adx = c[0] - c[6], ady = c[1] - c[7], bdx = c[2] - c[6], bdy = c[3] - c[7], cdx = c[4] - c[6], cdy = c[5] - c[7];
+    const double c_permanent = (std::abs(bdx * cdy) + std::abs(cdx * bdy)) * (adx * adx + ady * ady) +
+                               (std::abs(cdx * ady) + std::abs(adx * cdy)) * (bdx * bdx + bdy * bdy) +
+                               (std::abs(adx * bdy) + std::abs(bdx * ady)) * (cdx * cdx + cdy * cdy);
+    expansion::Stage so{}, sc{};
+    const int o = expansion::orient(c[0], c[1], c[2], c[3], c[4], c[5], o_permanent, so);
+    const int i = expansion::in_circle(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c_permanent, sc);
+    const Point2 a{c[0], c[1]}, b{c[2], c[3]}, cc{c[4], c[5]}, d{c[6], c[7]};
+    mismatches += (o != cgal_orientation(a, b, cc) ? 1 : 0) + (i != cgal_in_circle(a, b, cc, d) ? 1 : 0);
+    ++by_stage[static_cast<int>(so)], ++by_stage[static_cast<int>(sc)];
+    calls += 2;
+  }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(calls, 120000u);
+  for (std::size_t n : by_stage) EXPECT_GT(n, 500u);  // every stage exercised
+}
+
+// A tiny, nearly collinear triple (differences ~2^-512: their products underflow) with a
+// far fourth point (lift ~2^400): Shewchuk's static bound alone, with only the permanent
+// checked against underflow, gave these three the wrong sign; the filter must now leave
+// them to the exact stages. Found by a seeded search against CGAL; a sweep of such
+// configurations follows.
+TEST(Delaunay2dPredicates, FilterIsSoundWhenProductsUnderflow) {
+  const double cases[3][8] = {
+      {-0x1.44e4b1080ae2ep+206, -0x1.e6250aaaca1a6p+205, 0x1.724e5c5d3148p-515, -0x1.0532c7c9386fbp-518, 0x0p+0, 0x0p+0,
+       -0x1.badc428e308e8p-512, 0x1.3860074888e32p-515},
+      {0x0p+0, 0x0p+0, -0x1.74d448ea12f8p-511, -0x1.564fff77d9fc5p-511, 0x1.5881f78d843ap+147, 0x1.e68b0e0abacfep+151,
+       -0x1.73e4c865bd4p-516, -0x1.5574197dc9b31p-516},
+      {-0x1.56e70ea9de1eap+231, 0x1.48c62b1d9e006p+232, 0x0p+0, 0x0p+0, -0x1.94952dd6e0835p-514, 0x1.4709fd9546117p-514,
+       0x1.df93db40ff5ecp-514, -0x1.83a8fbe86b868p-514}};
+  for (const auto& c : cases) {
+    const Point2 a{c[0], c[1]}, b{c[2], c[3]}, cc{c[4], c[5]}, d{c[6], c[7]};
+    EXPECT_EQ(in_circle(a, b, cc, d), cgal_in_circle(a, b, cc, d));
+  }
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t mismatches = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    const double s = std::ldexp(1.0, -static_cast<int>(500 + rng() % 80));
+    const double far = std::ldexp(1.0, static_cast<int>(rng() % 300));
+    const double k = u(rng);
+    Point2 p[4] = {{far * u(rng), far * u(rng)}, {s * u(rng), 0.0}, {s * u(rng), 0.0}, {0.0, 0.0}};
+    p[1].y = p[1].x * k;
+    p[2].y = p[2].x * k * (1.0 + u(rng) * std::ldexp(1.0, -static_cast<int>(rng() % 60)));
+    std::shuffle(p, p + 4, rng);
+    mismatches += in_circle(p[0], p[1], p[2], p[3]) != cgal_in_circle(p[0], p[1], p[2], p[3]) ? 1 : 0;
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+TEST(Delaunay2dPredicates, TriangulatedGridIsDecidedByTheExpansions) {
+  // The whole triangulation of an exact 200×150 grid: the filter fails on the cells'
+  // diagonals; no call reaches CGAL.
+  for (const auto& [h, offset] : std::vector<std::pair<double, double>>{{1.0, 0.0}, {0.01, 0.0}, {0.5, 1e6}}) {
+    std::vector<Point2> grid;
+    for (int j = 0; j < 150; ++j) {
+      for (int i = 0; i < 200; ++i) grid.push_back({offset + h * i, offset + h * j});
+    }
+    const std::vector<Point2> points = in_hilbert_order(grid);
+    const Triangulation2 t = triangulate(points.data(), points.size());
+    EXPECT_EQ(t.finite_triangles(), 2u * 199u * 149u) << "h " << h;
+    EXPECT_EQ(t.exact_fallbacks, t.counts.undecided_by_filter);
+    EXPECT_GT(t.counts.undecided_by_filter, 199u * 149u / 2) << "h " << h;  // at least half the cells
+    EXPECT_EQ(t.counts.stage_integer + t.counts.stage_b + t.counts.stage_exact + t.counts.cgal, t.counts.undecided_by_filter);
+    EXPECT_GT(t.counts.stage_integer, t.counts.undecided_by_filter / 3) << "h " << h;
+    EXPECT_EQ(t.counts.cgal, 0u) << "h " << h;
+  }
 }
 
 TEST(Delaunay2d, RandomPointsMatchCgal) {
