@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   const Timing build = best_of(repeats, [&] { bvh.emplace(mesh); });
   std::printf("%-44s %8.3f s CPU (%.3f s wall)\n", "BVH build (binned SAH, 1 thread)", build.cpu,
               build.wall);
-  const char* isa_names[] = {"plain C++", "SSE", "AVX2"};
+  const char* isa_names[] = {"plain C++", "SSE", "AVX2", "AVX-512"};
   std::printf("%-44s %s\n", "BVH box and leaf tests",
               isa_names[static_cast<int>(aimpath::raycast::detail::bvh_isa())]);
   std::printf("%-44s %8zu nodes, depth %d, %.1f MB BVH + %.1f MB mesh = %.1f MB\n",

@@ -1,8 +1,9 @@
 // BVH: a binned SAH build of a binary tree (one thread), collapsed into an 8-wide tree;
-// conservative float box tests of a node's eight children at once (AVX2 when the CPU has
-// it, chosen at run time, else two SSE halves, or plain C++; bvh_traverse.inc); each leaf
-// holds its triangles' vertices inline, tested with the double watertight test of
-// watertight.hpp (four at a time with AVX2, the same operations, so the same bits).
+// conservative float box tests of a node's eight children at once (AVX-512 or AVX2 when
+// the CPU has it, chosen at run time, else two SSE halves, or plain C++;
+// bvh_traverse.inc); each leaf holds its triangles' vertices inline, tested with the
+// double watertight test of watertight.hpp (four at a time with AVX2 / AVX-512, the same
+// operations, so the same bits).
 //
 // Layout (Bvh::Node, 256 bytes = four cache lines, 64-byte aligned, depth-first, root 0):
 //   bytes   0..191  float bounds[6][8]: lo x | lo y | lo z | hi x | hi y | hi z, each a row
@@ -490,6 +491,16 @@ namespace base {
 namespace avx2 {
 #include "bvh_traverse.inc"
 }  // namespace avx2
+#pragma GCC pop_options
+// AVX-512: the AVX2 code (256-bit vectors) with AIMPATH_BVH_AVX512 defined: mask compares,
+// and the leaf's corners loaded one by one instead of gathered (slow on this EPYC, Zen 4).
+#pragma GCC push_options
+#pragma GCC target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq")
+#define AIMPATH_BVH_AVX512 1
+namespace avx512 {
+#include "bvh_traverse.inc"
+}  // namespace avx512
+#undef AIMPATH_BVH_AVX512
 #undef AIMPATH_BVH_AVX2
 #pragma GCC pop_options
 #endif
@@ -503,13 +514,17 @@ bool isa_supported(detail::BvhIsa isa) {
 #if defined(AIMPATH_BVH_HAVE_AVX2)
     case detail::BvhIsa::kAvx2:  // FMA too: std::fma (exact_sign_difference) compiles to it
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case detail::BvhIsa::kAvx512:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+             __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
 #endif
     default: return false;
   }
 }
 
 detail::BvhIsa best_isa() {
-  for (const auto isa : {detail::BvhIsa::kAvx2, detail::BvhIsa::kSse})
+  for (const auto isa : {detail::BvhIsa::kAvx512, detail::BvhIsa::kAvx2, detail::BvhIsa::kSse})
     if (isa_supported(isa)) return isa;
   return detail::BvhIsa::kScalar;
 }
@@ -522,6 +537,8 @@ void traverse_isa(const Bvh::Node* nodes, const double* data, const WideRay& w, 
                   Leaf& leaf) {
   switch (g_isa.load(std::memory_order_relaxed)) {
 #if defined(AIMPATH_BVH_HAVE_AVX2)
+    case detail::BvhIsa::kAvx512:
+      return avx512::traverse_wide<kNonNegative, true>(nodes, data, w, t_max, leaf);
     case detail::BvhIsa::kAvx2:
       return avx2::traverse_wide<kNonNegative, true>(nodes, data, w, t_max, leaf);
 #endif
@@ -537,6 +554,8 @@ void nearest_isa(const Bvh::Node* nodes, const WideRay& w, const double* data,
                  const std::uint32_t* ids, const detail::PreparedRay& r, Nearest* best) {
   switch (g_isa.load(std::memory_order_relaxed)) {
 #if defined(AIMPATH_BVH_HAVE_AVX2)
+    case detail::BvhIsa::kAvx512:
+      return avx512::nearest_hit<kNonNegative, true>(nodes, w, data, ids, r, best);
     case detail::BvhIsa::kAvx2:
       return avx2::nearest_hit<kNonNegative, true>(nodes, w, data, ids, r, best);
 #endif

@@ -3,6 +3,8 @@
 // AIMPATH_BVH_AVX2 defined (one 8-lane box test). Private to src/raycast; needs BoxRay,
 // WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf, kStackSize,
 // kLeafGroupBytes, t_max_for_boxes from bvh.cpp.
+// A third time under target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq") with
+// AIMPATH_BVH_AVX512 defined too (mask compares, the leaf's corners without gathers).
 // (No #pragma once: included once per instruction set, each in its own namespace.)
 
 // maxps / minps of one lane: the second operand when either is NaN.
@@ -47,7 +49,11 @@ template <bool kNonNegative, bool kSimd>
     exit = _mm256_add_ps(exit, _mm256_mul_ps(slack, _mm256_and_ps(exit, abs_mask)));
   }
   _mm256_store_ps(entry_out, entry);
+#if defined(AIMPATH_BVH_AVX512)
+  return static_cast<unsigned>(_mm256_cmp_ps_mask(entry, exit, _CMP_LE_OQ));
+#else
   return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(entry, exit, _CMP_LE_OQ)));
+#endif
 #else
 #if defined(__SSE2__)
   if constexpr (kSimd) {
@@ -197,7 +203,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
 }
 
 // The nearest hit among a leaf's count triangles, into *best. With AVX2, four triangles
-// at once (gathered from the leaf's vertices): detail::intersect's very operations in the
+// at once (gathered from the leaf's vertices; with AVX-512 loaded one by one): detail::intersect's very operations in the
 // same order (-ffp-contract=off: no FMA), so the same bits; a triangle with a zero edge
 // function goes to intersect() itself (its exact fallback), those with mixed signs are
 // rejected as intersect() rejects them, the rest finish here (det, t, u, v as there).
@@ -212,18 +218,33 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
   const __m256d zero = _mm256_setzero_pd();
   for (std::uint32_t k0 = 0; k0 < count; k0 += 4) {
     const std::uint32_t n = std::min<std::uint32_t>(4, count - k0);
-    // The group's gather offsets, as stored (lanes past the leaf are 0: vertex 0).
+    // The group's corner offsets, as stored (lanes past the leaf are 0: vertex 0).
     const unsigned char* group = leaf.idx + kLeafGroupBytes * (k0 / 4);
+#if defined(AIMPATH_BVH_AVX512)
+    // Corner j of the four triangles loaded one by one (12 offsets, then 36 scalar
+    // loads): on this EPYC (Zen 4) faster than 9 gathers; the same values.
+    auto o = [&](int j, int l) {
+      std::uint16_t offset;
+      std::memcpy(&offset, group + 8 * j + 2 * l, 2);
+      return offset;
+    };
+    auto g = [&](int j, int axis) {
+      const double* p = v + axis;
+      return _mm256_set_pd(p[o(j, 3)], p[o(j, 2)], p[o(j, 1)], p[o(j, 0)]);
+    };
+    constexpr int v0 = 0, v1 = 1, v2 = 2;
+#else
     auto offsets = [&](int j) {
       return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(group + 8 * j)));
     };
-    const __m128i v0 = offsets(0), v1 = offsets(1), v2 = offsets(2);
     // The masked gather with a zero source (the plain one starts from an undefined
     // vector, which GCC 12 warns about).
     const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
     auto g = [&](__m128i vi, int axis) {
       return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), v + axis, vi, all, 8);
     };
+    const __m128i v0 = offsets(0), v1 = offsets(1), v2 = offsets(2);
+#endif
     const __m256d a_kz = _mm256_sub_pd(g(v0, r.kz), oz);
     const __m256d b_kz = _mm256_sub_pd(g(v1, r.kz), oz);
     const __m256d c_kz = _mm256_sub_pd(g(v2, r.kz), oz);

@@ -189,7 +189,7 @@ TEST(Bvh, EveryInstructionSetGivesTheSameHits) {
   });
   const Bvh soup_bvh(soup), field_bvh(field);
   int tested = 0;
-  for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2}) {
+  for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2, BvhIsa::kAvx512}) {
     if (!detail::force_bvh_isa(isa)) continue;  // not on this CPU or build
     SCOPED_TRACE("isa " + std::to_string(static_cast<int>(isa)));
     ++tested;
@@ -234,7 +234,7 @@ TEST(Bvh, LeavesOfSeveralCornerGroupsUnderEveryInstructionSet) {
           if (node.child[c] != Bvh::kEmpty) largest = std::max<int>(largest, node.count[c]);
       EXPECT_GT(largest, 4) << "leaf " << leaf_size;
     }
-    for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2}) {
+    for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2, BvhIsa::kAvx512}) {
       if (!detail::force_bvh_isa(isa)) continue;
       SCOPED_TRACE("leaf " + std::to_string(leaf_size) + " isa " +
                    std::to_string(static_cast<int>(isa)));
@@ -247,6 +247,75 @@ TEST(Bvh, LeavesOfSeveralCornerGroupsUnderEveryInstructionSet) {
   }
   detail::force_bvh_isa(detail::best_bvh_isa());
   EXPECT_GE(tested, 6);
+}
+
+// The AVX-512 path (chosen on CPUs that have it; its leaf test loads the corners one by
+// one instead of gathering them) forced against the plain C++ one, bit for bit: camera
+// rays from one point over a heightfield (the benchmark's setting), rays through every
+// grid vertex and along grid edges (ties between adjacent triangles), the t_min < 0 line
+// path, georeferenced coordinates, and leaves of up to 13 triangles (several corner
+// groups, more distinct vertices than one group reaches).
+TEST(Bvh, Avx512PathEqualsThePlainOneOnCameraAndGrazingRays) {
+  using detail::BvhIsa;
+  if (!detail::force_bvh_isa(BvhIsa::kAvx512)) GTEST_SKIP() << "no AVX-512 on this CPU or build";
+  EXPECT_EQ(detail::best_bvh_isa(), BvhIsa::kAvx512);  // the widest is chosen
+  for (const bool far_away : {false, true}) {
+    const Vec3 offset = far_away ? Vec3(512345.25, 6012345.5, -48.0) : Vec3(0.0, 0.0, 0.0);
+    TriangleMesh mesh = grid_mesh(40, 40, 0.25, [](int i, int j) {
+      return 0.25 * std::round(4.0 * std::sin(0.3 * i) * std::cos(0.2 * j));  // ties on edges
+    });
+    for (Vec3& p : mesh.vertices) p += offset;
+    std::vector<Ray> rays;
+    std::mt19937 rng(far_away ? 61 : 60);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const Vec3 camera = offset + Vec3(5.0, 4.0, 6.0);
+    for (int k = 0; k < 3000; ++k) {  // camera rays onto (and past) the field
+      Ray ray;
+      ray.origin = camera;
+      ray.direction = offset + Vec3(11.0 * unit(rng) - 0.5, 11.0 * unit(rng) - 0.5, 0.0) - camera;
+      rays.push_back(ray);
+    }
+    for (const Vec3& p : mesh.vertices) {  // through each vertex, and along an edge
+      Ray through;
+      through.origin = camera;
+      through.direction = p - camera;
+      rays.push_back(through);
+      Ray along;
+      along.origin = p + Vec3(-0.125, -0.125, 0.0);
+      along.direction = Vec3(1.0, 1.0, 0.0);  // the cells' diagonal, in the surface
+      rays.push_back(along);
+      Ray down;
+      down.origin = p + Vec3(0.0, 0.0, 1.0);
+      down.direction = Vec3(0.0, 0.0, -1.0);  // vertical, through the vertex
+      rays.push_back(down);
+    }
+    for (const int leaf_size : {4, 9, 13}) {
+      const Bvh bvh(mesh, BvhOptions{leaf_size, 12});
+      int hits = 0;
+      for (std::size_t k = 0; k < rays.size(); ++k) {
+        Ray line = rays[k];
+        line.t_min = -std::numeric_limits<double>::infinity();
+        for (const Ray& r : {rays[k], line}) {
+          ASSERT_TRUE(detail::force_bvh_isa(BvhIsa::kAvx512));
+          const auto got = bvh.first_hit(r);
+          const auto all = bvh.all_hits(r);
+          ASSERT_TRUE(detail::force_bvh_isa(BvhIsa::kScalar));
+          const auto reference = bvh.first_hit(r);
+          const auto all_reference = bvh.all_hits(r);
+          const std::string where = "leaf " + std::to_string(leaf_size) + " ray " +
+                                    std::to_string(k) + (far_away ? " far" : "");
+          expect_same(got, reference, where);
+          ASSERT_EQ(all.size(), all_reference.size()) << where;
+          for (std::size_t i = 0; i < all.size(); ++i) expect_same(all[i], all_reference[i], where);
+          hits += got.has_value();
+        }
+        if (HasFailure()) break;
+      }
+      EXPECT_GT(hits, static_cast<int>(rays.size()));  // over half of the 2 × rays hit
+      if (HasFailure()) break;
+    }
+  }
+  detail::force_bvh_isa(detail::best_bvh_isa());
 }
 
 TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
