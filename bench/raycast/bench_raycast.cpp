@@ -66,8 +66,20 @@ void report(const char* what, std::size_t n, const RunResult& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int n = argc > 1 ? std::atoi(argv[1]) : 708;
-  const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
+  // bench_raycast [GRID_SIDE [REPEATS [bvh]]]: integers in range, else usage and exit 2.
+  auto integer = [&](int i, int fallback, long lo) {
+    if (argc <= i) return fallback;
+    char* end = nullptr;
+    const long value = std::strtol(argv[i], &end, 10);
+    if (end == argv[i] || *end != '\0' || value < lo || value > 100000) {
+      std::fprintf(stderr, "bench_raycast: argument %d '%s': expected an integer in [%ld, 100000]\n"
+                           "usage: bench_raycast [GRID_SIDE (708) [REPEATS (3) [bvh]]]\n", i, argv[i], lo);
+      std::exit(2);
+    }
+    return static_cast<int>(value);
+  };
+  const int n = integer(1, 708, 2);
+  const int repeats = integer(2, 3, 1);
   const bool bvh_only = argc > 3 && std::string(argv[3]) == "bvh";
   const TriangleMesh mesh = seabed(n);
   const std::size_t mesh_bytes = mesh.vertices.capacity() * sizeof(Vec3) +
