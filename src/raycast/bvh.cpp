@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -83,8 +84,8 @@ struct BinNode {
 static_assert(sizeof(BinNode) == 32);
 static_assert(sizeof(Bvh::Node) == 256);
 
-using detail::round_down;
-using detail::round_up;
+using detail::round_down_branch_free;
+using detail::round_up_branch_free;
 
 // Boxes and primitive references use 4 float lanes so the compiler can grow them with
 // one SIMD min and max; lane 3 is padding (for PrimRef::hi it carries the face index,
@@ -155,11 +156,38 @@ struct Bin {
   }
 };
 
+#if defined(__SSE2__)
+// A box grown in registers (lanes 0..2; the same bits as Box::grow and Box::half_area).
+struct Grower {
+  __m128 lo = _mm_set1_ps(kInf);
+  __m128 hi = _mm_set1_ps(-kInf);
+  void grow(const float* plo, const float* phi) {
+    lo = _mm_min_ps(lo, _mm_load_ps(plo));
+    hi = _mm_max_ps(hi, _mm_load_ps(phi));
+  }
+  // dx·dy + dy·dz + dz·dx in Box::half_area's order; 0 for an empty box. Lane 3 (hi's
+  // is a face index, a denormal as a float, whose arithmetic would take a microcode
+  // assist) is zeroed first.
+  float half_area() const {
+    const __m128 mask = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
+    const __m128 d = _mm_sub_ps(_mm_and_ps(hi, mask), _mm_and_ps(lo, mask));
+    const __m128 p = _mm_mul_ps(d, _mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 0, 2, 1)));  // xy yz zx
+    const float sum = (_mm_cvtss_f32(p) + _mm_cvtss_f32(_mm_shuffle_ps(p, p, 1))) +
+                      _mm_cvtss_f32(_mm_shuffle_ps(p, p, 2));
+    return _mm_cvtss_f32(d) < 0.0f ? 0.0f : sum;
+  }
+};
+#else
+struct Grower : Box {
+  using Box::grow;
+};
+#endif
+
 class Builder {
  public:
   Builder(detail::HugeVector<PrimRef>& refs, detail::HugeVector<BinNode>& nodes,
           int max_leaf, int bins)
-      : refs_(refs), nodes_(nodes), max_leaf_(max_leaf), bins_(bins) {}
+      : refs_(refs), nodes_(nodes), max_leaf_(max_leaf), max_bins_(static_cast<std::uint32_t>(bins)) {}
 
   int build() {
     // About 0.6 binary nodes per triangle with leaves of up to 4 on meshes (the SAH costs
@@ -178,6 +206,37 @@ class Builder {
     Box box[2];         // bounds and centroid bounds of the two sides
     Box centroids[2];
   };
+
+  // How a node's primitives fall into bins: num_bins along each axis with scale[a] > 0
+  // (the widest centroid axis only above kOneAxisAbove primitives, where most of the
+  // build's time goes: a third of the work, and the SAH cost of the split barely
+  // changes). Small nodes get fewer bins: the per-node cost of the sweep then stays
+  // proportional to the primitives.
+  struct Grid {
+    int num_bins = 0;
+    float lo[3] = {0.0f, 0.0f, 0.0f};
+    float scale[3] = {0.0f, 0.0f, 0.0f};
+  };
+  // The best split of a sweep: left = bins <= bin of axis, at this SAH cost.
+  struct Choice {
+    float cost = kInf;
+    int axis = -1;
+    int bin = 0;
+  };
+
+  Grid make_grid(std::uint32_t n, const Box& centroids, int widest) const {
+    Grid g;
+    g.num_bins = static_cast<int>(std::clamp<std::uint32_t>(n, 2, max_bins_));
+    const bool one_axis = n > kOneAxisAbove;
+    for (int a = 0; a < 3; ++a) {
+      const float extent = centroids.hi[a] - centroids.lo[a];
+      g.lo[a] = centroids.lo[a];
+      g.scale[a] = extent > 0.0f && (!one_axis || a == widest)
+                       ? static_cast<float>(g.num_bins) * (1.0f - 1e-6f) / extent
+                       : 0.0f;
+    }
+    return g;
+  }
 
   void recurse(std::uint32_t begin, std::uint32_t end, const Box& box, const Box& centroids,
                int depth) {
@@ -215,28 +274,39 @@ class Builder {
       return;
     }
     if (depth >= kSahDepth) return median_split(begin, end, widest, s);
+    // A split costs at least the traversal (the sweep's cost is never negative), so a
+    // node of no more triangles than that is a leaf without binning.
+    if (n <= static_cast<std::uint32_t>(max_leaf_) &&
+        kTriangleCost * static_cast<float>(n) <= kTraversalCost)
+      return;
+    const Grid g = make_grid(n, centroids, widest);
+    split_binned(begin, end, box, g, widest, s);
+  }
 
-    // One pass bins the centroids along all three axes. Small nodes get fewer bins: the
-    // per-node cost of the sweep then stays proportional to the primitives.
-    const int num_bins = static_cast<int>(std::clamp<std::uint32_t>(n, 2, bins_));
-    auto& bins = bins_scratch_;
-    float scale[3] = {0.0f, 0.0f, 0.0f};
-    // Large nodes bin along the widest centroid axis only (a third of the work where
-    // most of the build's time goes; the SAH cost of the split barely changes there).
-    const bool one_axis = n > kOneAxisAbove;
-    for (int a = 0; a < 3; ++a) {
-      const float extent = centroids.hi[a] - centroids.lo[a];
-      scale[a] = extent > 0.0f && (!one_axis || a == widest)
-                     ? static_cast<float>(num_bins) * (1.0f - 1e-6f) / extent
-                     : 0.0f;
-      for (int b = 0; b < num_bins; ++b) bins[a][b] = Bin{};
-    }
-    if (one_axis) {
-      // Two sets of bins, even and odd primitives: neighbours (often in one bin) then
-      // do not wait on each other's bin update.
+  // Whether the node is better a leaf than split at the best cost found (or unsplittable).
+  bool leaf_is_better(std::uint32_t n, const Box& box, float best_cost) const {
+    const float area = box.half_area();
+    const float leaf_cost = kTriangleCost * static_cast<float>(n);
+    const float split_cost =
+        area > 0.0f ? kTraversalCost + kTriangleCost * best_cost / area : kInf;
+    return n <= static_cast<std::uint32_t>(max_leaf_) && leaf_cost <= split_cost;
+  }
+
+  // Bins the node (one axis: two sets of bins, even and odd primitives, so neighbours,
+  // often in one bin, do not wait on each other's bin update; three axes: one pass with
+  // SSE), sweeps each binned axis for the best SAH split, partitions by bin; the sides'
+  // bounds and centroid bounds come from the bins.
+  void split_binned(std::uint32_t begin, std::uint32_t end, const Box& box, const Grid& g,
+                    int widest, Split* s) {
+    const int num_bins = g.num_bins;
+    auto& bins = bin_scratch_;
+    for (int a = 0; a < 3; ++a)
+      if (g.scale[a] != 0.0f)
+        for (int b = 0; b < num_bins; ++b) bins[a][b] = Bin{};
+    if (end - begin > kOneAxisAbove) {
       const int a = widest;
-      const float c_lo = centroids.lo[a], c_scale = scale[a];
-      Bin (&odd)[64] = bins_scratch_odd_;
+      const float c_lo = g.lo[a], c_scale = g.scale[a];
+      Bin* odd = odd_scratch_;
       for (int b = 0; b < num_bins; ++b) odd[b] = Bin{};
       std::uint32_t i = begin;
       for (; i + 1 < end; i += 2) {
@@ -245,18 +315,14 @@ class Builder {
         bins[a][bin_of(p.centroid(a), c_lo, c_scale, num_bins)].add(p);
         odd[bin_of(q.centroid(a), c_lo, c_scale, num_bins)].add(q);
       }
-      if (i < end) {
-        const PrimRef& p = refs_[i];
-        bins[a][bin_of(p.centroid(a), c_lo, c_scale, num_bins)].add(p);
-      }
+      if (i < end) bins[a][bin_of(refs_[i].centroid(a), c_lo, c_scale, num_bins)].add(refs_[i]);
       for (int b = 0; b < num_bins; ++b) bins[a][b].add(odd[b]);
-    } else
+    } else {
 #if defined(__SSE2__)
-    {
       // Lane 3 of hi carries the face index: masked off before any arithmetic.
       const __m128 mask = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
-      const __m128 c_lo = _mm_set_ps(0.0f, centroids.lo[2], centroids.lo[1], centroids.lo[0]);
-      const __m128 c_scale = _mm_set_ps(0.0f, scale[2], scale[1], scale[0]);
+      const __m128 c_lo = _mm_set_ps(0.0f, g.lo[2], g.lo[1], g.lo[0]);
+      const __m128 c_scale = _mm_set_ps(0.0f, g.scale[2], g.scale[1], g.scale[0]);
       const __m128 last = _mm_set1_ps(static_cast<float>(num_bins - 1));
       alignas(16) std::int32_t k[4];
       for (std::uint32_t i = begin; i < end; ++i) {
@@ -273,73 +339,67 @@ class Builder {
           ++bin.count;
         }
       }
-    }
 #else
-    for (std::uint32_t i = begin; i < end; ++i) {
-      const PrimRef& p = refs_[i];
-      for (int a = 0; a < 3; ++a)
-        bins[a][bin_of(p.centroid(a), centroids.lo[a], scale[a], num_bins)].add(p);
-    }
+      for (std::uint32_t i = begin; i < end; ++i)
+        for (int a = 0; a < 3; ++a)
+          bins[a][bin_of(refs_[i].centroid(a), g.lo[a], g.scale[a], num_bins)].add(refs_[i]);
 #endif
+    }
 
-    float best_cost = kInf;
-    int best_axis = -1, best_bin = 0;
+    Choice best;
     float right_area[64];
     std::uint32_t right_count[64];
     for (int a = 0; a < 3; ++a) {
-      if (scale[a] == 0.0f) continue;
-      Box acc;
+      if (g.scale[a] == 0.0f) continue;
+      const Bin* row = bins[a];
+      Grower right;
       std::uint32_t count = 0;
       for (int b = num_bins - 1; b > 0; --b) {
-        acc.grow(bins[a][b].box);
-        count += bins[a][b].count;
-        right_area[b] = acc.half_area();
+        right.grow(row[b].box.lo, row[b].box.hi);
+        count += row[b].count;
+        right_area[b] = right.half_area();
         right_count[b] = count;
       }
-      acc = Box{};
+      Grower left;
       count = 0;
       for (int b = 0; b < num_bins - 1; ++b) {
-        acc.grow(bins[a][b].box);
-        count += bins[a][b].count;
+        left.grow(row[b].box.lo, row[b].box.hi);
+        count += row[b].count;
         if (count == 0 || right_count[b + 1] == 0) continue;
-        const float cost = acc.half_area() * static_cast<float>(count) +
+        const float cost = left.half_area() * static_cast<float>(count) +
                            right_area[b + 1] * static_cast<float>(right_count[b + 1]);
-        if (cost < best_cost) {
-          best_cost = cost;
-          best_axis = a;
-          best_bin = b;
-        }
+        if (cost < best.cost) best = {cost, a, b};
       }
     }
-    const float area = box.half_area();
-    const float leaf_cost = kTriangleCost * static_cast<float>(n);
-    const float split_cost =
-        area > 0.0f ? kTraversalCost + kTriangleCost * best_cost / area : kInf;
-    if (n <= static_cast<std::uint32_t>(max_leaf_) && leaf_cost <= split_cost) return;
-    if (best_axis < 0) return median_split(begin, end, widest, s);
+    if (leaf_is_better(end - begin, box, best.cost)) return;
+    if (best.axis < 0) return median_split(begin, end, widest, s);
 
-    // Partition by bin (the sides' bounds and centroid bounds come from the bins).
-    const int a = best_axis;
-    const float lo = centroids.lo[a];
+    const int a = best.axis;
+    const std::uint32_t mid = partition(begin, end, [&](const PrimRef& p) {
+      return bin_of(p.centroid(a), g.lo[a], g.scale[a], num_bins) <= best.bin;
+    });
+    if (mid == begin || mid == end) return median_split(begin, end, widest, s);
+    s->mid = mid;
+    for (int b = 0; b < num_bins; ++b) {
+      s->box[b <= best.bin ? 0 : 1].grow(bins[a][b].box);
+      s->centroids[b <= best.bin ? 0 : 1].grow(bins[a][b].centroids);
+    }
+  }
+
+  // Branch-free Lomuto partition of [begin, end) by left(primitive); returns the first of
+  // the right side. The side of a primitive is a coin toss to the branch
+  // predictor, so every element is swapped and the side only moves mid.
+  template <class Left>
+  std::uint32_t partition(std::uint32_t begin, std::uint32_t end, Left&& left) {
     std::uint32_t mid = begin;
-    // Branch-free Lomuto partition: the side of a primitive is a coin toss to the branch
-    // predictor, so every element is swapped and the side only moves mid.
     for (std::uint32_t i = begin; i < end; ++i) {
       const PrimRef p = refs_[i];
-      const bool left = bin_of(p.centroid(a), lo, scale[a], num_bins) <= best_bin;
+      const bool is_left = left(p);
       refs_[i] = refs_[mid];
       refs_[mid] = p;
-      mid += left ? 1u : 0u;
+      mid += is_left ? 1u : 0u;
     }
-    s->mid = mid;
-    if (s->mid == begin || s->mid == end) {
-      s->centroids[0] = s->centroids[1] = Box{};
-      return median_split(begin, end, widest, s);
-    }
-    for (int b = 0; b < num_bins; ++b) {
-      s->box[b <= best_bin ? 0 : 1].grow(bins[a][b].box);
-      s->centroids[b <= best_bin ? 0 : 1].grow(bins[a][b].centroids);
-    }
+    return mid;
   }
 
   void median_split(std::uint32_t begin, std::uint32_t end, int axis, Split* s) {
@@ -371,10 +431,10 @@ class Builder {
   detail::HugeVector<PrimRef>& refs_;
   detail::HugeVector<BinNode>& nodes_;
   int max_leaf_;
-  int bins_;
+  std::uint32_t max_bins_;  // BvhOptions::sah_bins
   int max_depth_ = 0;
-  Bin bins_scratch_[3][64];  // used by one split() at a time, before recursing
-  Bin bins_scratch_odd_[64];
+  Bin bin_scratch_[3][64];  // used by one split_binned() at a time, before recursing
+  Bin odd_scratch_[64];
 };
 
 using detail::BoxRay;
@@ -672,6 +732,35 @@ class Collapser {
   int max_depth_ = 0;
 };
 
+// The index of v among a leaf's first n distinct vertices, or n (not among them).
+std::uint32_t find_among(const std::uint32_t* local, std::uint32_t n, std::uint32_t v) {
+  std::uint32_t j = 0;
+  while (j < n && local[j] != v) ++j;
+  return j;
+}
+
+// Leaves of up to this many triangles have at most 15 distinct vertices: searched among 16
+// words at once, without a branch on the data.
+constexpr std::uint32_t kSmallLeaf = 5;
+
+// find_among for n <= 15, local[n..16) holding kNone or anything else that is not among
+// the first n (a match there is at n at the earliest, where v is new anyway).
+std::uint32_t find_among_16(const std::uint32_t* local, std::uint32_t n, std::uint32_t v) {
+#if defined(__SSE2__)
+  const __m128i x = _mm_set1_epi32(static_cast<int>(v));
+  const auto* p = reinterpret_cast<const __m128i*>(local);
+  const __m128i e01 = _mm_packs_epi32(_mm_cmpeq_epi32(_mm_loadu_si128(p), x),
+                                      _mm_cmpeq_epi32(_mm_loadu_si128(p + 1), x));
+  const __m128i e23 = _mm_packs_epi32(_mm_cmpeq_epi32(_mm_loadu_si128(p + 2), x),
+                                      _mm_cmpeq_epi32(_mm_loadu_si128(p + 3), x));
+  const auto mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(e01, e23)));
+  // no match: bit 16 gives 16 >= n
+  return std::min(static_cast<std::uint32_t>(std::countr_zero(mask | 0x10000u)), n);
+#else
+  return find_among(local, n, v);
+#endif
+}
+
 int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
   const int depth = Collapser(bin, wide).run();
   if (wide->capacity() - wide->size() > wide->size() / 8) wide->shrink_to_fit();
@@ -707,8 +796,8 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
     if (!detail::triangle_usable(p[0], p[1], p[2])) continue;
     PrimRef ref;
     for (int a = 0; a < 3; ++a) {
-      ref.lo[a] = round_down(std::min({p[0][a], p[1][a], p[2][a]}));
-      ref.hi[a] = round_up(std::max({p[0][a], p[1][a], p[2][a]}));
+      ref.lo[a] = round_down_branch_free(std::min({p[0][a], p[1][a], p[2][a]}));
+      ref.hi[a] = round_up_branch_free(std::max({p[0][a], p[1][a], p[2][a]}));
     }
     ref.lo[3] = 0.0f;
     ref.hi[3] = std::bit_cast<float>(static_cast<std::uint32_t>(f));
@@ -727,34 +816,38 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
 
   // Each leaf's data (layout at the top), in the order of the nodes; the nodes' leaf
   // children then point at it instead of at the first slot.
-  face_ids_.resize(refs.size());
-  for (std::size_t i = 0; i < refs.size(); ++i) face_ids_[i] = refs[i].id();
-  // One pass finds each leaf's distinct vertices (in the nodes' order), the next writes
-  // the leaves from what it found.
-  std::vector<std::uint16_t> corners;      // per corner, leaf by leaf: index into its vertices
-  std::vector<std::uint32_t> leaf_vertices;  // leaf by leaf: its distinct mesh vertices
-  std::vector<std::uint32_t> num_vertices_of_leaf;
-  corners.reserve(3 * refs.size());
-  leaf_vertices.reserve(refs.size() + refs.size() / 2);
-  std::size_t words = 0;
+  const std::size_t slots = refs.size();
+  face_ids_.resize(slots);
+  for (std::size_t i = 0; i < slots; ++i) face_ids_[i] = refs[i].id();
+  // One pass finds each leaf's distinct vertices (in the nodes' order) by a search among
+  // the leaf's own few, the next writes the leaves from what it found.
+  const auto corners = std::make_unique_for_overwrite<std::uint16_t[]>(3 * slots);  // by slot
+  // (16 words of slack: a small leaf's search reads and clears 16 at a time.)
+  const auto leaf_vertices = std::make_unique_for_overwrite<std::uint32_t[]>(3 * slots + 16);
+  std::vector<std::uint32_t> num_vertices_of_leaf;  // leaf by leaf (their vertices likewise)
+  num_vertices_of_leaf.reserve(slots);
+  std::size_t words = 0, num_leaf_vertices = 0;
   for (const Node& node : nodes_)
     for (int c = 0; c < kWidth; ++c) {
       if (node.count[c] == 0 || node.child[c] == kEmpty) continue;
-      const std::size_t start = leaf_vertices.size();
+      std::uint32_t* local = &leaf_vertices[num_leaf_vertices];
+      std::uint32_t nv = 0;
       // Leaves come roughly in slot order: the faces a few slots on, fetched early.
-      const std::size_t ahead = std::min<std::size_t>(node.child[c] + 16, refs.size() - 1);
+      const std::size_t ahead = std::min<std::size_t>(node.child[c] + 16, slots - 1);
       __builtin_prefetch(&mesh.faces[face_ids_[ahead]]);
       __builtin_prefetch(&mesh.faces[face_ids_[std::max<std::size_t>(ahead, 2) - 2]]);
+      const bool small = node.count[c] <= kSmallLeaf;
+      if (small) std::fill_n(local, 16, kNone);
       for (std::uint32_t i = node.child[c]; i < node.child[c] + node.count[c]; ++i)
-        for (const std::uint32_t v : mesh.faces[face_ids_[i]]) {
-          const auto it = std::find(leaf_vertices.begin() + static_cast<std::ptrdiff_t>(start),
-                                    leaf_vertices.end(), v);
-          corners.push_back(static_cast<std::uint16_t>(
-              it - leaf_vertices.begin() - static_cast<std::ptrdiff_t>(start)));
-          if (it == leaf_vertices.end()) leaf_vertices.push_back(v);
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t v = mesh.faces[face_ids_[i]][k];
+          const std::uint32_t j = small ? find_among_16(local, nv, v) : find_among(local, nv, v);
+          local[j] = v;
+          nv += j == nv ? 1u : 0u;
+          corners[3 * i + k] = static_cast<std::uint16_t>(j);  // < 3 · 255
         }
-      const std::size_t nv = leaf_vertices.size() - start;
-      num_vertices_of_leaf.push_back(static_cast<std::uint32_t>(nv));
+      num_leaf_vertices += nv;
+      num_vertices_of_leaf.push_back(nv);
       words += leaf_header_words(node.count[c]) + 3 * nv;
     }
   if (words >= kNone)
@@ -763,8 +856,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   leaf_data_.resize(words);
   leaf_of_face_.assign(mesh.faces.size(), kNone);
   std::size_t at = 0, leaf = 0;
-  const std::uint16_t* corner = corners.data();
-  const std::uint32_t* vertex = leaf_vertices.data();
+  const std::uint32_t* vertex = leaf_vertices.get();
   for (Node& node : nodes_)
     for (int c = 0; c < kWidth; ++c) {
       if (node.count[c] == 0 || node.child[c] == kEmpty) continue;
@@ -772,14 +864,14 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
       const std::size_t nv = num_vertices_of_leaf[leaf++];
       const std::size_t header = leaf_header_words(count);
       auto* bytes = reinterpret_cast<unsigned char*>(&leaf_data_[at]);
+      std::fill_n(&leaf_data_[at], header, 0.0);  // (resize left the words unwritten)
       std::memcpy(bytes, &first, 4);
       std::memcpy(bytes + 4, &count, 4);
       for (std::uint32_t k = 0; k < count; ++k)  // lanes past count and padding stay 0
         for (int j = 0; j < 3; ++j) {
-          const auto offset = static_cast<std::uint16_t>(3 * corner[3 * k + j]);
+          const auto offset = static_cast<std::uint16_t>(3 * corners[3 * (first + k) + j]);
           std::memcpy(bytes + 8 + kLeafGroupBytes * (k / 4) + 8 * j + 2 * (k % 4), &offset, 2);
         }
-      corner += 3 * count;
       double* v = &leaf_data_[at + header];
       for (std::size_t k = 0; k < nv; ++k)
         for (int a = 0; a < 3; ++a) v[3 * k + a] = mesh.vertices[vertex[k]][a];

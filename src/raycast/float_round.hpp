@@ -65,4 +65,23 @@ inline float round_up(double x) {
   return (static_cast<double>(f) < x && std::isfinite(f)) ? next_up(f) : f;
 }
 
+// round_up and round_down without branches, the same bits for every x (zeros, infinities,
+// NaN and beyond the float range too): the BVH's build rounds six values a triangle, each
+// way a coin toss to a branch predictor.
+inline float round_up_branch_free(double x) {
+  const float f = static_cast<float>(x);
+  const auto bits = std::bit_cast<std::uint32_t>(f);
+  // next_up(f)'s bits: the smallest subnormal from a zero, else one step away from or
+  // towards zero by the sign
+  const std::uint32_t up =
+      (bits & 0x7fffffffu) == 0 ? 1u : bits + 1u - ((bits >> 31) << 1);
+  const std::uint32_t step =
+      0u - static_cast<std::uint32_t>((static_cast<double>(f) < x) & std::isfinite(f));
+  return std::bit_cast<float>((up & step) | (bits & ~step));
+}
+
+// round_down(x) is -round_up(-x), bit for bit (the conversion rounds to nearest, the same
+// both ways).
+inline float round_down_branch_free(double x) { return -round_up_branch_free(-x); }
+
 }  // namespace aimpath::raycast::detail

@@ -1,6 +1,7 @@
 // The BVH against the brute-force reference (random soups, heightfields, georeferenced
 // coordinates), all_hits, the batch API, the hint, the tree's structure and bad input.
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -386,6 +387,40 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   EXPECT_EQ(bvh.num_triangles(), 3000u);
   EXPECT_LE(bvh.depth(), 81);
   EXPECT_GT(bvh.memory_bytes(), 3000u * 24u);
+}
+
+// The BVH's allocator leaves elements made without a value unwritten (the kernel has
+// zeroed fresh pages already), so every byte the build keeps must be written by it: a
+// build over heap blocks left dirty must equal, node for node and hit for hit, the first
+// build. The mesh is small, so its arrays come from the recycled heap, not fresh pages.
+TEST(Bvh, BuildDoesNotDependOnWhatItsMemoryHeld) {
+  const TriangleMesh mesh = random_soup(500, 10.0, 0.5, 11);
+  const Bvh first(mesh);
+  {
+    std::vector<std::vector<unsigned char>> junk;
+    for (std::size_t bytes = 256; bytes <= (std::size_t{1} << 17); bytes += bytes / 2)
+      junk.emplace_back(bytes, static_cast<unsigned char>(0xA5));
+  }
+  const Bvh second(mesh);
+  ASSERT_EQ(first.num_nodes(), second.num_nodes());
+  ASSERT_GT(first.num_nodes(), 1u);
+  for (std::size_t i = 0; i < first.num_nodes(); ++i) {
+    const Bvh::Node& a = first.nodes()[i];
+    const Bvh::Node& b = second.nodes()[i];
+    ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "node " << i;
+    for (int c = 0; c < Bvh::kWidth; ++c) {
+      if (a.count[c] == 0 || a.child[c] == Bvh::kEmpty) continue;
+      const auto fa = first.leaf_faces(a, c), fb = second.leaf_faces(b, c);
+      ASSERT_TRUE(std::equal(fa.begin(), fa.end(), fb.begin(), fb.end())) << "node " << i;
+    }
+  }
+  int hits = 0;
+  for (const Ray& ray : random_rays(mesh, 400, 12)) {
+    const std::optional<Hit> expected = first.first_hit(ray);
+    expect_same(second.first_hit(ray), expected, "second build");
+    hits += expected.has_value();
+  }
+  EXPECT_GT(hits, 100);
 }
 
 TEST(Bvh, AllHitsThroughAClosedCubeAreTwoFacesSorted) {

@@ -1,7 +1,7 @@
 // The float rounding of the BVH's boxes (src/raycast/float_round.hpp): the branch-free
 // step of a ray origin past itself against the next_up(round_up(x)) /
 // next_down(round_down(x)) it replaces, bit for bit (the sign of a zero too), and the
-// roundings themselves against std::nextafter.
+// roundings themselves against std::nextafter; their branch-free forms against them.
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -91,6 +91,24 @@ TEST(FloatRound, RoundingIsDirectedAndTight) {
       EXPECT_GT(static_cast<double>(std::nextafter(down, inf)), x) << x;
       EXPECT_EQ(next_down(down), std::nextafter(down, -inf)) << x;
     }
+    if (HasFailure()) return;
+  }
+}
+
+TEST(FloatRound, BranchFreeRoundingEqualsTheRounding) {
+  std::vector<double> xs = special_values();
+  const double dinf = std::numeric_limits<double>::infinity();
+  const double fmax = std::numeric_limits<float>::max();
+  for (const double x : {dinf, -dinf, std::nan(""), -std::nan(""), fmax, -fmax,
+                         std::nextafter(fmax, dinf), -std::nextafter(fmax, dinf), 1e300, -1e300})
+    xs.push_back(x);
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-160, 140);  // past the float range too
+  for (int k = 0; k < 200000; ++k) xs.push_back(std::ldexp(mantissa(rng), exponent(rng)));
+  for (const double x : xs) {
+    EXPECT_EQ(bits(round_up_branch_free(x)), bits(round_up(x))) << x;
+    EXPECT_EQ(bits(round_down_branch_free(x)), bits(round_down(x))) << x;
     if (HasFailure()) return;
   }
 }

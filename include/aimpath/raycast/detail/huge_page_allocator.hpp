@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "aimpath/core/huge_pages.hpp"
@@ -13,8 +15,9 @@
 namespace aimpath::raycast::detail {
 
 /// std::allocator, except that blocks of 2 MiB and more are 2 MiB aligned and, on Linux,
-/// advised to use transparent huge pages: building over a million triangles otherwise
-/// spends a quarter of its time in page faults.
+/// advised to use transparent huge pages (building over a million triangles otherwise
+/// spends a quarter of its time in page faults), and that elements made without a value
+/// are default-initialized (a trivial type is left unwritten, as by new T[n]).
 template <class T>
 struct HugePageAllocator {
   using value_type = T;
@@ -35,6 +38,17 @@ struct HugePageAllocator {
   void deallocate(T* p, std::size_t n) {
     if (n * sizeof(T) < kHuge) return std::allocator<T>{}.deallocate(p, n);
     std::free(p);
+  }
+  // resize() and emplace_back() without arguments default-initialize: a trivial T stays
+  // unwritten (the BVH writes every element before reading it), so a large array is not
+  // zeroed once more after the kernel zeroed its fresh pages.
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const { return true; }
