@@ -183,20 +183,39 @@ inline Options parse_options(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, -1);
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  const char* kUsage =
+      "usage: %s [--tasks raycast,mesh,plane] [--min-exp N] [--max-exp N] [--repeats N] "
+      "[--rays-side N] [--gp3-max-exp N] [--bpa-max-exp N]\n";
+  auto usage = [&](const std::string& why) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], why.c_str());
+    std::fprintf(stderr, kUsage, argv[0]);
+    std::exit(2);
+  };
+  // A whole number in [lo, hi], else a usage error naming the option.
+  auto number = [&](const std::string& k, const char* v, int lo, int hi) {
+    char* end = nullptr;
+    const long x = std::strtol(v, &end, 10);
+    if (end == v || *end != '\0' || x < lo || x > hi)
+      usage(k + ": expected a whole number in " + std::to_string(lo) + ".." + std::to_string(hi) +
+            ", found '" + v + "'");
+    return static_cast<int>(x);
+  };
+  for (int i = 1; i < argc; i += 2) {
     const std::string k = argv[i];
-    const char* v = argv[i + 1];
-    if (k == "--max-exp") o.max_exp = std::atoi(v);
-    else if (k == "--min-exp") o.min_exp = std::atoi(v);
-    else if (k == "--repeats") o.repeats = std::atoi(v);
-    else if (k == "--rays-side") o.rays_side = std::atoi(v);
-    else if (k == "--gp3-max-exp") o.gp3_max_exp = std::atoi(v);
-    else if (k == "--bpa-max-exp") o.bpa_max_exp = std::atoi(v);
-    else if (k == "--tasks") o.tasks = v;
-    else {
-      std::fprintf(stderr, "%s: unknown option %s\n", argv[0], k.c_str());
-      std::exit(2);
+    if (k == "--help" || k == "-h") {
+      std::printf(kUsage, argv[0]);
+      std::exit(0);
     }
+    if (i + 1 >= argc) usage(k + ": missing value");
+    const char* v = argv[i + 1];
+    if (k == "--max-exp") o.max_exp = number(k, v, 0, 8);
+    else if (k == "--min-exp") o.min_exp = number(k, v, 0, 8);
+    else if (k == "--repeats") o.repeats = number(k, v, 1, 1000);
+    else if (k == "--rays-side") o.rays_side = number(k, v, 1, 100000);
+    else if (k == "--gp3-max-exp") o.gp3_max_exp = number(k, v, 0, 8);
+    else if (k == "--bpa-max-exp") o.bpa_max_exp = number(k, v, 0, 8);
+    else if (k == "--tasks") o.tasks = v;
+    else usage("unknown option " + k);
   }
   return o;
 }
