@@ -66,28 +66,29 @@ BENCHMARK(BM_OrganizedMesh)->ArgName("loops")->Arg(0)->Arg(1)->Unit(benchmark::k
 
 // One ping, a fresh result each time: its output memory is new to the process each time
 // malloc has given it back to the OS (page faults, see docs/performance.md).
-void BM_OrganizedMeshFresh(benchmark::State& state) {
-  const PointCloud cloud = range_image(256, 512);
+// A fresh mesher call per iteration (its result's arrays allocated anew), reporting the
+// triangles made and the points given.
+template <class Mesher>
+void time_fresh(benchmark::State& state, const PointCloud& cloud, Mesher mesher) {
   std::size_t triangles = 0;
   for (auto _ : state) {
-    const auto result = aimpath::surface::mesh_organized(cloud);
-    triangles = result.stats.triangles;
-    benchmark::DoNotOptimize(result.mesh.faces.data());
-  }
-  state.counters["triangles"] = static_cast<double>(triangles);
-}
-BENCHMARK(BM_OrganizedMeshFresh)->Unit(benchmark::kMillisecond);
-
-void BM_DelaunayMesh(benchmark::State& state) {
-  const PointCloud cloud = unorganized(static_cast<std::size_t>(state.range(0)));
-  std::size_t triangles = 0;
-  for (auto _ : state) {
-    const auto result = aimpath::surface::mesh_delaunay(cloud);
+    const auto result = mesher(cloud);
     triangles = result.stats.triangles;
     benchmark::DoNotOptimize(result.mesh.faces.data());
   }
   state.counters["points"] = static_cast<double>(cloud.size());
   state.counters["triangles"] = static_cast<double>(triangles);
+}
+
+void BM_OrganizedMeshFresh(benchmark::State& state) {
+  time_fresh(state, range_image(256, 512), [](const PointCloud& c) { return aimpath::surface::mesh_organized(c); });
+}
+BENCHMARK(BM_OrganizedMeshFresh)->Unit(benchmark::kMillisecond);
+
+const auto delaunay = [](const PointCloud& c) { return aimpath::surface::mesh_delaunay(c); };
+
+void BM_DelaunayMesh(benchmark::State& state) {
+  time_fresh(state, unorganized(static_cast<std::size_t>(state.range(0))), delaunay);
 }
 BENCHMARK(BM_DelaunayMesh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -125,20 +126,33 @@ void BM_HilbertOrder(benchmark::State& state) {
 }
 BENCHMARK(BM_HilbertOrder)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+void BM_BrioOrder(benchmark::State& state) {
+  const auto xy = plane_points(unorganized(static_cast<std::size_t>(state.range(0))));
+  for (auto _ : state) {
+    const auto order = aimpath::surface::detail::brio_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+    benchmark::DoNotOptimize(order.data());
+  }
+}
+BENCHMARK(BM_BrioOrder)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Arg brio: 1 the mesher's insertion order (brio_order: rounds, each in Hilbert order),
+// 0 plain Hilbert order (the mesher's order before BRIO).
 void BM_Delaunay2dOnly(benchmark::State& state) {
   const auto xy = plane_points(unorganized(static_cast<std::size_t>(state.range(0))));
-  const auto order = aimpath::surface::detail::hilbert_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+  auto by_index = [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); };
+  const auto order = state.range(1) != 0 ? aimpath::surface::detail::brio_order(xy.size(), by_index)
+                                         : aimpath::surface::detail::hilbert_order(xy.size(), by_index);
   std::vector<aimpath::surface::detail::Point2> sorted;
   for (std::uint32_t i : order) sorted.push_back(xy[i]);
   std::size_t fallbacks = 0;
   for (auto _ : state) {
     const auto t = aimpath::surface::detail::triangulate(sorted.data(), sorted.size());
-    fallbacks = t.exact_fallbacks;
+    fallbacks = t.counts.undecided_by_filter;
     benchmark::DoNotOptimize(t.triangles.data());
   }
   state.counters["exact_fallbacks"] = static_cast<double>(fallbacks);
 }
-BENCHMARK(BM_Delaunay2dOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Delaunay2dOnly)->ArgNames({"n", "brio"})->Args({1000000, 1})->Args({1000000, 0})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // An exact grid (gridded bathymetry, DEM exports, quantized sensors): side × side points
 // x = i·h, y = j·h over the same 10 m square as unorganized(), no jitter, shuffled. With
@@ -163,7 +177,7 @@ PointCloud grid(std::size_t side, bool binary_spacing) {
 
 void BM_Delaunay2dGrid(benchmark::State& state) {
   const auto xy = plane_points(grid(1000, state.range(0) != 0));
-  const auto order = aimpath::surface::detail::hilbert_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
+  const auto order = aimpath::surface::detail::brio_order(xy.size(), [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); });
   std::vector<aimpath::surface::detail::Point2> sorted;
   for (std::uint32_t i : order) sorted.push_back(xy[i]);
   aimpath::surface::detail::PredicateCounts counts;
@@ -182,14 +196,7 @@ void BM_Delaunay2dGrid(benchmark::State& state) {
 BENCHMARK(BM_Delaunay2dGrid)->ArgName("binary_h")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_DelaunayMeshGrid(benchmark::State& state) {
-  const PointCloud cloud = grid(1000, state.range(0) != 0);
-  std::size_t triangles = 0;
-  for (auto _ : state) {
-    const auto result = aimpath::surface::mesh_delaunay(cloud);
-    triangles = result.stats.triangles;
-    benchmark::DoNotOptimize(result.mesh.faces.data());
-  }
-  state.counters["triangles"] = static_cast<double>(triangles);
+  time_fresh(state, grid(1000, state.range(0) != 0), delaunay);
 }
 BENCHMARK(BM_DelaunayMeshGrid)->ArgName("binary_h")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 

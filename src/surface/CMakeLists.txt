@@ -11,3 +11,7 @@ aimpath_module(surface
     mesher.cpp
   DEPS aimpath::cloud
   PRIVATE_DEPS CGAL::CGAL nanoflann::nanoflann)
+# The triangulator's float filters (exact_predicates.hpp) carry error bounds derived for
+# products and sums each rounded once: no contraction into FMAs (only AIMPATH_NATIVE builds
+# could contract; the default x86-64 target has no FMA).
+set_source_files_properties(delaunay2d.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,6 +1,7 @@
 // Private: an incremental 2D Delaunay triangulation on flat arrays (the 2.5D mesher's
-// core). Points are inserted in the order given (the mesher passes them in Hilbert order,
-// so each is located by a short walk from the triangle of the one before), each splits
+// core). Points are inserted in the order given (the mesher passes them in BRIO order,
+// hilbert_order.hpp: sparse rounds first, each round in Hilbert order, so each is
+// located by a short walk from the triangle of the one before), each splits
 // the triangle (or the edge, or the ghost triangle outside the hull) it falls in, and
 // Lawson flips restore the Delaunay property. The hull is closed by an infinite vertex
 // and ghost triangles (as in CGAL and Shewchuk's Triangle): no finite super-triangle,
@@ -65,10 +66,8 @@ struct Triangulation2 {
   std::vector<std::uint32_t> vertex_triangle;
   /// Number of distinct vertices.
   std::size_t vertices = 0;
-  /// Predicate calls the float filter could not decide (diagnostics: how often the exact
-  /// fallback ran).
-  std::size_t exact_fallbacks = 0;
-  /// How those were decided (counts.undecided_by_filter == exact_fallbacks).
+  /// Predicate calls the float filter could not decide (counts.undecided_by_filter: how
+  /// often the exact stages ran) and which stage decided them (diagnostics).
   PredicateCounts counts;
 
   bool empty() const { return triangles.empty(); }

@@ -42,9 +42,12 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   const Mat3 R_PV = Eigen::Quaterniond::FromTwoVectors(up_V, Vec3::UnitZ()).toRotationMatrix();
   const bool identity = up_V == Vec3::UnitZ();
 
-  // The finite points, inserted in Hilbert order. CGAL's range insertion sorts too, but
-  // through an index array into the points (a cache miss per comparison); a radix sort on
-  // the curve index is several times faster.
+  // The finite points, inserted in BRIO order (hilbert_order.hpp: rounds of a sample
+  // by a hash of the coordinates, each in Hilbert order; as CGAL's spatial sort, whose
+  // sparse first rounds save the flips a plain Hilbert order's frontier costs, ~30 % of
+  // the triangulation at 10^6). CGAL's range insertion sorts too, but through an index
+  // array into the points (a cache miss per comparison); a radix sort on the curve index
+  // is several times faster.
   // The big arrays get transparent huge pages (core/huge_pages.hpp): on a VM a first
   // touched 4 KiB page costs ~10 µs, which would be a third of the time at 10^6 points.
   std::vector<std::uint32_t> finite;
@@ -62,7 +65,7 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     throw InputError("delaunay meshing: more than " + std::to_string(detail::kMaxTriangulationPoints) + " finite points");
   }
   auto to_P = [&](std::uint32_t i) -> Vec3 { return identity ? cloud.points[i] : Vec3(R_PV * cloud.points[i]); };
-  std::vector<std::uint32_t> order = detail::hilbert_order(n_finite, [&](std::size_t k) {
+  std::vector<std::uint32_t> order = detail::brio_order(n_finite, [&](std::size_t k) {
     const Vec3 p_P = to_P(finite[k]);
     return std::pair(p_P.x(), p_P.y());
   });
@@ -91,7 +94,8 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
 
   // Each point is located from the triangle of the one inserted before (delaunay2d.hpp:
   // exact predicates, flat arrays). Of points with the same projection the last one
-  // inserted is kept: the sort is stable, so the last in the cloud.
+  // inserted is kept: such points share a round and a key and the sort is stable, so
+  // that is the last in the cloud.
   const detail::Triangulation2 dt = detail::triangulate(xy.data(), n_finite);
   if (dt.empty()) {
     throw ProcessingError("delaunay meshing: all " + std::to_string(n_finite) +
@@ -142,7 +146,20 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   out_index.assign(n_finite, -1);
   std::vector<std::uint8_t> kept;  // by triangle: 1 where it is an output face (0 for ghosts)
   reserve_huge(kept, triangles.size());
-  for (const detail::Triangle2& tri : triangles) {
+  // The triangles' vertices are read in triangle order, which jumps where a triangle was
+  // created by an early (sparse) round of the insertion order: their points are
+  // prefetched kFacePrefetch triangles ahead (a hint only; ghosts' infinite vertex skipped).
+  constexpr std::size_t kFacePrefetch = 32;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    if (t + kFacePrefetch < triangles.size()) {
+      for (const std::uint32_t v : triangles[t + kFacePrefetch].v) {
+        if (v == detail::kInfiniteVertex) continue;
+        __builtin_prefetch(&xy[v]);
+        __builtin_prefetch(&sorted_z[v]);
+        __builtin_prefetch(&out_index[v]);
+      }
+    }
+    const detail::Triangle2& tri = triangles[t];
     kept.push_back(0);
     if (detail::Triangulation2::is_ghost(tri)) continue;
     const Vec3 a = point_P(tri.v[0]), b = point_P(tri.v[1]), c = point_P(tri.v[2]);

@@ -496,7 +496,6 @@ TEST(Delaunay2dPredicates, TriangulatedGridIsDecidedByTheExpansions) {
     const std::vector<Point2> points = in_hilbert_order(grid);
     const Triangulation2 t = triangulate(points.data(), points.size());
     EXPECT_EQ(t.finite_triangles(), 2u * 199u * 149u) << "h " << h;
-    EXPECT_EQ(t.exact_fallbacks, t.counts.undecided_by_filter);
     EXPECT_GT(t.counts.undecided_by_filter, 199u * 149u / 2) << "h " << h;  // at least half the cells
     EXPECT_EQ(t.counts.stage_integer + t.counts.stage_b + t.counts.stage_exact + t.counts.cgal, t.counts.undecided_by_filter);
     EXPECT_GT(t.counts.stage_integer, t.counts.undecided_by_filter / 3) << "h " << h;
@@ -525,6 +524,59 @@ TEST(Delaunay2d, HilbertOrderedPointsMatchCgal) {
   const Triangulation2 t = triangulate(points.data(), points.size());
   expect_valid(t, points);
   EXPECT_EQ(finite_triples(t), cgal_triples(points));
+}
+
+TEST(Delaunay2d, BrioOrderedPointsMatchCgal) {
+  // The mesher's insertion order since round 2 (hilbert_order.hpp: brio_order, three
+  // rounds at this size), over more triangles than one growth chunk of the triangle array
+  // (2·60000 > several × 2^15), with copies of some points (the last copy holds the vertex).
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::vector<Point2> points;
+  for (int j = 0; j < 240; ++j) {
+    for (int i = 0; i < 250; ++i) points.push_back({0.01 * (i + jitter(rng)), 0.01 * (j + jitter(rng))});
+  }
+  ASSERT_EQ(brio_last_round(points.size()), 2u);
+  const std::vector<Point2> unique = points;
+  for (std::uint32_t i = 0; i < 500; ++i) points.push_back(points[(i * 7919u) % unique.size()]);
+  const std::vector<std::uint32_t> order =
+      brio_order(points.size(), [&](std::size_t i) { return std::pair(points[i].x, points[i].y); });
+  std::vector<Point2> sorted;
+  std::vector<std::uint32_t> source;  // input index by place
+  for (std::uint32_t i : order) sorted.push_back(points[i]), source.push_back(i);
+  const Triangulation2 t = triangulate(sorted.data(), sorted.size());
+  expect_valid(t, sorted);
+  // Each point's vertex is held by the place of its last copy in the input order.
+  std::map<std::pair<double, double>, std::uint32_t> last;
+  for (std::uint32_t i = 0; i < points.size(); ++i) last[{points[i].x, points[i].y}] = i;
+  for (std::uint32_t k = 0; k < sorted.size(); ++k) {
+    ASSERT_EQ(source[t.vertex_of[k]], last.at({sorted[k].x, sorted[k].y})) << "place " << k;
+  }
+  // The triangles, named by the holders' first copies, are CGAL's on the unique points.
+  std::set<Triple> mapped;
+  for (const Triangle2& tri : t.triangles) {
+    if (Triangulation2::is_ghost(tri)) continue;
+    Triple s = tri.v;
+    for (std::uint32_t& v : s) v = source[v] >= unique.size() ? (source[v] - static_cast<std::uint32_t>(unique.size())) * 7919u % static_cast<std::uint32_t>(unique.size()) : source[v];
+    mapped.insert(sorted_triple(s));
+  }
+  EXPECT_EQ(mapped, cgal_triples(unique));
+}
+
+TEST(Delaunay2d, HighDegreeVertexGrowsTheFlipStack) {
+  // 400 points on a circle (rounded: nearly cocircular, in convex position), then its
+  // centre: inside every circumcircle, so its insertion flips until it sees all 400 (far
+  // more than the flip stack's initial 64 entries).
+  constexpr int kRim = 400;
+  std::vector<Point2> points;
+  for (int i = 0; i < kRim; ++i) points.push_back({std::cos(2 * M_PI * i / kRim), std::sin(2 * M_PI * i / kRim)});
+  points.push_back({0.0, 0.0});
+  const Triangulation2 t = triangulate(points.data(), points.size());
+  expect_valid(t, points);
+  expect_empty_circles(t, points);
+  std::size_t degree = 0;
+  for_each_incident(t, kRim, [&](std::uint32_t, int) { ++degree; });
+  EXPECT_EQ(degree, static_cast<std::size_t>(kRim));
 }
 
 TEST(Delaunay2d, FarFromTheOriginMatchesCgal) {
