@@ -739,27 +739,55 @@ std::uint32_t find_among(const std::uint32_t* local, std::uint32_t n, std::uint3
   return j;
 }
 
-// Leaves of up to this many triangles have at most 15 distinct vertices: searched among 16
-// words at once, without a branch on the data.
+// Leaves of up to this many triangles have at most 15 distinct vertices: a VertexSet16.
 constexpr std::uint32_t kSmallLeaf = 5;
 
-// find_among for n <= 15, local[n..16) holding kNone or anything else that is not among
-// the first n (a match there is at n at the earliest, where v is new anyway).
-std::uint32_t find_among_16(const std::uint32_t* local, std::uint32_t n, std::uint32_t v) {
+// Up to 16 distinct vertex indices held in registers (SSE2: four of four lanes), searched
+// all at once without a branch on the data, and grown in registers too (a vector load
+// of words just stored one by one would wait on each store).
+class VertexSet16 {
+ public:
+  // The index of v, added at the end when it is new.
+  std::uint32_t find_or_add(std::uint32_t v) {
 #if defined(__SSE2__)
-  const __m128i x = _mm_set1_epi32(static_cast<int>(v));
-  const auto* p = reinterpret_cast<const __m128i*>(local);
-  const __m128i e01 = _mm_packs_epi32(_mm_cmpeq_epi32(_mm_loadu_si128(p), x),
-                                      _mm_cmpeq_epi32(_mm_loadu_si128(p + 1), x));
-  const __m128i e23 = _mm_packs_epi32(_mm_cmpeq_epi32(_mm_loadu_si128(p + 2), x),
-                                      _mm_cmpeq_epi32(_mm_loadu_si128(p + 3), x));
-  const auto mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(e01, e23)));
-  // no match: bit 16 gives 16 >= n
-  return std::min(static_cast<std::uint32_t>(std::countr_zero(mask | 0x10000u)), n);
+    const __m128i x = _mm_set1_epi32(static_cast<int>(v));
+    const __m128i e01 = _mm_packs_epi32(_mm_cmpeq_epi32(w_[0], x), _mm_cmpeq_epi32(w_[1], x));
+    const __m128i e23 = _mm_packs_epi32(_mm_cmpeq_epi32(w_[2], x), _mm_cmpeq_epi32(w_[3], x));
+    const auto mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(e01, e23)));
+    // A match at or past n (an unused lane equal to v) is new too; none: bit 16.
+    const std::uint32_t j = std::min(static_cast<std::uint32_t>(std::countr_zero(mask | 0x10000u)), n_);
+    // Lane j takes v when it is new (j == n), no lane (16) otherwise.
+    const __m128i at = _mm_set1_epi32(static_cast<int>(j == n_ ? n_ : 16u));
+    for (int q = 0; q < 4; ++q) {
+      const __m128i lane = _mm_set_epi32(4 * q + 3, 4 * q + 2, 4 * q + 1, 4 * q);
+      const __m128i put = _mm_cmpeq_epi32(lane, at);
+      w_[q] = _mm_or_si128(_mm_and_si128(put, x), _mm_andnot_si128(put, w_[q]));
+    }
 #else
-  return find_among(local, n, v);
+    std::uint32_t j = find_among(w_, n_, v);
+    w_[j] = v;
 #endif
-}
+    n_ += j == n_ ? 1u : 0u;
+    return j;
+  }
+  std::uint32_t size() const { return n_; }
+  // Writes the 16 words (the first size() are the vertices) to out.
+  void store(std::uint32_t* out) const {
+#if defined(__SSE2__)
+    for (int q = 0; q < 4; ++q) _mm_storeu_si128(reinterpret_cast<__m128i*>(out) + q, w_[q]);
+#else
+    std::copy(w_, w_ + 16, out);
+#endif
+  }
+
+ private:
+#if defined(__SSE2__)
+  __m128i w_[4] = {_mm_set1_epi32(-1), _mm_set1_epi32(-1), _mm_set1_epi32(-1), _mm_set1_epi32(-1)};
+#else
+  std::uint32_t w_[16] = {};
+#endif
+  std::uint32_t n_ = 0;
+};
 
 int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
   const int depth = Collapser(bin, wide).run();
@@ -822,7 +850,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   // One pass finds each leaf's distinct vertices (in the nodes' order) by a search among
   // the leaf's own few, the next writes the leaves from what it found.
   const auto corners = std::make_unique_for_overwrite<std::uint16_t[]>(3 * slots);  // by slot
-  // (16 words of slack: a small leaf's search reads and clears 16 at a time.)
+  // (16 words of slack: a small leaf's vertices are stored 16 at a time.)
   const auto leaf_vertices = std::make_unique_for_overwrite<std::uint32_t[]>(3 * slots + 16);
   std::vector<std::uint32_t> num_vertices_of_leaf;  // leaf by leaf (their vertices likewise)
   num_vertices_of_leaf.reserve(slots);
@@ -836,16 +864,24 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
       const std::size_t ahead = std::min<std::size_t>(node.child[c] + 16, slots - 1);
       __builtin_prefetch(&mesh.faces[face_ids_[ahead]]);
       __builtin_prefetch(&mesh.faces[face_ids_[std::max<std::size_t>(ahead, 2) - 2]]);
-      const bool small = node.count[c] <= kSmallLeaf;
-      if (small) std::fill_n(local, 16, kNone);
-      for (std::uint32_t i = node.child[c]; i < node.child[c] + node.count[c]; ++i)
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t v = mesh.faces[face_ids_[i]][k];
-          const std::uint32_t j = small ? find_among_16(local, nv, v) : find_among(local, nv, v);
-          local[j] = v;
-          nv += j == nv ? 1u : 0u;
-          corners[3 * i + k] = static_cast<std::uint16_t>(j);  // < 3 · 255
-        }
+      const std::uint32_t first = node.child[c], end = first + node.count[c];
+      if (node.count[c] <= kSmallLeaf) {
+        VertexSet16 set;
+        for (std::uint32_t i = first; i < end; ++i)
+          for (int k = 0; k < 3; ++k)
+            corners[3 * i + k] = static_cast<std::uint16_t>(set.find_or_add(mesh.faces[face_ids_[i]][k]));
+        set.store(local);
+        nv = set.size();
+      } else {
+        for (std::uint32_t i = first; i < end; ++i)
+          for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = mesh.faces[face_ids_[i]][k];
+            const std::uint32_t j = find_among(local, nv, v);
+            local[j] = v;
+            nv += j == nv ? 1u : 0u;
+            corners[3 * i + k] = static_cast<std::uint16_t>(j);  // < 3 · 255
+          }
+      }
       num_leaf_vertices += nv;
       num_vertices_of_leaf.push_back(nv);
       words += leaf_header_words(node.count[c]) + 3 * nv;

@@ -1,11 +1,15 @@
 // Huge-page advice is advice only: it keeps the memory's contents, accepts any range
-// (unaligned, smaller than a huge page, empty), and reserve_huge reserves what it says.
+// (unaligned, smaller than a huge page, empty), and reserve_huge reserves what it says;
+// map_huge gives 2 MiB-aligned, zeroed, writable blocks of every size asked, several at
+// once apart from each other, and unmap_huge takes them back.
 #include "aimpath/core/huge_pages.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 namespace aimpath {
@@ -32,6 +36,30 @@ TEST(HugePages, ReserveHugeReservesAndKeepsElements) {
   v.resize(1 << 20, 4.0);
   EXPECT_EQ(v[3], 4.0);
   EXPECT_EQ(v.back(), 4.0);
+}
+
+TEST(HugePages, MappedBlocksAreAlignedZeroedAndDisjoint) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t sizes[] = {1, 4096, kHuge - 1, kHuge, kHuge + 1, 5 * kHuge + 12345};
+  std::vector<std::pair<unsigned char*, std::size_t>> blocks;
+  for (const std::size_t bytes : sizes) {
+    auto* p = static_cast<unsigned char*>(map_huge(bytes));
+    ASSERT_NE(p, nullptr) << bytes;
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % kHuge, 0u) << bytes;
+    for (std::size_t i = 0; i < bytes; i += 997) ASSERT_EQ(p[i], 0) << bytes << " at " << i;
+    EXPECT_EQ(p[bytes - 1], 0) << bytes;
+    blocks.emplace_back(p, bytes);
+  }
+  // Each block is filled with its own value: none overlaps another.
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    std::fill_n(blocks[k].first, blocks[k].second, static_cast<unsigned char>(k + 1));
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    const auto [p, bytes] = blocks[k];
+    for (std::size_t i = 0; i < bytes; i += 991) ASSERT_EQ(p[i], k + 1) << bytes << " at " << i;
+    EXPECT_EQ(p[bytes - 1], k + 1) << bytes;
+  }
+  for (const auto& [p, bytes] : blocks) unmap_huge(p, bytes);
+  unmap_huge(nullptr, 0);  // like free(nullptr)
 }
 
 }  // namespace

@@ -14,6 +14,14 @@ namespace aimpath {
 /// empty). Advice only: it never fails and never changes the memory's contents.
 void advise_huge_pages(void* p, std::size_t bytes);
 
+/// A block of at least `bytes` (> 0), 2 MiB-aligned and advised as above, mapped from the
+/// kernel directly (Linux mmap; elsewhere aligned_alloc): fresh zeroed pages, whatever
+/// state the malloc arena is in (a fork's copy-on-write pages, a heap that grows over
+/// repeated builds, mallopt settings). nullptr when there is no memory. Free it with
+/// unmap_huge(p, bytes), the same bytes.
+void* map_huge(std::size_t bytes);
+void unmap_huge(void* p, std::size_t bytes);
+
 /// Below this a vector gets no advice (it cannot hold a whole aligned huge page).
 inline constexpr std::size_t kHugePageAdviceMin = std::size_t{2} << 20;
 

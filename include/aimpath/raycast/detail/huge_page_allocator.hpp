@@ -14,10 +14,12 @@
 
 namespace aimpath::raycast::detail {
 
-/// std::allocator, except that blocks of 2 MiB and more are 2 MiB aligned and, on Linux,
-/// advised to use transparent huge pages (building over a million triangles otherwise
-/// spends a quarter of its time in page faults), and that elements made without a value
-/// are default-initialized (a trivial type is left unwritten, as by new T[n]).
+/// std::allocator, except that blocks of 2 MiB and more are mapped from the kernel
+/// directly, 2 MiB aligned and, on Linux, advised to use transparent huge pages
+/// (core/huge_pages.hpp map_huge: building over a million triangles otherwise spends a
+/// quarter of its time in page faults, and a build's cost does not depend on the malloc
+/// arena's state), and that elements made without a value are default-initialized (a
+/// trivial type is left unwritten, as by new T[n]).
 template <class T>
 struct HugePageAllocator {
   using value_type = T;
@@ -28,16 +30,16 @@ struct HugePageAllocator {
   HugePageAllocator(const HugePageAllocator<U>&) {}
 
   T* allocate(std::size_t n) {
+    if (n > std::size_t(-1) / sizeof(T)) throw std::bad_alloc();
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHuge) return std::allocator<T>{}.allocate(n);
-    void* p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+    void* p = aimpath::map_huge(bytes);
     if (p == nullptr) throw std::bad_alloc();
-    aimpath::advise_huge_pages(p, bytes);
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) {
     if (n * sizeof(T) < kHuge) return std::allocator<T>{}.deallocate(p, n);
-    std::free(p);
+    aimpath::unmap_huge(p, n * sizeof(T));
   }
   // resize() and emplace_back() without arguments default-initialize: a trivial T stays
   // unwritten (the BVH writes every element before reading it), so a large array is not
