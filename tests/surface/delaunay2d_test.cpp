@@ -527,7 +527,7 @@ TEST(Delaunay2d, HilbertOrderedPointsMatchCgal) {
 }
 
 TEST(Delaunay2d, BrioOrderedPointsMatchCgal) {
-  // The mesher's insertion order since round 2 (hilbert_order.hpp: brio_order, three
+  // The mesher's insertion order (hilbert_order.hpp: brio_order, three
   // rounds at this size), over more triangles than one growth chunk of the triangle array
   // (2·60000 > several × 2^15), with copies of some points (the last copy holds the vertex).
   std::mt19937 rng(13);
