@@ -11,7 +11,7 @@ namespace aimpath {
 
 void advise_huge_pages(void* p, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  constexpr std::uintptr_t kHuge = kHugePageBytes;
   const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
   const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
@@ -22,7 +22,7 @@ void advise_huge_pages(void* p, std::size_t bytes) {
 }
 
 namespace {
-constexpr std::size_t kHugeBytes = std::size_t{2} << 20;
+constexpr std::size_t kHugeBytes = kHugePageBytes;
 std::size_t whole_huge_pages(std::size_t bytes) { return (bytes + kHugeBytes - 1) / kHugeBytes * kHugeBytes; }
 }  // namespace
 

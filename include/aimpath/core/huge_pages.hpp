@@ -22,8 +22,11 @@ void advise_huge_pages(void* p, std::size_t bytes);
 void* map_huge(std::size_t bytes);
 void unmap_huge(void* p, std::size_t bytes);
 
+/// The size of a transparent huge page (x86-64 Linux).
+inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+
 /// Below this a vector gets no advice (it cannot hold a whole aligned huge page).
-inline constexpr std::size_t kHugePageAdviceMin = std::size_t{2} << 20;
+inline constexpr std::size_t kHugePageAdviceMin = kHugePageBytes;
 
 /// v.reserve(n), then advise_huge_pages on v's buffer when it is at least
 /// kHugePageAdviceMin bytes. Call it before the new elements are first written.

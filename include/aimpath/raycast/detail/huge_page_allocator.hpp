@@ -23,7 +23,7 @@ namespace aimpath::raycast::detail {
 template <class T>
 struct HugePageAllocator {
   using value_type = T;
-  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+  static constexpr std::size_t kHuge = aimpath::kHugePageBytes;
 
   HugePageAllocator() = default;
   template <class U>
