@@ -84,8 +84,8 @@ struct BinNode {
 static_assert(sizeof(BinNode) == 32);
 static_assert(sizeof(Bvh::Node) == 256);
 
-using detail::round_down_branch_free;
-using detail::round_up_branch_free;
+using detail::round_down;
+using detail::round_up;
 
 // Boxes and primitive references use 4 float lanes so the compiler can grow them with
 // one SIMD min and max; lane 3 is padding (for PrimRef::hi it carries the face index,
@@ -824,8 +824,8 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
     if (!detail::triangle_usable(p[0], p[1], p[2])) continue;
     PrimRef ref;
     for (int a = 0; a < 3; ++a) {
-      ref.lo[a] = round_down_branch_free(std::min({p[0][a], p[1][a], p[2][a]}));
-      ref.hi[a] = round_up_branch_free(std::max({p[0][a], p[1][a], p[2][a]}));
+      ref.lo[a] = round_down(std::min({p[0][a], p[1][a], p[2][a]}));
+      ref.hi[a] = round_up(std::max({p[0][a], p[1][a], p[2][a]}));
     }
     ref.lo[3] = 0.0f;
     ref.hi[3] = std::bit_cast<float>(static_cast<std::uint32_t>(f));

@@ -116,7 +116,9 @@ template <bool kNonNegative, bool kSimd>
   for (int line = 0; line < 3; ++line) __builtin_prefetch(p + 64 * line);
 }
 
-// Depth-first traversal, nearest child first; leaf(first, count) may lower *t_max.
+// Depth-first traversal, nearest child first; leaf(first, count) may lower *t_max, and the
+// boxes' bound is rounded from it again after every leaf (without a branch on whether it
+// changed: a nearer hit is a coin toss, and a mispredict here stalls the next box test).
 // leaf_data: where leaf references point (Bvh::leaf_data_), for prefetching only.
 template <bool kNonNegative, bool kSimd, class Leaf>
 void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRay& w,
@@ -139,9 +141,8 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
           continue;
         }
         // A leaf: tested at once (its entry is within t_max_f: the box test said so).
-        const double before = *t_max;
         leaf(node.child[c], node.count[c]);
-        if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+        t_max_f = t_max_for_boxes(*t_max, kNonNegative);
       } else if (const unsigned rest = mask & (mask - 1); (rest & (rest - 1)) == 0) {
         // Two children (most of the rest): the farther onto the stack, the nearer straight
         // on (an inner node) or tested at once (a leaf).
@@ -157,9 +158,8 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
           current = node.child[near];
           continue;
         }
-        const double before = *t_max;
         leaf(node.child[near], node.count[near]);
-        if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+        t_max_f = t_max_for_boxes(*t_max, kNonNegative);
       } else {
         // The hit children onto the stack sorted by entry, nearest on top (insertion
         // sort of <= 8 in place on the stack); their nodes (first line) and leaves
@@ -195,9 +195,8 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
         current = e.ref;
         break;
       }
-      const double before = *t_max;
       leaf(e.ref, e.count);
-      if (*t_max != before) t_max_f = t_max_for_boxes(*t_max, kNonNegative);
+      t_max_f = t_max_for_boxes(*t_max, kNonNegative);
     }
   }
 }

@@ -52,27 +52,14 @@ inline float step_down_past(double x) {
   return from_key<false>(key_plus(float_key(f), static_cast<double>(f) > x ? 0u - 2u : 0u - 1u));
 }
 
-// double -> float rounded down / up (±inf beyond the float range). (Branch-free versions
-// in the manner of step_up_past took more instructions, for no gain: the branches are
-// predicted.)
-inline float round_down(double x) {
-  const float f = static_cast<float>(x);
-  return (static_cast<double>(f) > x && std::isfinite(f)) ? next_down(f) : f;
-}
-
+// double -> float rounded up / down (±inf beyond the float range), without branches: the
+// BVH's build rounds six values a triangle, and a ray's traversal its t_max at each
+// nearer hit, each way a coin toss to a branch predictor. round_up keeps f, the nearest
+// float, unless f < x (and f finite), when it takes next_up(f)'s bits: the smallest
+// subnormal from a zero, else one step away from or towards zero by the sign.
 inline float round_up(double x) {
   const float f = static_cast<float>(x);
-  return (static_cast<double>(f) < x && std::isfinite(f)) ? next_up(f) : f;
-}
-
-// round_up and round_down without branches, the same bits for every x (zeros, infinities,
-// NaN and beyond the float range too): the BVH's build rounds six values a triangle, each
-// way a coin toss to a branch predictor.
-inline float round_up_branch_free(double x) {
-  const float f = static_cast<float>(x);
   const auto bits = std::bit_cast<std::uint32_t>(f);
-  // next_up(f)'s bits: the smallest subnormal from a zero, else one step away from or
-  // towards zero by the sign
   const std::uint32_t up =
       (bits & 0x7fffffffu) == 0 ? 1u : bits + 1u - ((bits >> 31) << 1);
   const std::uint32_t step =
@@ -82,6 +69,6 @@ inline float round_up_branch_free(double x) {
 
 // round_down(x) is -round_up(-x), bit for bit (the conversion rounds to nearest, the same
 // both ways).
-inline float round_down_branch_free(double x) { return -round_up_branch_free(-x); }
+inline float round_down(double x) { return -round_up(-x); }
 
 }  // namespace aimpath::raycast::detail

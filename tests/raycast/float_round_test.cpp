@@ -1,7 +1,7 @@
 // The float rounding of the BVH's boxes (src/raycast/float_round.hpp): the branch-free
 // step of a ray origin past itself against the next_up(round_up(x)) /
 // next_down(round_down(x)) it replaces, bit for bit (the sign of a zero too), and the
-// roundings themselves against std::nextafter; their branch-free forms against them.
+// roundings themselves against std::nextafter, and bit for bit against their definition.
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -95,7 +95,24 @@ TEST(FloatRound, RoundingIsDirectedAndTight) {
   }
 }
 
-TEST(FloatRound, BranchFreeRoundingEqualsTheRounding) {
+// The roundings as defined (the nearest float, one std::nextafter step outwards when it
+// is on the wrong side of x and finite), with branches: round_up and round_down compute
+// them without, and must give the same bits for every double.
+float round_up_by_definition(double x) {
+  const float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x && std::isfinite(f))
+    return std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+float round_down_by_definition(double x) {
+  const float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x && std::isfinite(f))
+    return std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+TEST(FloatRound, RoundingEqualsItsDefinitionBitForBit) {
   std::vector<double> xs = special_values();
   const double dinf = std::numeric_limits<double>::infinity();
   const double fmax = std::numeric_limits<float>::max();
@@ -107,8 +124,8 @@ TEST(FloatRound, BranchFreeRoundingEqualsTheRounding) {
   std::uniform_int_distribution<int> exponent(-160, 140);  // past the float range too
   for (int k = 0; k < 200000; ++k) xs.push_back(std::ldexp(mantissa(rng), exponent(rng)));
   for (const double x : xs) {
-    EXPECT_EQ(bits(round_up_branch_free(x)), bits(round_up(x))) << x;
-    EXPECT_EQ(bits(round_down_branch_free(x)), bits(round_down(x))) << x;
+    EXPECT_EQ(bits(round_up(x)), bits(round_up_by_definition(x))) << x;
+    EXPECT_EQ(bits(round_down(x)), bits(round_down_by_definition(x))) << x;
     if (HasFailure()) return;
   }
 }
