@@ -149,9 +149,12 @@ struct BoxRay {
 #endif
 }
 
+// The bound of the box test for a ray's t_max (in [t_min, inf] or NaN-free; >= 0 when
+// non_negative), rounded up, and for a line widened by the slack as the entries are.
 inline float t_max_for_boxes(double t_max, bool non_negative) {
+  if (non_negative) return round_up_non_negative(t_max);
   const float t = round_up(t_max);
-  return non_negative ? t : t + kBoxSlack * std::abs(t);
+  return t + kBoxSlack * std::abs(t);
 }
 
 }  // namespace aimpath::raycast::detail

@@ -443,24 +443,37 @@ using detail::make_box_ray;
 using detail::t_max_for_boxes;
 
 // The ray's box data with the near/far plane rows of a Node chosen by the direction signs.
-struct WideRay {
-  BoxRay r;
-  int near_row[3];  // row of Node::bounds holding the near plane of axis a
-  int far_row[3];
-  std::ptrdiff_t near_bytes[3];  // the same rows as byte offsets into Node::bounds
+// The rows of Node::bounds that hold the near and the far plane of each axis, as byte
+// offsets into bounds, for a ray whose direction has the signs (bit a: axis a negative).
+struct BoundsRows {
+  std::ptrdiff_t near_bytes[3];
   std::ptrdiff_t far_bytes[3];
 };
 
+constexpr std::array<BoundsRows, 8> bounds_rows_by_signs() {
+  constexpr std::ptrdiff_t kRowBytes = sizeof(Bvh::Node::bounds[0]);
+  std::array<BoundsRows, 8> rows{};
+  for (unsigned signs = 0; signs < 8; ++signs)
+    for (int a = 0; a < 3; ++a) {
+      const int negative = static_cast<int>(signs >> a) & 1;
+      rows[signs].near_bytes[a] = kRowBytes * (a + 3 * negative);
+      rows[signs].far_bytes[a] = kRowBytes * (a + 3 - 3 * negative);
+    }
+  return rows;
+}
+constexpr std::array<BoundsRows, 8> kBoundsRows = bounds_rows_by_signs();
+
+struct WideRay {
+  BoxRay r;
+  BoundsRows rows;
+  // The row (0..5) of Node::bounds that the byte offset b points at.
+  static int row(std::ptrdiff_t b) { return static_cast<int>(b / sizeof(Bvh::Node::bounds[0])); }
+};
+
+// (The rows from a table: computed axis by axis they were an eighth of the set-up.)
 [[gnu::always_inline]] inline void make_wide_ray(const detail::PreparedRay& r, WideRay* w) {
   make_box_ray(r, &w->r);
-  constexpr int kRowBytes = sizeof(Bvh::Node::bounds[0]);
-  for (int a = 0; a < 3; ++a) {
-    const int negative = static_cast<int>(w->r.signs >> a) & 1;  // signbit(r.dir[a])
-    w->near_row[a] = a + 3 * negative;
-    w->far_row[a] = a + 3 - 3 * negative;
-    w->near_bytes[a] = kRowBytes * w->near_row[a];
-    w->far_bytes[a] = kRowBytes * w->far_row[a];
-  }
+  w->rows = kBoundsRows[w->r.signs];
 }
 
 // A leaf's data in Bvh::leaf_data_ (8-byte words; the node's child[c] is the offset of

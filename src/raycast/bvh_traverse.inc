@@ -34,12 +34,12 @@ template <bool kNonNegative, bool kSimd>
     return _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(row), _mm256_set1_ps(org)),
                          _mm256_set1_ps(inv));
   };
-  const __m256 n0 = plane(w.near_bytes[0], r.org_near[0], r.inv_near[0]);
-  const __m256 n1 = plane(w.near_bytes[1], r.org_near[1], r.inv_near[1]);
-  const __m256 n2 = plane(w.near_bytes[2], r.org_near[2], r.inv_near[2]);
-  const __m256 f0 = plane(w.far_bytes[0], r.org_far[0], r.inv_far[0]);
-  const __m256 f1 = plane(w.far_bytes[1], r.org_far[1], r.inv_far[1]);
-  const __m256 f2 = plane(w.far_bytes[2], r.org_far[2], r.inv_far[2]);
+  const __m256 n0 = plane(w.rows.near_bytes[0], r.org_near[0], r.inv_near[0]);
+  const __m256 n1 = plane(w.rows.near_bytes[1], r.org_near[1], r.inv_near[1]);
+  const __m256 n2 = plane(w.rows.near_bytes[2], r.org_near[2], r.inv_near[2]);
+  const __m256 f0 = plane(w.rows.far_bytes[0], r.org_far[0], r.inv_far[0]);
+  const __m256 f1 = plane(w.rows.far_bytes[1], r.org_far[1], r.inv_far[1]);
+  const __m256 f2 = plane(w.rows.far_bytes[2], r.org_far[2], r.inv_far[2]);
   __m256 entry = _mm256_max_ps(_mm256_max_ps(n0, n1), _mm256_max_ps(n2, _mm256_set1_ps(r.t_min)));
   __m256 exit = _mm256_min_ps(_mm256_min_ps(f0, f1), _mm256_min_ps(f2, _mm256_set1_ps(t_max_f)));
   if constexpr (!kNonNegative) {
@@ -65,12 +65,12 @@ template <bool kNonNegative, bool kSimd>
         const float* row = reinterpret_cast<const float*>(bounds + row_bytes) + o;
         return _mm_mul_ps(_mm_sub_ps(_mm_load_ps(row), _mm_set1_ps(org)), _mm_set1_ps(inv));
       };
-      const __m128 n0 = plane(w.near_bytes[0], r.org_near[0], r.inv_near[0]);
-      const __m128 n1 = plane(w.near_bytes[1], r.org_near[1], r.inv_near[1]);
-      const __m128 n2 = plane(w.near_bytes[2], r.org_near[2], r.inv_near[2]);
-      const __m128 f0 = plane(w.far_bytes[0], r.org_far[0], r.inv_far[0]);
-      const __m128 f1 = plane(w.far_bytes[1], r.org_far[1], r.inv_far[1]);
-      const __m128 f2 = plane(w.far_bytes[2], r.org_far[2], r.inv_far[2]);
+      const __m128 n0 = plane(w.rows.near_bytes[0], r.org_near[0], r.inv_near[0]);
+      const __m128 n1 = plane(w.rows.near_bytes[1], r.org_near[1], r.inv_near[1]);
+      const __m128 n2 = plane(w.rows.near_bytes[2], r.org_near[2], r.inv_near[2]);
+      const __m128 f0 = plane(w.rows.far_bytes[0], r.org_far[0], r.inv_far[0]);
+      const __m128 f1 = plane(w.rows.far_bytes[1], r.org_far[1], r.inv_far[1]);
+      const __m128 f2 = plane(w.rows.far_bytes[2], r.org_far[2], r.inv_far[2]);
       __m128 entry = _mm_max_ps(_mm_max_ps(n0, n1), _mm_max_ps(n2, _mm_set1_ps(r.t_min)));
       __m128 exit = _mm_min_ps(_mm_min_ps(f0, f1), _mm_min_ps(f2, _mm_set1_ps(t_max_f)));
       if constexpr (!kNonNegative) {
@@ -86,13 +86,18 @@ template <bool kNonNegative, bool kSimd>
   }
 #endif
   unsigned mask = 0;
+  int near_row[3], far_row[3];
+  for (int a = 0; a < 3; ++a) {
+    near_row[a] = WideRay::row(w.rows.near_bytes[a]);
+    far_row[a] = WideRay::row(w.rows.far_bytes[a]);
+  }
   for (int c = 0; c < Bvh::kWidth; ++c) {
-    const float n0 = (node.bounds[w.near_row[0]][c] - r.org_near[0]) * r.inv_near[0];
-    const float n1 = (node.bounds[w.near_row[1]][c] - r.org_near[1]) * r.inv_near[1];
-    const float n2 = (node.bounds[w.near_row[2]][c] - r.org_near[2]) * r.inv_near[2];
-    const float f0 = (node.bounds[w.far_row[0]][c] - r.org_far[0]) * r.inv_far[0];
-    const float f1 = (node.bounds[w.far_row[1]][c] - r.org_far[1]) * r.inv_far[1];
-    const float f2 = (node.bounds[w.far_row[2]][c] - r.org_far[2]) * r.inv_far[2];
+    const float n0 = (node.bounds[near_row[0]][c] - r.org_near[0]) * r.inv_near[0];
+    const float n1 = (node.bounds[near_row[1]][c] - r.org_near[1]) * r.inv_near[1];
+    const float n2 = (node.bounds[near_row[2]][c] - r.org_near[2]) * r.inv_near[2];
+    const float f0 = (node.bounds[far_row[0]][c] - r.org_far[0]) * r.inv_far[0];
+    const float f1 = (node.bounds[far_row[1]][c] - r.org_far[1]) * r.inv_far[1];
+    const float f2 = (node.bounds[far_row[2]][c] - r.org_far[2]) * r.inv_far[2];
     float entry = maxps(maxps(n0, n1), maxps(n2, r.t_min));
     float exit = minps(minps(f0, f1), minps(f2, t_max_f));
     if constexpr (!kNonNegative) {

@@ -67,6 +67,15 @@ inline float round_up(double x) {
   return std::bit_cast<float>((up & step) | (bits & ~step));
 }
 
+// round_up(x) for x >= +0 or NaN (a ray's t_max in the traversal): the bits of the
+// nearest float, one more when it is below x (from +0 that is the smallest subnormal, from
+// the largest float +inf, which is never below x; NaN compares false).
+inline float round_up_non_negative(double x) {
+  const float f = static_cast<float>(x);
+  return std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) +
+                              static_cast<std::uint32_t>(static_cast<double>(f) < x));
+}
+
 // round_down(x) is -round_up(-x), bit for bit (the conversion rounds to nearest, the same
 // both ways).
 inline float round_down(double x) { return -round_up(-x); }

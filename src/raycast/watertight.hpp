@@ -10,6 +10,10 @@
 #include <limits>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "aimpath/raycast/ray.hpp"
 
 namespace aimpath::raycast::detail {
@@ -17,14 +21,15 @@ namespace aimpath::raycast::detail {
 /// A ray made ready for the test: the direction scaled by a power of two so that its
 /// largest component is in [0.5, 1) (exact, and no overflow in the shear constants),
 /// t_min/t_max in the scaled units, and the shear of WBW §3 (kz = dominant axis).
+/// Filled only by prepare_ray (no default values: nine stores a ray that it overwrites).
 struct PreparedRay {
   double org[3];
   double dir[3];
-  int t_exponent = 0;  // t_ray = ldexp(t_scaled, -t_exponent)
-  double t_min = 0.0;
-  double t_max = 0.0;
-  int kx = 0, ky = 1, kz = 2;
-  double sx = 0.0, sy = 0.0, sz = 0.0;
+  int t_exponent;  // t_ray = ldexp(t_scaled, -t_exponent)
+  double t_min;
+  double t_max;
+  int kx, ky, kz;
+  double sx, sy, sz;
 };
 
 /// Coordinates beyond this are outside what the float boxes of the BVH can bound; such
@@ -91,19 +96,48 @@ inline double pow2(int k) {
 /// prepare_ray_reference, without its libm calls when the largest direction component is
 /// a normal double below 2^1023: frexp is then the exponent field, and ldexp by e is a
 /// multiplication by 2^e, which (like ldexp) is exact or, for a subnormal or overflowing
-/// result, correctly rounded. Else the reference.
+/// result, correctly rounded. Else the reference. With SSE2 the checks of
+/// largest_direction_component are compares of the six coordinates at once, not six
+/// branches (a ray's set-up is about a seventh of a camera ray's time; the checks were 43
+/// of its ~340 instructions).
 [[gnu::always_inline]] inline bool prepare_ray(const Ray& ray, PreparedRay* out) {
+#if defined(__SSE2__)
+  const __m128d d01 = _mm_loadu_pd(ray.direction.data()), d2 = _mm_load_sd(&ray.direction[2]);
+  const __m128d o01 = _mm_loadu_pd(ray.origin.data()), o2 = _mm_load_sd(&ray.origin[2]);
+  const __m128d sign = _mm_set1_pd(-0.0);
+  const __m128d a01 = _mm_andnot_pd(sign, d01), a2 = _mm_andnot_pd(sign, d2);
+  // |d| <= DBL_MAX (finite) and |o| <= kMaxCoordinate; NaN compares false (upper lanes of
+  // d2, o2 are 0 and pass)
+  const __m128d dmax = _mm_set1_pd(std::numeric_limits<double>::max());
+  const __m128d omax = _mm_set1_pd(kMaxCoordinate);
+  const __m128d ok = _mm_and_pd(
+      _mm_and_pd(_mm_cmple_pd(a01, dmax), _mm_cmple_pd(a2, dmax)),
+      _mm_and_pd(_mm_cmple_pd(_mm_andnot_pd(sign, o01), omax),
+                 _mm_cmple_pd(_mm_andnot_pd(sign, o2), omax)));
+  if (_mm_movemask_pd(ok) != 3) return false;
+  const double max_abs =
+      _mm_cvtsd_f64(_mm_max_sd(_mm_max_sd(a01, _mm_unpackhi_pd(a01, a01)), a2));
+#else
   const double max_abs = largest_direction_component(ray);
+#endif
   if (!(max_abs > 0.0)) return false;
   if (!(ray.t_min <= ray.t_max)) return false;
   const int field = static_cast<int>(std::bit_cast<std::uint64_t>(max_abs) >> 52) & 0x7ff;
   const int e = field - 1022;  // max_abs = f * 2^e, f in [0.5, 1)
   if (field == 0 || e > 1023) return prepare_ray_reference(ray, out);
   const double down = pow2(-e), up = pow2(e);
+#if defined(__SSE2__)
+  _mm_storeu_pd(out->org, o01);
+  _mm_store_sd(&out->org[2], o2);
+  const __m128d scale = _mm_set1_pd(down);
+  _mm_storeu_pd(out->dir, _mm_mul_pd(d01, scale));
+  _mm_store_sd(&out->dir[2], _mm_mul_sd(d2, scale));
+#else
   for (int a = 0; a < 3; ++a) {
     out->org[a] = ray.origin[a];
     out->dir[a] = ray.direction[a] * down;
   }
+#endif
   out->t_exponent = e;
   out->t_min = ray.t_min * up;
   out->t_max = ray.t_max * up;

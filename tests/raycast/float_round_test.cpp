@@ -130,5 +130,24 @@ TEST(FloatRound, RoundingEqualsItsDefinitionBitForBit) {
   }
 }
 
+TEST(FloatRound, NonNegativeRoundingEqualsRoundUp) {
+  std::vector<double> xs;
+  for (const double x : special_values())
+    if (!std::signbit(x)) xs.push_back(x);
+  const double dinf = std::numeric_limits<double>::infinity();
+  const double fmax = std::numeric_limits<float>::max();
+  for (const double x : {dinf, fmax, std::nextafter(fmax, dinf), std::nextafter(fmax, 0.0),
+                         1e300, -0.0})
+    xs.push_back(x);
+  std::mt19937_64 rng(18);
+  std::uniform_real_distribution<double> mantissa(0.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-160, 140);
+  for (int k = 0; k < 200000; ++k) xs.push_back(std::ldexp(mantissa(rng), exponent(rng)));
+  for (const double x : xs) {
+    EXPECT_EQ(bits(round_up_non_negative(x)), bits(round_up(x))) << x;
+    if (HasFailure()) return;
+  }
+}
+
 }  // namespace
 }  // namespace aimpath::raycast::detail
