@@ -902,7 +902,10 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   if (words >= kNone)
     throw InputError("mesh: " + std::to_string(mesh.faces.size()) +
                      " faces: too large for the BVH's 32-bit leaf offsets");
-  leaf_data_.resize(words);
+  // One word past the last leaf, zero: the AVX-512 leaf test loads a vertex as four
+  // doubles (x, y, z and whatever follows).
+  leaf_data_.resize(words + 1);
+  leaf_data_[words] = 0.0;
   leaf_of_face_.assign(mesh.faces.size(), kNone);
   std::size_t at = 0, leaf = 0;
   const std::uint32_t* vertex = leaf_vertices.get();

@@ -4,7 +4,8 @@
 // WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf, kStackSize,
 // kLeafGroupBytes, t_max_for_boxes from bvh.cpp.
 // A third time under target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq") with
-// AIMPATH_BVH_AVX512 defined too (mask compares, the leaf's corners without gathers).
+// AIMPATH_BVH_AVX512 defined too (mask compares, the leaf's corners by permutes, without
+// gathers).
 // (No #pragma once: included once per instruction set, each in its own namespace.)
 
 // maxps / minps of one lane: the second operand when either is NaN.
@@ -207,8 +208,9 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
 }
 
 // The nearest hit among a leaf's count triangles, into *best. With AVX2, four triangles
-// at once (gathered from the leaf's vertices; with AVX-512 loaded one by one): detail::intersect's very operations in the
-// same order (-ffp-contract=off: no FMA), so the same bits; a triangle with a zero edge
+// at once (gathered from the leaf's vertices; with AVX-512 picked out of rows of them by
+// permutes): detail::intersect's very operations in the same order (-ffp-contract=off: no
+// FMA), so the same bits; a triangle with a zero edge
 // function goes to intersect() itself (its exact fallback), those with mixed signs are
 // rejected as intersect() rejects them, the rest finish here (det, t, u, v as there).
 [[gnu::always_inline]] inline void leaf_nearest(const detail::PreparedRay& r,
@@ -225,16 +227,30 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
     // The group's corner offsets, as stored (lanes past the leaf are 0: vertex 0).
     const unsigned char* group = leaf.idx + kLeafGroupBytes * (k0 / 4);
 #if defined(AIMPATH_BVH_AVX512)
-    // Corner j of the four triangles loaded one by one (12 offsets, then 36 scalar
-    // loads): on this EPYC (Zen 4) faster than 9 gathers; the same values.
+    // Corner j of the four triangles: each vertex loaded as a row of four doubles (x, y, z
+    // and whatever follows it; Bvh pads the leaf data by a word), two rows to a 512-bit
+    // register, and an axis picked out of the four rows by one two-source permute (lane l:
+    // element `axis` of row l). The same values as 36 scalar loads and their inserts (which
+    // were faster than 9 gathers on this EPYC, Zen 4), in 12 loads and 9 permutes.
     auto o = [&](int j, int l) {
       std::uint16_t offset;
       std::memcpy(&offset, group + 8 * j + 2 * l, 2);
       return offset;
     };
+    // (The insert and extract with a zero source under an all-ones mask: the plain ones
+    // merge into an undefined vector, which GCC 12 warns about; the same instructions.)
+    auto rows = [&](int j, int l) {  // the rows of corner j of triangles l and l + 1
+      return _mm512_mask_insertf64x4(_mm512_setzero_pd(), 0xff,
+                                     _mm512_castpd256_pd512(_mm256_loadu_pd(v + o(j, l))),
+                                     _mm256_loadu_pd(v + o(j, l + 1)), 1);
+    };
+    const __m512d rows01[3] = {rows(0, 0), rows(1, 0), rows(2, 0)};
+    const __m512d rows23[3] = {rows(0, 2), rows(1, 2), rows(2, 2)};
     auto g = [&](int j, int axis) {
-      const double* p = v + axis;
-      return _mm256_set_pd(p[o(j, 3)], p[o(j, 2)], p[o(j, 1)], p[o(j, 0)]);
+      const __m512i lanes = _mm512_add_epi64(_mm512_set1_epi64(axis),
+                                             _mm512_set_epi64(0, 0, 0, 0, 12, 8, 4, 0));
+      return _mm512_mask_extractf64x4_pd(_mm256_setzero_pd(), 0xf,
+                                         _mm512_permutex2var_pd(rows01[j], lanes, rows23[j]), 0);
     };
     constexpr int v0 = 0, v1 = 1, v2 = 2;
 #else
