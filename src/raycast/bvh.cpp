@@ -565,8 +565,10 @@ namespace avx2 {
 #include "bvh_traverse.inc"
 }  // namespace avx2
 #pragma GCC pop_options
-// AVX-512: the AVX2 code (256-bit vectors) with AIMPATH_BVH_AVX512 defined: mask compares,
-// and the leaf's corners loaded one by one instead of gathered (slow on this EPYC, Zen 4).
+// AVX-512: the AVX2 code (256-bit vectors) with AIMPATH_BVH_AVX512 defined: the leaf's
+// corners picked out of whole vertices by permutes instead of gathered (slow on this EPYC,
+// Zen 4). (The box test keeps AVX2's compare and movemask: faster here than a mask compare
+// and kmov, 1.4 % on camera rays.)
 #pragma GCC push_options
 #pragma GCC target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq")
 #define AIMPATH_BVH_AVX512 1

@@ -4,8 +4,7 @@
 // WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf, kStackSize,
 // kLeafGroupBytes, t_max_for_boxes from bvh.cpp.
 // A third time under target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq") with
-// AIMPATH_BVH_AVX512 defined too (mask compares, the leaf's corners by permutes, without
-// gathers).
+// AIMPATH_BVH_AVX512 defined too (the leaf's corners by permutes, without gathers).
 // (No #pragma once: included once per instruction set, each in its own namespace.)
 
 // maxps / minps of one lane: the second operand when either is NaN.
@@ -50,11 +49,7 @@ template <bool kNonNegative, bool kSimd>
     exit = _mm256_add_ps(exit, _mm256_mul_ps(slack, _mm256_and_ps(exit, abs_mask)));
   }
   _mm256_store_ps(entry_out, entry);
-#if defined(AIMPATH_BVH_AVX512)
-  return static_cast<unsigned>(_mm256_cmp_ps_mask(entry, exit, _CMP_LE_OQ));
-#else
   return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(entry, exit, _CMP_LE_OQ)));
-#endif
 #else
 #if defined(__SSE2__)
   if constexpr (kSimd) {
@@ -112,6 +107,12 @@ template <bool kNonNegative, bool kSimd>
 #endif
 }
 
+// The index of mask's lowest set bit (mask != 0), unsigned: it indexes a node's child
+// slots, and an int would be sign-extended between the box test and the child's load.
+[[gnu::always_inline]] inline unsigned lowest_bit(unsigned mask) {
+  return static_cast<unsigned>(std::countr_zero(mask));
+}
+
 // The cache lines of a leaf's data (leaf_data + ref), fetched when it is put on the
 // stack: the leaf test reads its corner groups (line 0) and only then the vertices (the
 // lines after), otherwise a second trip to L2 after the first (on the 1M seabed a row of
@@ -141,7 +142,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
     unsigned mask = child_entries<kNonNegative, kSimd>(node, w, t_max_f, entry);
     if (mask != 0) {
       if ((mask & (mask - 1)) == 0) {  // one child: no sorting, no stack
-        const int c = std::countr_zero(mask);
+        const unsigned c = lowest_bit(mask);
         if (node.count[c] == 0) {
           current = node.child[c];
           continue;
@@ -152,7 +153,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
       } else if (const unsigned rest = mask & (mask - 1); (rest & (rest - 1)) == 0) {
         // Two children (most of the rest): the farther onto the stack, the nearer straight
         // on (an inner node) or tested at once (a leaf).
-        int near = std::countr_zero(mask), far = std::countr_zero(rest);
+        unsigned near = lowest_bit(mask), far = lowest_bit(rest);
         if (entry[far] < entry[near]) std::swap(near, far);
         const StackEntry e{node.child[far], node.count[far], entry[far]};
         if (e.count == 0)
@@ -172,7 +173,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
         // prefetched.
         const int base = sp;
         for (; mask != 0; mask &= mask - 1) {
-          const int c = std::countr_zero(mask);
+          const unsigned c = lowest_bit(mask);
           const StackEntry e{node.child[c], node.count[c], entry[c]};
           if (e.count == 0)
             __builtin_prefetch(nodes + e.ref);

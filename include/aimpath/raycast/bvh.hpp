@@ -88,9 +88,9 @@ namespace detail {
 
 /// The instruction set of the BVH's box test: plain C++, SSE (two 4-lane halves of a
 /// node, the x86-64 baseline), AVX2 (8 lanes at once) or AVX-512 (AVX-512F/VL/BW/DQ: the
-/// AVX2 tests with mask compares, and the leaf's corners picked out of whole vertices by
-/// permutes, without gathers); the widest the CPU has is chosen at run time. All cull the
-/// same boxes and make the same double operations, so hits never depend on it.
+/// AVX2 box test, and the leaf's corners picked out of whole vertices by permutes, without
+/// gathers); the widest the CPU has is chosen at run time. All cull the same boxes and
+/// make the same double operations, so hits never depend on it.
 enum class BvhIsa { kScalar, kSse, kAvx2, kAvx512 };
 
 /// For tests and benchmarks: uses isa from now on in every Bvh (set it with no rays in
