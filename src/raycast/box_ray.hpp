@@ -149,8 +149,8 @@ struct BoxRay {
 #endif
 }
 
-// The bound of the box test for a ray's t_max (in [t_min, inf] or NaN-free; >= 0 when
-// non_negative), rounded up, and for a line widened by the slack as the entries are.
+// The box test's bound for a ray's t_max (never NaN; >= 0 when non_negative): rounded up,
+// and for a line (t_min < 0) widened by the slack as the entries are.
 inline float t_max_for_boxes(double t_max, bool non_negative) {
   if (non_negative) return round_up_non_negative(t_max);
   const float t = round_up(t_max);

@@ -211,9 +211,9 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
 // The nearest hit among a leaf's count triangles, into *best. With AVX2, four triangles
 // at once (gathered from the leaf's vertices; with AVX-512 picked out of rows of them by
 // permutes): detail::intersect's very operations in the same order (-ffp-contract=off: no
-// FMA), so the same bits; a triangle with a zero edge
-// function goes to intersect() itself (its exact fallback), those with mixed signs are
-// rejected as intersect() rejects them, the rest finish here (det, t, u, v as there).
+// FMA), so the same bits; a triangle with a zero edge function goes to intersect() itself
+// (its exact fallback), those with mixed signs are rejected as intersect() rejects them,
+// the rest finish here (det, t, u, v as there).
 [[gnu::always_inline]] inline void leaf_nearest(const detail::PreparedRay& r,
                                                 const LeafView& leaf, std::uint32_t count,
                                                 const std::uint32_t* ids, Nearest* best) {

@@ -67,9 +67,9 @@ inline float round_up(double x) {
   return std::bit_cast<float>((up & step) | (bits & ~step));
 }
 
-// round_up(x) for x >= +0 or NaN (a ray's t_max in the traversal): the bits of the
-// nearest float, one more when it is below x (from +0 that is the smallest subnormal, from
-// the largest float +inf, which is never below x; NaN compares false).
+// round_up(x) for x >= 0 (a ray's t_max in the traversal; -0 too): the bits of the
+// nearest float, plus one when that float is below x (from +0 the step gives the smallest
+// subnormal, from the largest float +inf; an infinite float is never below x).
 inline float round_up_non_negative(double x) {
   const float f = static_cast<float>(x);
   return std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) +

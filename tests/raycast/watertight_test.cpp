@@ -351,6 +351,34 @@ TEST(Watertight, OnlyDegenerateFacesBuildAnEmptyTree) {
 // The ray preparation without libm calls gives the reference's PreparedRay bit for bit,
 // and make_hit the reference's ldexp, for directions of every scale (normal, subnormal,
 // near overflow), every sign and dominant axis, and finite and infinite t ranges.
+// Which rays prepare_ray rejects (its checks are SIMD compares of the six coordinates,
+// the reference's one branch each): a NaN or infinity in any coordinate of the origin or
+// the direction, an origin coordinate beyond kMaxCoordinate, on every axis, both signs.
+TEST(Watertight, FastRayPreparationRejectsWhatTheReferenceRejects) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double big = detail::kMaxCoordinate;
+  const double beyond = std::nextafter(big, inf);
+  const double dmax = std::numeric_limits<double>::max();
+  int rejected = 0, accepted = 0;
+  for (int a = 0; a < 3; ++a)
+    for (const double x : {nan, inf, -inf, big, -big, beyond, -beyond, dmax, -dmax, 0.0})
+      for (const bool in_origin : {true, false}) {
+        Ray ray;
+        ray.origin = Vec3(1.0, -2.0, 3.0);
+        ray.direction = Vec3(0.25, -0.5, -1.0);
+        (in_origin ? ray.origin : ray.direction)[a] = x;
+        detail::PreparedRay fast, reference;
+        const bool ok_fast = detail::prepare_ray(ray, &fast);
+        ASSERT_EQ(ok_fast, detail::prepare_ray_reference(ray, &reference))
+            << "axis " << a << (in_origin ? " origin " : " direction ") << x;
+        (ok_fast ? accepted : rejected) += 1;
+      }
+  // NaN and ±inf everywhere, and ±beyond and ±dmax in the origin: 3 · (6 + 4) rejected
+  EXPECT_EQ(rejected, 30);
+  EXPECT_EQ(accepted, 30);
+}
+
 TEST(Watertight, FastRayPreparationEqualsTheReference) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
