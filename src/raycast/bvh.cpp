@@ -804,9 +804,21 @@ class VertexSet16 {
   std::uint32_t n_ = 0;
 };
 
-int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
+// The wide tree, its inner children as byte offsets from the root (Bvh::Node::child).
+int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide,
+             std::size_t num_faces) {
   const int depth = Collapser(bin, wide).run();
   if (wide->capacity() - wide->size() > wide->size() / 8) wide->shrink_to_fit();
+  constexpr std::size_t kMaxNodes = (std::size_t{1} << 32) / sizeof(Bvh::Node);
+  if (wide->size() > kMaxNodes)
+    throw InputError("mesh: " + std::to_string(num_faces) + " faces: " +
+                     std::to_string(wide->size()) +
+                     " BVH nodes, beyond the 32-bit node offsets (at most " +
+                     std::to_string(kMaxNodes) + ")");
+  for (Bvh::Node& node : *wide)
+    for (int c = 0; c < Bvh::kWidth; ++c)
+      if (node.count[c] == 0 && node.child[c] != Bvh::kEmpty)
+        node.child[c] *= static_cast<std::uint32_t>(sizeof(Bvh::Node));
   return depth;
 }
 
@@ -854,7 +866,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   {
     detail::HugeVector<BinNode> bin_nodes;
     Builder(refs, bin_nodes, options.max_leaf_size, options.sah_bins).build();
-    depth_ = collapse(bin_nodes, &nodes_);
+    depth_ = collapse(bin_nodes, &nodes_, mesh.faces.size());
   }
 
   // Each leaf's data (layout at the top), in the order of the nodes; the nodes' leaf

@@ -133,9 +133,11 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
   float t_max_f = t_max_for_boxes(*t_max, kNonNegative);
   StackEntry stack[kStackSize];
   int sp = 0;
-  std::uint32_t current = 0;  // the root, always an inner node
+  // the node at hand as its byte offset (Node::child), the root first (always inner)
+  const char* const root = reinterpret_cast<const char*>(nodes);
+  std::uint32_t current = 0;
   for (;;) {
-    const Bvh::Node& node = nodes[current];
+    const Bvh::Node& node = *reinterpret_cast<const Bvh::Node*>(root + current);
     // child and count (line 3) with the bounds, not after them
     __builtin_prefetch(reinterpret_cast<const char*>(&node) + 192);
     alignas(32) float entry[Bvh::kWidth];
@@ -157,7 +159,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
         if (entry[far] < entry[near]) std::swap(near, far);
         const StackEntry e{node.child[far], node.count[far], entry[far]};
         if (e.count == 0)
-          __builtin_prefetch(nodes + e.ref);
+          __builtin_prefetch(root + e.ref);
         else
           prefetch_leaf(leaf_data, e.ref);
         stack[sp++] = e;
@@ -176,7 +178,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
           const unsigned c = lowest_bit(mask);
           const StackEntry e{node.child[c], node.count[c], entry[c]};
           if (e.count == 0)
-            __builtin_prefetch(nodes + e.ref);
+            __builtin_prefetch(root + e.ref);
           else
             prefetch_leaf(leaf_data, e.ref);
           int k = sp++;

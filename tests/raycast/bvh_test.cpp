@@ -365,17 +365,19 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
         }
         continue;
       }
-      ASSERT_GT(n.child[c], i);
-      ASSERT_LT(n.child[c], nodes.size());
-      ASSERT_EQ(node_seen[n.child[c]]++, 0) << "node " << n.child[c] << " reached twice";
-      const Bvh::Node& m = nodes[n.child[c]];
+      ASSERT_EQ(n.child[c] % sizeof(Bvh::Node), 0u) << "node " << i << " child " << c;
+      const std::size_t child = Bvh::inner_child(n, c);
+      ASSERT_GT(child, i);
+      ASSERT_LT(child, nodes.size());
+      ASSERT_EQ(node_seen[child]++, 0) << "node " << child << " reached twice";
+      const Bvh::Node& m = nodes[child];
       for (int d = 0; d < Bvh::kWidth; ++d) {
         if (m.child[d] == Bvh::kEmpty) continue;
         const double lo[3] = {m.bounds[0][d], m.bounds[1][d], m.bounds[2][d]};
         const double hi[3] = {m.bounds[3][d], m.bounds[4][d], m.bounds[5][d]};
         EXPECT_TRUE(contains(n, c, lo, hi)) << "node " << i << " child " << c;
       }
-      todo.push_back(n.child[c]);
+      todo.push_back(static_cast<std::uint32_t>(child));
     }
     EXPECT_GE(children, i == 0 ? 1 : 2) << "node " << i;
   }

@@ -26,7 +26,9 @@ class Bvh {
  public:
   /// Builds over mesh.faces (the BVH keeps its own copy of the triangle data; mesh may
   /// be destroyed afterwards). Degenerate (zero-area) or non-finite triangles are never hit.
-  /// Throws InputError on a face index >= mesh.vertices.size() or options out of range.
+  /// Throws InputError on a face index >= mesh.vertices.size() or options out of range,
+  /// and on a mesh too large for the 32-bit offsets of nodes and leaves (beyond ~2^24
+  /// nodes, some 280 M triangles).
   explicit Bvh(const TriangleMesh& mesh, BvhOptions options = {});
 
   /// Nearest hit with t in [ray.t_min, ray.t_max], or nullopt (paper Eq. 6–13). A
@@ -57,8 +59,10 @@ class Bvh {
   static constexpr int kWidth = 8;
   /// An 8-wide node of 256 bytes (layout in bvh.cpp): the float boxes of up to eight
   /// children, rounded outwards, as bounds[k][c] with k = lo x, y, z, hi x, y, z and c the
-  /// child. count[c] == 0: child[c] is the index of an inner node (the root is node 0,
-  /// nodes depth-first, a child after its parent); count[c] > 0: child[c] is a leaf of
+  /// child. count[c] == 0: child[c] is an inner node, as its byte offset from the root
+  /// (its index in nodes() times sizeof(Node), see inner_child: the traversal then adds
+  /// it without a shift; the root is node 0, nodes depth-first, a child after its parent);
+  /// count[c] > 0: child[c] is a leaf of
   /// count[c] triangles whose data start at child[c] (see leaf_faces); child[c] == kEmpty:
   /// no child (its box is empty, lo = +inf, hi = -inf).
   struct alignas(64) Node {
@@ -70,6 +74,8 @@ class Bvh {
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
   /// The nodes, root first, depth-first (for tests and tools that draw the tree).
   std::span<const Node> nodes() const { return nodes_; }
+  /// The index in nodes() of inner child c of node (count[c] == 0, child[c] != kEmpty).
+  static std::size_t inner_child(const Node& node, int c) { return node.child[c] / sizeof(Node); }
   /// The mesh.faces indices of the triangles of leaf child c of node, one of nodes(),
   /// for tests and tools; only for a leaf child (node.count[c] > 0; else undefined).
   std::span<const std::uint32_t> leaf_faces(const Node& node, int c) const;
