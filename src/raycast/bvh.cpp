@@ -10,8 +10,9 @@
 //                   of 8 lanes, lane c = child c (SoA: one AVX load, or two SSE loads, per
 //                   plane), rounded outwards from the double triangles; an empty lane is
 //                   lo +inf, hi -inf
-//   bytes 192..223  uint32 child[8]: inner node index (count 0), offset of the leaf's
-//                   data in leaf_data_ (count > 0), or kEmpty
+//   bytes 192..223  uint32 child[8]: the inner node's byte offset from the root (count 0;
+//                   its index times 256), offset of the leaf's data in leaf_data_ (count
+//                   > 0), or kEmpty
 //   bytes 224..231  uint8 count[8]: triangles of a leaf child, 0 for an inner child
 //   bytes 232..255  padding
 // Leaf data (layout at leaf_header_words): the first slot and count, the corners as
@@ -442,7 +443,6 @@ using detail::kBoxSlack;
 using detail::make_box_ray;
 using detail::t_max_for_boxes;
 
-// The ray's box data with the near/far plane rows of a Node chosen by the direction signs.
 // The rows of Node::bounds that hold the near and the far plane of each axis, as byte
 // offsets into bounds, for a ray whose direction has the signs (bit a: axis a negative).
 struct BoundsRows {
@@ -463,6 +463,7 @@ constexpr std::array<BoundsRows, 8> bounds_rows_by_signs() {
 }
 constexpr std::array<BoundsRows, 8> kBoundsRows = bounds_rows_by_signs();
 
+// The ray's box data with the near/far plane rows of a Node chosen by the direction signs.
 struct WideRay {
   BoxRay r;
   BoundsRows rows;
@@ -653,7 +654,9 @@ void traverse(const detail::HugeVector<Bvh::Node>& nodes, const double* data,
 
 // Collapses the binary tree into the 8-wide one: each wide node takes the two children
 // of a binary inner node, then opens its largest inner child (by surface area) until it
-// has eight. Returns the depth of the deepest wide leaf (root = 0).
+// has eight; inner children are written as byte offsets from the root (Bvh::Node::child).
+// Returns the depth of the deepest wide leaf (root = 0). Throws InputError beyond the
+// 2^24 nodes that 32-bit offsets reach.
 class Collapser {
  public:
   Collapser(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide)
@@ -708,6 +711,10 @@ class Collapser {
       children[best] = opened + 1;
       children[n++] = bin_[opened].first_or_right;
     }
+    constexpr std::size_t kMaxNodes = (std::size_t{1} << 32) / sizeof(Bvh::Node);
+    if (wide_.size() >= kMaxNodes)
+      throw InputError("mesh: too large for the BVH's 32-bit node offsets (more than " +
+                       std::to_string(kMaxNodes) + " nodes)");
     const std::uint32_t index = static_cast<std::uint32_t>(wide_.size());
     wide_.emplace_back();
     {
@@ -736,7 +743,8 @@ class Collapser {
       if (b.count > 0) continue;
       const std::uint32_t two[2] = {children[c] + 1, b.first_or_right};
       const std::uint32_t child = emit(two, 2, depth + 1);
-      wide_[index].child[c] = child;  // wide_ may have grown: index, not a reference
+      // wide_ may have grown: index, not a reference
+      wide_[index].child[c] = child * static_cast<std::uint32_t>(sizeof(Bvh::Node));
     }
     return index;
   }
@@ -804,21 +812,9 @@ class VertexSet16 {
   std::uint32_t n_ = 0;
 };
 
-// The wide tree, its inner children as byte offsets from the root (Bvh::Node::child).
-int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide,
-             std::size_t num_faces) {
+int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
   const int depth = Collapser(bin, wide).run();
   if (wide->capacity() - wide->size() > wide->size() / 8) wide->shrink_to_fit();
-  constexpr std::size_t kMaxNodes = (std::size_t{1} << 32) / sizeof(Bvh::Node);
-  if (wide->size() > kMaxNodes)
-    throw InputError("mesh: " + std::to_string(num_faces) + " faces: " +
-                     std::to_string(wide->size()) +
-                     " BVH nodes, beyond the 32-bit node offsets (at most " +
-                     std::to_string(kMaxNodes) + ")");
-  for (Bvh::Node& node : *wide)
-    for (int c = 0; c < Bvh::kWidth; ++c)
-      if (node.count[c] == 0 && node.child[c] != Bvh::kEmpty)
-        node.child[c] *= static_cast<std::uint32_t>(sizeof(Bvh::Node));
   return depth;
 }
 
@@ -866,7 +862,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   {
     detail::HugeVector<BinNode> bin_nodes;
     Builder(refs, bin_nodes, options.max_leaf_size, options.sah_bins).build();
-    depth_ = collapse(bin_nodes, &nodes_, mesh.faces.size());
+    depth_ = collapse(bin_nodes, &nodes_);
   }
 
   // Each leaf's data (layout at the top), in the order of the nodes; the nodes' leaf

@@ -348,9 +348,6 @@ TEST(Watertight, OnlyDegenerateFacesBuildAnEmptyTree) {
   EXPECT_TRUE(empty.all_hits(ray).empty());
 }
 
-// The ray preparation without libm calls gives the reference's PreparedRay bit for bit,
-// and make_hit the reference's ldexp, for directions of every scale (normal, subnormal,
-// near overflow), every sign and dominant axis, and finite and infinite t ranges.
 // Which rays prepare_ray rejects (its checks are SIMD compares of the six coordinates,
 // the reference's one branch each): a NaN or infinity in any coordinate of the origin or
 // the direction, an origin coordinate beyond kMaxCoordinate, on every axis, both signs.
@@ -379,6 +376,9 @@ TEST(Watertight, FastRayPreparationRejectsWhatTheReferenceRejects) {
   EXPECT_EQ(accepted, 30);
 }
 
+// The ray preparation without libm calls gives the reference's PreparedRay bit for bit,
+// and make_hit the reference's ldexp, for directions of every scale (normal, subnormal,
+// near overflow), every sign and dominant axis, and finite and infinite t ranges.
 TEST(Watertight, FastRayPreparationEqualsTheReference) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
