@@ -20,3 +20,10 @@ aimpath_test(link_cli_tests
   DEPS aimpath::link aimpath::motion)
 target_compile_definitions(link_cli_tests PRIVATE AIMPATH_CLI="$<TARGET_FILE:aimpath>")
 add_dependencies(link_cli_tests aimpath)
+
+# Every command's output byte for byte against tests/apps/golden/expected.txt (run.sh says
+# how it was made and how to make it anew after a change that is meant).
+add_test(NAME Apps.GoldenOutputs
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/run.sh $<TARGET_FILE:aimpath> ${AIMPATH_REAL_DATA_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/golden-report.txt ${CMAKE_CURRENT_SOURCE_DIR}/golden/expected.txt)
+set_tests_properties(Apps.GoldenOutputs PROPERTIES TIMEOUT 900)
