@@ -45,6 +45,11 @@ Vec3 pan_tilt_direction_deg(double pan_deg, double tilt_deg) {
   return pan_tilt_direction(pan_deg * kRadPerDeg, tilt_deg * kRadPerDeg);
 }
 
+std::array<double, 2> pan_tilt_deg_towards(const Vec3& camera_V, const Vec3& p_V) {
+  const Vec3 d = p_V - camera_V;
+  return {std::atan2(d.y(), d.x()) * 180.0 / M_PI, std::atan2(-d.z(), std::hypot(d.x(), d.y())) * 180.0 / M_PI};
+}
+
 Indication indication_from_pan_tilt_deg(const Vec3& camera_V, double pan_deg, double tilt_deg) {
   return {camera_V, pan_tilt_direction_deg(pan_deg, tilt_deg)};
 }

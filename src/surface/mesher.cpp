@@ -95,4 +95,14 @@ MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options) {
   return result;
 }
 
+MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options, std::string_view source) {
+  try {
+    return build_mesh(cloud, options);
+  } catch (const InputError& e) {
+    throw InputError(std::string(source) + ": " + e.what());
+  } catch (const ProcessingError& e) {
+    throw ProcessingError(std::string(source) + ": " + e.what());
+  }
+}
+
 }  // namespace aimpath::surface

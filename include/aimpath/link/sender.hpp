@@ -101,6 +101,7 @@ class ControllerClient {
   bool send_setpoint(const Setpoint& setpoint);
 
   std::uint32_t session() const { return session_; }
+  const Endpoint& controller() const { return controller_; }
 
  private:
   void send(MessageType type, std::span<const std::uint8_t> payload, UploadReport& report);

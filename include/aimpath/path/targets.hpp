@@ -2,6 +2,7 @@
 // on the fitted plane; §4, Eq. 6–13, on the triangulated surface).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -28,6 +29,11 @@ Vec3 pan_tilt_direction(double pan_rad, double tilt_rad);
 
 /// As pan_tilt_direction, in degrees (the operator interface's unit).
 Vec3 pan_tilt_direction_deg(double pan_deg, double tilt_deg);
+
+/// The pan and tilt, degrees, that point a camera at camera_V at p_V: the inverse of
+/// pan_tilt_direction (pan = atan2(dy, dx), tilt = atan2(−dz, |(dx, dy)|) of d = p_V −
+/// camera_V). Straight down is pan 0, tilt 90.
+std::array<double, 2> pan_tilt_deg_towards(const Vec3& camera_V, const Vec3& p_V);
 
 /// The indication of a camera at camera_V pointing at pan/tilt in degrees.
 Indication indication_from_pan_tilt_deg(const Vec3& camera_V, double pan_deg, double tilt_deg);

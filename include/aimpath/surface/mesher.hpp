@@ -41,6 +41,10 @@ struct MeshOptions {
 /// voxel_size, and for a bad option value (named as its CLI flag).
 MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options = {});
 
+/// As above, for a cloud read from source: its InputError and ProcessingError messages
+/// begin with "source: ".
+MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options, std::string_view source);
+
 /// Parses "auto" | "organized" | "delaunay"; throws InputError naming --method.
 MeshMethod parse_mesh_method(std::string_view text);
 
