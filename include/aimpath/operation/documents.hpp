@@ -1,0 +1,46 @@
+// The files an operation's results are written as, and the report lines that describe
+// them: TRAJ.json with its accuracy block, pictures, TIMED.json, JOINTS.json, the reach
+// report. Text only: the front end decides where it goes (write_files_atomic).
+#pragma once
+
+#include <string>
+
+#include "aimpath/operation/operation.hpp"
+
+namespace aimpath::operation {
+
+/// TRAJ.json of the plan (path::trajectory_to_json), with quality.accuracy (the scan's
+/// noise, the normal radius and the expected position and approach errors) when it was
+/// planned here on a mesh with the accuracy model. Throws ProcessingError as
+/// trajectory_to_json does for a value that is not finite.
+std::string trajectory_json(const Plan& plan);
+
+/// The plan's points as CSV (path::trajectory_to_csv).
+std::string trajectory_csv(const Plan& plan);
+
+/// A picture of the plan (top view and section profile) on the surface it was planned on.
+/// @pre plan.request and plan.result are set (planned here).
+std::string trajectory_svg(const Plan& plan, const std::string& title);
+
+/// "quality: N points, distance to the mesh max ... mm mean ... mm, angle to the normal
+/// max ... deg mean ... deg".
+std::string quality_summary(const path::PlanResult& result);
+
+/// "accuracy: scan noise ... mm, ...; expect position ... mm RMS (max ...), approach ...
+/// deg RMS (max ...)". @pre result.quality.has_accuracy and request.mesh.
+std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result);
+
+/// TIMED.json of the timed path (motion::timed_to_json) and its CSV.
+std::string timed_json(const motion::TimedTrajectory& timed);
+std::string timed_csv(const motion::TimedTrajectory& timed);
+
+/// JOINTS.json of the joint motion (arm::joints_to_json: arm, mount, speed, slow-down)
+/// and its CSV.
+std::string joints_json(const Joints& joints);
+std::string joints_csv(const Joints& joints);
+
+/// The reach report (aimpath.reach/1) for the operation's arm and mount, and its CSV.
+std::string reach_json(const Reach& reach);
+std::string reach_csv(const Reach& reach);
+
+}  // namespace aimpath::operation

@@ -1,0 +1,10 @@
+# operation: one supervised manipulative operation, scan to execution, for every front end
+# (the aimpath command, a console, a simulator); the built-in scenario and its truth checks.
+aimpath_module(operation
+  SOURCES
+    operation.cpp
+    documents.cpp
+    truth.cpp
+    demo.cpp
+  DEPS aimpath::link aimpath::arm aimpath::scene
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

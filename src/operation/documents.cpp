@@ -1,0 +1,96 @@
+#include "aimpath/operation/documents.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/motion/timed_io.hpp"
+#include "aimpath/path/trajectory_svg.hpp"
+
+namespace aimpath::operation {
+
+std::string trajectory_json(const Plan& plan) {
+  std::string json = path::trajectory_to_json(plan.document);
+  if (!plan.result || !plan.result->quality.has_accuracy) return json;
+  const path::PlanRequest& request = *plan.request;
+  const path::QualityReport& q = plan.result->quality;
+  // The accuracy figures belong to the plan's report, not to the trajectory format
+  // proper: they are added under quality.accuracy.
+  nlohmann::ordered_json doc = nlohmann::ordered_json::parse(json);
+  const path::SurfaceAccuracy& acc = request.mesh->accuracy;
+  nlohmann::ordered_json a;
+  a["orientation"] = path::to_string(request.orientation);
+  a["normal_radius_m"] = acc.radius;
+  a["normal_radius_automatic"] = acc.automatic_radius;
+  a["needed_radius_m"] = acc.needed_radius;
+  a["smooth_radius_m"] = acc.smooth_radius;
+  a["tool_radius_m"] = acc.tool_radius;
+  a["spacing_m"] = acc.spacing;
+  a["scan_noise_m"] = acc.noise_median;
+  a["edge_vertices"] = acc.edge_vertices;
+  a["noise_median_m"] = q.noise_median;
+  a["position_sigma_rms_m"] = q.position_sigma_rms;
+  a["position_sigma_max_m"] = q.position_sigma_max;
+  a["angle_sigma_rms_deg"] = q.angle_sigma_rms_deg;
+  a["angle_sigma_max_deg"] = q.angle_sigma_max_deg;
+  a["noise_m"] = q.noise;
+  a["position_sigma_m"] = q.position_sigma;
+  a["angle_sigma_rad"] = q.angle_sigma_rad;
+  doc["quality"]["accuracy"] = a;
+  return doc.dump(1) + "\n";
+}
+
+std::string trajectory_csv(const Plan& plan) { return path::trajectory_to_csv(plan.document.trajectory); }
+
+std::string trajectory_svg(const Plan& plan, const std::string& title) {
+  const path::PlanRequest& request = *plan.request;
+  const path::PlanResult& result = *plan.result;
+  path::SvgOptions svg;
+  svg.title = title;
+  return result.on_mesh ? path::trajectory_svg(result.trajectory, *request.mesh, svg)
+                        : path::trajectory_svg(result.trajectory, request.plane_fit->plane, svg);
+}
+
+std::string quality_summary(const path::PlanResult& result) {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed;
+  out << "quality: " << result.trajectory.points.size() << " points, distance to the "
+      << (result.on_mesh ? "mesh" : "plane") << " max " << result.quality.max_distance * 1e3
+      << " mm mean " << result.quality.mean_distance * 1e3 << " mm, angle to the normal max "
+      << result.quality.max_angle_deg << " deg mean " << result.quality.mean_angle_deg << " deg";
+  return out.str();
+}
+
+std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result) {
+  const path::SurfaceAccuracy& acc = request.mesh->accuracy;
+  const path::QualityReport& q = result.quality;
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "accuracy: scan noise %.1f mm, spacing %.1f mm, normal radius %.1f cm (%s), %s; "
+                "expect position %.1f mm RMS (max %.1f), approach %.1f deg RMS (max %.1f)",
+                q.noise_median * 1e3, acc.spacing * 1e3, acc.radius * 1e2,
+                acc.automatic_radius ? "automatic" : "given",
+                acc.smooth_radius > 0.0 ? "smoothed" : "not smoothed", q.position_sigma_rms * 1e3,
+                q.position_sigma_max * 1e3, q.angle_sigma_rms_deg, q.angle_sigma_max_deg);
+  return line;
+}
+
+std::string timed_json(const motion::TimedTrajectory& timed) { return motion::timed_to_json(timed); }
+
+std::string timed_csv(const motion::TimedTrajectory& timed) { return motion::timed_to_csv(timed); }
+
+std::string joints_json(const Joints& joints) {
+  return arm::joints_to_json(*joints.model, joints.X_VB, joints.joints, joints.slow_down_factor,
+                             joints.timed.timing.speed);
+}
+
+std::string joints_csv(const Joints& joints) { return arm::joints_to_csv(joints.joints); }
+
+std::string reach_json(const Reach& reach) { return arm::reach_to_json(*reach.model, reach.X_VB, reach.report); }
+
+std::string reach_csv(const Reach& reach) { return arm::reach_to_csv(reach.report); }
+
+}  // namespace aimpath::operation

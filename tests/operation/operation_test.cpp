@@ -1,0 +1,407 @@
+// The operation stage: one supervised operation driven as a front end drives it. Ground
+// truth: a horizontal bottom sampled without noise, so that the fitted plane is the
+// analytic one and every target is a ray–plane intersection computed here; the planner,
+// the smoother and the IK called directly as the reference for what the operation
+// publishes; and a reference controller on loopback for the upload.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../link/controller_thread.hpp"
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/link/sender.hpp"
+#include "aimpath/motion/smooth.hpp"
+#include "aimpath/operation/documents.hpp"
+#include "aimpath/operation/operation.hpp"
+#include "aimpath/path/planner.hpp"
+#include "aimpath/path/targets.hpp"
+#include "aimpath/scene/sampling.hpp"
+#include "aimpath/surface/mesher.hpp"
+
+namespace aimpath::operation {
+namespace {
+
+// The bottom 1.45 m below the vehicle: the paper's arm at its default mount reaches a
+// pass on it from (0.7, −0.2) to (0.9, 0.2) (tests/arm).
+constexpr double kBottomZ = -1.45;
+const Vec3 kCamera_V(0.30, 0.0, -0.30);
+const Vec3 kAimA(0.7, -0.2, kBottomZ), kAimB(0.9, 0.2, kBottomZ);
+
+// Noise-free samples of z = kBottomZ: the least-squares plane is exact to rounding.
+Scan bottom_scan() {
+  scene::Scene bottom;
+  bottom.z0 = kBottomZ;
+  scene::GridSampling sampling;
+  sampling.noise = 0.0;
+  sampling.spacing = 0.04;
+  sampling.region = {0.3, 1.3, -0.5, 0.5};
+  Scan scan;
+  scan.source = "bottom";
+  scan.cloud = scene::sample_unorganized(bottom, sampling);
+  return scan;
+}
+
+path::Indication aim_at(const Vec3& p_V) {
+  const auto [pan, tilt] = path::pan_tilt_deg_towards(kCamera_V, p_V);
+  return path::indication_from_pan_tilt_deg(kCamera_V, pan, tilt);
+}
+
+// An operation with the bottom scan and the two indications, planning in `mode`.
+void prepare(Operation& op, path::PlanMode mode) {
+  op.set_scan(bottom_scan());
+  op.add_indication(aim_at(kAimA));
+  op.add_indication(aim_at(kAimB));
+  PlanOptions options;
+  options.mode = mode;
+  options.step = 0.02;
+  op.set_plan_options(options);
+}
+
+// Rounding of the fit and of the ray–plane intersection; far below the scan's 4 cm spacing.
+constexpr double kGeometryTolerance = 1e-9;
+
+TEST(Operation, FlatPlanHitsTheAnalyticPlaneWhereTheOperatorAimed) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  const Result r = op.plan();
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.details.size(), 2u);
+  EXPECT_EQ(r.details[0], "mode: flat (requested)");
+  EXPECT_EQ(r.details[1].rfind("quality: ", 0), 0u) << r.details[1];
+
+  const auto plan = op.plan_result();
+  ASSERT_TRUE(plan && plan->result);
+  const path::Trajectory& t = plan->document.trajectory;
+  ASSERT_EQ(t.targets.size(), 2u);
+  EXPECT_LT((t.targets[0] - kAimA).norm(), kGeometryTolerance);
+  EXPECT_LT((t.targets[1] - kAimB).norm(), kGeometryTolerance);
+  for (const auto& p : t.points) {
+    EXPECT_NEAR(p.p.z(), kBottomZ, kGeometryTolerance);
+    EXPECT_LT((p.a - Vec3(0, 0, -1)).norm(), 1e-9);  // a = m, towards the bottom
+  }
+  // Steps of 0.02 m over |AB| = sqrt(0.2² + 0.4²).
+  EXPECT_EQ(t.points.size(), static_cast<std::size_t>(std::ceil((kAimB - kAimA).norm() / 0.02)) + 1);
+  // A cloud planned flat is fitted, not meshed: nothing was computed in vain.
+  ASSERT_TRUE(op.surface());
+  EXPECT_TRUE(op.surface()->plane_fit);
+  EXPECT_FALSE(op.surface()->mesh);
+}
+
+TEST(Operation, TransectEqualsThePlannerCalledDirectlyOnTheSameMesh) {
+  Operation op;
+  prepare(op, path::PlanMode::kTransect);
+  ASSERT_TRUE(op.plan().ok());
+  const auto plan = op.plan_result();
+
+  // The reference: the same scan meshed and prepared by hand, planned by path::plan.
+  const Scan scan = bottom_scan();
+  path::PlanRequest request;
+  request.mode = path::PlanMode::kTransect;
+  request.indications = {aim_at(kAimA), aim_at(kAimB)};
+  request.step = 0.02;
+  request.mesh = path::make_mesh_surface(surface::build_mesh(*scan.cloud).mesh,
+                                         [] {
+                                           path::MeshSurfaceOptions o =
+                                               path::mesh_surface_options_for(path::Orientation::kSurface);
+                                           o.normals.min_radius = cloud::kDefaultToolRadius;
+                                           return o;
+                                         }());
+  const path::PlanResult reference = path::plan(request);
+  ASSERT_EQ(plan->document.trajectory.points.size(), reference.trajectory.points.size());
+  for (std::size_t i = 0; i < reference.trajectory.points.size(); ++i) {
+    EXPECT_EQ(plan->document.trajectory.points[i].p, reference.trajectory.points[i].p) << i;
+    EXPECT_EQ(plan->document.trajectory.points[i].a, reference.trajectory.points[i].a) << i;
+  }
+  EXPECT_FALSE(op.surface()->plane_fit);  // a transect needs no plane
+}
+
+TEST(Operation, CompletesTheSurfaceModelOnlyAsTheModeNeedsIt) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  ASSERT_TRUE(op.plan().ok());
+  const auto fitted = op.surface();
+  ASSERT_FALSE(fitted->mesh);
+
+  PlanOptions transect = op.plan_options();
+  transect.mode = path::PlanMode::kTransect;
+  op.set_plan_options(transect);
+  EXPECT_FALSE(op.plan_result());  // new options: the plan is gone, the surface stays
+  EXPECT_EQ(op.surface(), fitted);
+  ASSERT_TRUE(op.plan().ok());
+  const auto meshed = op.surface();
+  ASSERT_TRUE(meshed->mesh);
+  EXPECT_EQ(meshed->plane_fit->plane.m, fitted->plane_fit->plane.m);  // kept, not refitted
+  for (const auto& p : op.plan_result()->document.trajectory.points)
+    EXPECT_NEAR(p.p.z(), kBottomZ, kGeometryTolerance);
+
+  // The same orientation again: the prepared mesh is reused.
+  op.add_indication(aim_at(Vec3(1.0, 0.3, kBottomZ)));
+  ASSERT_TRUE(op.plan().ok());
+  EXPECT_EQ(op.surface()->mesh, meshed->mesh);
+  // Another orientation prepares the mesh anew.
+  transect.orientation = path::Orientation::kFace;
+  op.set_plan_options(transect);
+  ASSERT_TRUE(op.plan().ok());
+  EXPECT_NE(op.surface()->mesh, meshed->mesh);
+  EXPECT_TRUE(op.surface()->mesh->surface_normals.empty());  // the paper's face normals
+}
+
+TEST(Operation, EachChangeDiscardsExactlyWhatDependsOnIt) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  auto run_all = [&] {
+    ASSERT_TRUE(op.plan().ok());
+    ASSERT_TRUE(op.reach().ok());
+    const Result solved = op.smooth_and_solve();
+    ASSERT_TRUE(solved.ok()) << solved.message;
+  };
+  run_all();
+  ASSERT_TRUE(op.surface() && op.plan_result() && op.timed() && op.joints() && op.reach_result());
+  EXPECT_TRUE(op.joints()->valid());
+
+  // A new mount re-solves: the plan and the timed path stay.
+  ArmSetup moved;
+  moved.X_VB = arm::mount_pose(0.4, 0.0, -0.25, 180.0, 0.0, 0.0);
+  op.set_arm(moved);
+  EXPECT_TRUE(op.plan_result() && op.timed());
+  EXPECT_FALSE(op.joints());
+  EXPECT_FALSE(op.reach_result());
+
+  // New timing re-times and re-solves.
+  op.set_arm(ArmSetup{});
+  run_all();
+  op.set_motion_options(motion);
+  EXPECT_TRUE(op.plan_result() && op.reach_result());
+  EXPECT_FALSE(op.timed() || op.joints());
+
+  // A new indication re-plans.
+  run_all();
+  op.add_indication(aim_at(Vec3(1.0, 0.3, kBottomZ)));
+  EXPECT_TRUE(op.surface());
+  EXPECT_FALSE(op.plan_result() || op.timed() || op.joints() || op.reach_result());
+  EXPECT_TRUE(op.undo_indication());
+  EXPECT_EQ(op.indications().size(), 2u);
+
+  // A new scan discards the surface model and everything planned on it.
+  run_all();
+  op.set_scan(bottom_scan());
+  EXPECT_FALSE(op.surface() || op.plan_result() || op.timed() || op.joints());
+
+  // Clearing the indications leaves nothing to plan.
+  op.clear_indications();
+  EXPECT_FALSE(op.undo_indication());
+  EXPECT_EQ(op.plan().status, Status::kNotReady);
+}
+
+TEST(Operation, StepsSayWhatTheyNeedAndFileErrorsKeepTheirKind) {
+  Operation op;
+  Result r = op.plan();
+  EXPECT_EQ(r.status, Status::kNotReady);
+  EXPECT_NE(r.message.find("no scan"), std::string::npos) << r.message;
+  EXPECT_EQ(op.smooth().status, Status::kNotReady);
+  EXPECT_EQ(op.solve().status, Status::kNotReady);
+  EXPECT_EQ(op.reach().status, Status::kNotReady);
+  op.set_scan(bottom_scan());
+  r = op.plan();
+  EXPECT_EQ(r.status, Status::kNotReady);
+  EXPECT_NE(r.message.find("no targets"), std::string::npos) << r.message;
+
+  r = op.load_scan("/nonexistent/scan.ply");
+  EXPECT_EQ(r.status, Status::kIoError);
+  EXPECT_NE(r.message.find("/nonexistent/scan.ply"), std::string::npos) << r.message;
+  EXPECT_TRUE(op.scan());  // a failed load keeps the scan there was
+
+  // A ray that misses the bottom (pointing up) fails and names the target.
+  op.add_indication({kCamera_V, Vec3(0, 0, 1)});
+  PlanOptions flat;
+  flat.mode = path::PlanMode::kFlat;
+  op.set_plan_options(flat);
+  r = op.plan();
+  EXPECT_EQ(r.status, Status::kFailed);
+  EXPECT_NE(r.message.find("target 1"), std::string::npos) << r.message;
+  EXPECT_FALSE(op.plan_result());
+
+  r = op.load_document({'{', '}'}, "doc.json");
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_NE(r.message.find("doc.json"), std::string::npos) << r.message;
+}
+
+TEST(Operation, ProgressIsReportedPhaseByPhaseAndEndsNotRunning) {
+  Operation op;
+  prepare(op, path::PlanMode::kTransect);
+  std::vector<Progress> seen;
+  op.set_progress_listener([&](const Progress& p) { seen.push_back(p); });
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_GE(seen.size(), 4u);
+  EXPECT_TRUE(seen.front().running);
+  EXPECT_EQ(seen.front().step, "plan");
+  std::vector<std::string> phases;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    EXPECT_GE(seen[i].fraction, seen[i - 1].fraction);
+    if (seen[i].running) phases.push_back(seen[i].phase);
+  }
+  EXPECT_EQ(phases, (std::vector<std::string>{"meshing the scan", "preparing the surface (weld, BVH, normals)",
+                                              "planning the path"}));
+  EXPECT_FALSE(seen.back().running);
+  EXPECT_FALSE(op.progress().running);
+}
+
+TEST(Operation, AnInputChangedWhileAStepRunsMakesItsResultStale) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  ASSERT_TRUE(op.plan().ok());
+  const auto first = op.plan_result();
+  bool changed = false;
+  bool read_during_step = false;
+  op.set_progress_listener([&](const Progress& p) {
+    if (p.phase != "planning the path" || changed) return;
+    // A console draws (reads) and the operator presses the button (an input) mid-step.
+    read_during_step = op.plan_result() == nullptr;  // the re-plan was asked for: none yet
+    op.add_indication(aim_at(Vec3(1.0, 0.3, kBottomZ)));
+    changed = true;
+  });
+  op.add_indication(aim_at(Vec3(1.0, -0.3, kBottomZ)));
+  const Result r = op.plan();
+  EXPECT_TRUE(changed);
+  EXPECT_TRUE(read_during_step);
+  EXPECT_EQ(r.status, Status::kStale) << r.message;
+  EXPECT_FALSE(op.plan_result());  // nothing stale is published
+  op.set_progress_listener({});
+  ASSERT_TRUE(op.plan().ok());
+  EXPECT_EQ(op.plan_result()->document.trajectory.targets.size(), 4u);
+  EXPECT_NE(op.plan_result(), first);
+}
+
+TEST(Operation, ReadsAnswerFromAnotherThreadWhileAStepRuns) {
+  Operation op;
+  prepare(op, path::PlanMode::kTransect);
+  std::atomic<bool> in_step{false}, release{false}, done{false};
+  op.set_progress_listener([&](const Progress& p) {
+    if (p.phase != "planning the path") return;
+    in_step = true;
+    for (int i = 0; i < 2000 && !release; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  std::thread worker([&] {
+    EXPECT_TRUE(op.plan().ok());
+    done = true;
+  });
+  struct Join {  // the worker ends whatever the checks below find
+    std::atomic<bool>& release;
+    std::thread& worker;
+    ~Join() {
+      release = true;
+      worker.join();
+    }
+  } join{release, worker};
+  for (int i = 0; i < 20000 && !in_step; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(in_step);
+  // The step holds its lock; reads do not wait for it.
+  EXPECT_TRUE(op.progress().running);
+  EXPECT_EQ(op.progress().phase, "planning the path");
+  ASSERT_TRUE(op.surface());
+  EXPECT_TRUE(op.surface()->mesh);  // the surface is published before the path is planned
+  EXPECT_EQ(op.indications().size(), 2u);
+  EXPECT_FALSE(done);
+  release = true;
+  for (int i = 0; i < 20000 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_TRUE(op.plan_result());
+}
+
+TEST(Operation, CancelStopsAStepAtItsNextPhaseAndPublishesNothing) {
+  Operation op;
+  prepare(op, path::PlanMode::kTransect);
+  op.set_progress_listener([&](const Progress& p) {
+    if (p.phase == "meshing the scan") op.cancel();
+  });
+  const Result r = op.plan();
+  EXPECT_EQ(r.status, Status::kCancelled);
+  EXPECT_FALSE(op.surface());
+  EXPECT_FALSE(op.plan_result());
+  op.set_progress_listener({});
+  EXPECT_TRUE(op.plan().ok());  // the next step starts afresh
+}
+
+TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSample) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth().ok());
+  const Result solved = op.solve();
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  ASSERT_EQ(solved.details.size(), 2u);
+  EXPECT_EQ(solved.details[1], "valid: every sample reachable, joints within position, velocity and acceleration limits");
+
+  // The reference: the arm stage on the same timed path.
+  const arm::JointTrajectory reference =
+      arm::solve_joint_trajectory(arm::paper_arm(), arm::default_mount(), op.timed()->timed);
+  ASSERT_EQ(op.joints()->joints.samples.size(), reference.samples.size());
+  for (std::size_t i = 0; i < reference.samples.size(); ++i)
+    EXPECT_EQ(op.joints()->joints.samples[i].q, reference.samples[i].q) << i;
+
+  // From a mount 3 m away nothing is reachable: published NOT valid, failing at sample 0.
+  ArmSetup away;
+  away.X_VB = arm::mount_pose(3.0, 0.0, 0.0, 180.0, 0.0, 0.0);
+  op.set_arm(away);
+  const Result refused = op.solve();
+  EXPECT_EQ(refused.status, Status::kFailed);
+  EXPECT_EQ(refused.message.rfind("sample 0 (t = 0.000 s): ", 0), 0u) << refused.message;
+  ASSERT_TRUE(op.joints());
+  EXPECT_FALSE(op.joints()->valid());
+}
+
+TEST(Operation, UploadsOnlyAValidCurrentMotionAndNeverExecutesAStaleOne) {
+  link::test_support::ControllerThread controller;
+  link::UdpSocket socket(0, "127.0.0.1");
+  link::ControllerClient client(socket, controller.endpoint());
+
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  EXPECT_EQ(op.upload(client).status, Status::kNotReady);  // nothing solved yet
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth_and_solve().ok());
+  EXPECT_EQ(op.execute(client).status, Status::kNotReady);  // nothing uploaded yet
+
+  const Result uploaded = op.upload(client);
+  ASSERT_TRUE(uploaded.ok()) << uploaded.message;
+  ASSERT_TRUE(op.upload_state() && op.upload_state()->accepted);
+  // What went out is the JOINTS.json of the solution, byte for byte.
+  const std::string expected = joints_json(*op.joints());
+  EXPECT_EQ(std::string(op.upload_state()->bytes.begin(), op.upload_state()->bytes.end()), expected);
+  EXPECT_NE(uploaded.details.at(0).find("accepted by 127.0.0.1:"), std::string::npos) << uploaded.details[0];
+
+  // The mount changes after the upload: the controller holds a motion for the old mount,
+  // and the operation refuses to run it.
+  ArmSetup moved;
+  moved.X_VB = arm::mount_pose(0.31, 0.0, -0.25, 180.0, 0.0, 0.0);
+  op.set_arm(moved);
+  const Result stale = op.execute(client);
+  EXPECT_EQ(stale.status, Status::kNotReady);
+  EXPECT_NE(stale.message.find("upload"), std::string::npos) << stale.message;
+
+  // STOP works whatever the state.
+  const Result stopped = op.stop(client);
+  EXPECT_TRUE(stopped.ok()) << stopped.message;
+}
+
+TEST(Operation, StatusNames) {
+  EXPECT_STREQ(to_string(Status::kOk), "ok");
+  EXPECT_STREQ(to_string(Status::kStale), "stale");
+  EXPECT_STREQ(to_string(Status::kRefused), "refused");
+}
+
+}  // namespace
+}  // namespace aimpath::operation
