@@ -4,7 +4,6 @@ add_executable(aimpath
   main.cpp
   cli_common.cpp
   mesher_args.cpp
-  plan_output.cpp
   cmd_plane.cpp
   cmd_plan.cpp
   cmd_mesh.cpp

@@ -71,9 +71,36 @@ void warn(std::string_view message) {
   std::cerr << "aimpath: warning: " << one_line(message) << std::endl;
 }
 
+int exit_code(operation::Status status) {
+  switch (status) {
+    case operation::Status::kOk: return kExitOk;
+    case operation::Status::kInvalidInput: return kExitInput;
+    case operation::Status::kIoError: return kExitIo;
+    case operation::Status::kFailed:
+    case operation::Status::kNotReady: return kExitProcessing;
+    case operation::Status::kRefused: return kExitRefused;
+    case operation::Status::kCancelled:
+    case operation::Status::kStale: return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+operation::Result require(operation::Result result) {
+  if (!result.ok()) throw StepFailed(result.message, exit_code(result.status));
+  return result;
+}
+
+void print_report(const operation::Result& result) {
+  for (const auto& w : result.warnings) warn(w);
+  for (const auto& line : result.details) std::cerr << line << '\n';
+}
+
 int run_guarded(const std::function<int()>& body) {
   try {
     return body();
+  } catch (const StepFailed& e) {
+    print_error(e.what());
+    return e.code();
   } catch (const UsageError& e) {
     print_error(e.what());
     return kExitUsage;

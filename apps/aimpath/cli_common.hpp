@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "aimpath/core/types.hpp"
+#include "aimpath/operation/operation.hpp"
 
 namespace aimpath::cli {
 
@@ -26,6 +27,7 @@ enum ExitCode : int {
   kExitInput = 3,       // an input file's content is invalid (InputError)
   kExitIo = 4,          // a file cannot be read or written (IoError)
   kExitProcessing = 5,  // valid input on which the computation failed (ProcessingError)
+  kExitRefused = 6,     // send: the controller answered and refused (docs/protocol.md)
 };
 
 /// An argument that parsed but makes no sense (conflicting options, a value CLI11's
@@ -34,6 +36,28 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// A step of the operation stage that did not succeed: its message and the exit code of
+/// its status (exit_code). Thrown by require, mapped by run_guarded.
+class StepFailed : public std::runtime_error {
+ public:
+  StepFailed(const std::string& what, int code) : std::runtime_error(what), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+/// The exit code of a step's status: kInvalidInput 3, kIoError 4, kFailed and kNotReady 5,
+/// kRefused 6 (the controller refused), kCancelled and kStale 1 (the command never
+/// cancels nor changes an input while a step runs), kOk 0.
+int exit_code(operation::Status status);
+
+/// result when it succeeded; else throws StepFailed with its message and exit code.
+operation::Result require(operation::Result result);
+
+/// Prints a step's warnings ("aimpath: warning: ...") and then its report lines on stderr.
+void print_report(const operation::Result& result);
 
 /// A subcommand and what it does once the command line has parsed. run returns the exit
 /// code; it may throw any aimpath::Error (mapped by run_guarded).
@@ -55,8 +79,8 @@ void print_error(std::string_view message);
 /// Prints "aimpath: warning: <message>" as one line on stderr.
 void warn(std::string_view message);
 
-/// Runs body, mapping exceptions to exit codes with one line on stderr: UsageError and
-/// CLI::ParseError -> 2, InputError -> 3, IoError -> 4, ProcessingError -> 5, anything
+/// Runs body, mapping exceptions to exit codes with one line on stderr: StepFailed -> its
+/// code, UsageError and CLI::ParseError -> 2, InputError -> 3, IoError -> 4, ProcessingError -> 5, anything
 /// else (including std::bad_alloc) -> 1. Never lets an exception escape.
 int run_guarded(const std::function<int()>& body);
 

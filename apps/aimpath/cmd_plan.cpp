@@ -1,7 +1,7 @@
 // aimpath plan: targets (camera rays) + a surface (cloud or mesh) to a tool trajectory
-// (paper §3–5), written as TRAJ.json (and optionally CSV and an SVG picture); the mode,
-// why it was chosen and the quality report go to stderr. Files are written only once
-// everything has succeeded.
+// (paper §3–5) by the operation stage, written as TRAJ.json (and optionally CSV and an SVG
+// picture); the mode, why it was chosen and the quality report go to stderr. Files are
+// written only once everything has succeeded.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -10,17 +10,15 @@
 #include <vector>
 
 #include "aimpath/cloud/normals.hpp"
-#include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/io/mesh_io.hpp"
+#include "aimpath/operation/documents.hpp"
+#include "aimpath/operation/operation.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/targets_io.hpp"
-#include "aimpath/path/trajectory_io.hpp"
-#include "aimpath/surface/mesher.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 #include "cli_common.hpp"
 #include "mesher_args.hpp"
-#include "plan_output.hpp"
 
 namespace aimpath::cli {
 namespace {
@@ -48,71 +46,11 @@ struct PlanArgs {
   std::string svg_path;
 };
 
-// The surface as the planner needs it for the mode: the plane fit where the mode (or
-// auto's decision) needs one, the mesh where it needs one; nothing computed in vain.
-struct LoadedSurface {
-  std::optional<surface::PlaneFit> plane_fit;
-  std::shared_ptr<const path::MeshSurface> mesh;
-};
-
-PointCloud cloud_of(const std::vector<Vec3>& points) {
-  PointCloud cloud;
-  cloud.points = points;
-  cloud.width = points.size();
-  return cloud;
-}
-
 path::Orientation parse_orientation(const std::string& text) {
   if (text == "surface") return path::Orientation::kSurface;
   if (text == "smooth") return path::Orientation::kSmooth;
   return path::Orientation::kFace;  // CLI11 admits only the three names
 }
-
-// The planner's recommended preparation for the orientation, with the user's overrides.
-path::MeshSurfaceOptions mesh_options(const PlanArgs& args) {
-  path::MeshSurfaceOptions options = path::mesh_surface_options_for(parse_orientation(args.orientation));
-  options.normals.radius = args.normal_radius;
-  options.normals.min_radius = args.tool_radius;
-  if (args.smooth_radius) options.normals.smooth_radius = *args.smooth_radius;
-  options.estimate_normals = options.estimate_normals || options.normals.smooth_radius != 0.0;
-  return options;
-}
-
-LoadedSurface load_surface(const PlanArgs& args, path::PlanMode mode, const surface::MeshOptions& mesher,
-                           std::vector<std::string>& warnings) {
-  io::LoadOptions load;
-  if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
-  surface::PlaneFitOptions fit_options;
-  fit_options.flat_rms = args.flat_rms;
-  LoadedSurface out;
-  const bool wants_plane = mode != path::PlanMode::kTransect;
-  if (io::is_mesh_file(args.surface_path)) {
-    io::MeshLoad loaded = io::read_mesh(args.surface_path, load);
-    for (const auto& w : loaded.warnings) warnings.push_back(w);
-    // The flat verdict of a mesh comes from a plane fitted to its vertices.
-    if (wants_plane && mode != path::PlanMode::kTemplate) {
-      out.plane_fit = surface::fit_plane(cloud_of(loaded.mesh.vertices), fit_options);
-    }
-    out.mesh = path::make_mesh_surface(std::move(loaded.mesh), mesh_options(args));
-  } else {
-    const io::CloudLoad loaded = io::read_cloud(args.surface_path, load);
-    for (const auto& w : loaded.warnings) warnings.push_back(w);
-    if (wants_plane) out.plane_fit = surface::fit_plane(loaded.cloud, fit_options);
-    const bool wants_mesh = mode == path::PlanMode::kTransect ||
-                            mode == path::PlanMode::kTemplate ||
-                            (mode == path::PlanMode::kAuto && !out.plane_fit->flat);
-    if (wants_mesh) {
-      surface::MeshResult meshed = mesh_cloud(loaded.cloud, mesher, args.surface_path);
-      out.mesh = path::make_mesh_surface(std::move(meshed.mesh), mesh_options(args));
-    }
-  }
-  if (out.mesh && out.mesh->faces_dropped > 0) {
-    warnings.push_back(args.surface_path + ": " + std::to_string(out.mesh->faces_dropped) +
-                       " degenerate faces dropped");
-  }
-  return out;
-}
-
 
 int run_plan(const PlanArgs& args) {
   const path::PlanMode mode = *path::plan_mode_from_string(args.mode);
@@ -129,47 +67,49 @@ int run_plan(const PlanArgs& args) {
   // A bad mesher option is a usage error before any file is read.
   const surface::MeshOptions mesher = mesher_options(args.mesher);
 
-  path::PlanRequest request;
-  request.mode = mode;
-  request.step = args.step;
-  request.orientation = parse_orientation(args.orientation);
-  request.standoff = args.standoff;
-  request.bridge_gaps = args.bridge_gaps;
-  request.skip_off_surface = args.skip_off_surface;
-  request.template_length = args.template_length;
-  request.flat_rms = args.flat_rms;
+  operation::PlanOptions options;
+  options.mode = mode;
+  options.step = args.step;
+  options.orientation = parse_orientation(args.orientation);
+  options.standoff = args.standoff;
+  options.bridge_gaps = args.bridge_gaps;
+  options.skip_off_surface = args.skip_off_surface;
+  options.template_length = args.template_length;
   // Cheap checks first: the targets and the template, before the surface is read and meshed.
   if (!args.template_expression.empty()) {
     path::validate_template_expression(args.template_expression);
-    request.template_curve = path::TemplateCurve::from_expression(args.template_expression);
+    options.template_curve = path::TemplateCurve::from_expression(args.template_expression);
   } else if (!args.template_points.empty()) {
-    request.template_curve = path::read_template_points(args.template_points);
+    options.template_curve = path::read_template_points(args.template_points);
   }
-  request.indications = path::read_targets_json(args.targets_path);
-
-  std::vector<std::string> warnings;
-  LoadedSurface surface = load_surface(args, mode, mesher, warnings);
-  request.plane_fit = surface.plane_fit;
-  request.mesh = surface.mesh;
-  path::PlanResult result = path::plan(request);
-  for (const auto& w : result.warnings) warnings.push_back(w);
+  operation::Operation op;
+  op.set_indications(path::read_targets_json(args.targets_path));
+  op.set_plan_options(options);
+  operation::SurfaceOptions surface;
+  surface.mesher = mesher;
+  surface.plane_fit.flat_rms = args.flat_rms;
+  surface.normal_radius = args.normal_radius;
+  surface.smooth_radius = args.smooth_radius;
+  surface.tool_radius = args.tool_radius;
+  op.set_surface_options(surface);
+  io::LoadOptions load;
+  if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
+  require(op.load_scan(args.surface_path, load));
+  const operation::Result planned = require(op.plan());
+  const operation::Plan& plan = *op.plan_result();
 
   std::vector<std::pair<std::string, std::string>> outputs;
-  outputs.emplace_back(args.output_path,
-                       plan_json(request, result, args.surface_path, warnings));
-  if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, path::trajectory_to_csv(result.trajectory));
+  outputs.emplace_back(args.output_path, operation::trajectory_json(plan));
+  if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, operation::trajectory_csv(plan));
   if (!args.svg_path.empty()) {
-    const std::string title = "aimpath plan: " + path::to_string(result.mode) + " on " +
+    const std::string title = "aimpath plan: " + path::to_string(plan.result->mode) + " on " +
                               std::filesystem::path(args.surface_path).filename().string() + ", " +
-                              std::to_string(result.trajectory.points.size()) + " points";
-    outputs.emplace_back(args.svg_path, plan_svg(request, result, title));
+                              std::to_string(plan.result->trajectory.points.size()) + " points";
+    outputs.emplace_back(args.svg_path, operation::trajectory_svg(plan, title));
   }
   write_all(outputs);
 
-  for (const auto& w : warnings) warn(w);
-  std::cerr << "mode: " << path::to_string(result.mode) << " (" << result.reason << ")\n"
-            << quality_summary(result) << '\n';
-  if (result.quality.has_accuracy) std::cerr << accuracy_summary(request, result) << '\n';
+  print_report(planned);
   print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;

@@ -18,6 +18,7 @@
 
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/document.hpp"
+#include "aimpath/operation/operation.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/udp_socket.hpp"
 #include "cli_common.hpp"
@@ -31,8 +32,6 @@ struct SendArgs {
   double timeout_s = 5.0;
   bool execute = false;
 };
-
-constexpr int kExitRefused = 6;  // the controller answered and refused (docs/protocol.md)
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -49,8 +48,9 @@ int run_send(const SendArgs& args) {
   } catch (const InputError& e) {
     throw UsageError(std::string("--to: ") + e.what());
   }
-  const std::vector<std::uint8_t> document = read_bytes(args.document_path);
-  const link::DocumentSummary summary = link::inspect_document(document, args.document_path);
+  operation::Operation op;
+  require(op.load_document(read_bytes(args.document_path), args.document_path));
+  const link::DocumentSummary summary = op.upload_state()->summary;
 
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(args.timeout_s * 1000.0)));
   if (args.execute && summary.duration_s >= args.timeout_s) {
@@ -65,20 +65,8 @@ int run_send(const SendArgs& args) {
   link::SendOptions options;
   options.timeout = timeout;
   const auto start = link::Clock::now();
-  link::UploadReport report;
-  try {
-    report = client.upload(document, options);
-  } catch (const link::ControllerRefused& e) {
-    print_error(e.what());
-    return kExitRefused;
-  }
-
-  std::ostringstream line;
-  line << "send: " << args.document_path << " (" << summary.format << ", " << summary.samples << " samples, "
-       << document.size() << " bytes, crc32 0x" << std::hex << report.document_crc << std::dec
-       << ") accepted by " << to.to_string() << " in " << report.chunks << " chunks, "
-       << report.retransmissions << " retransmitted\n";
-  std::cerr << line.str() << std::flush;
+  const operation::Result uploaded = require(op.upload(client, options));
+  std::cerr << "send: " << uploaded.details.front() << '\n' << std::flush;
   if (!args.execute) return kExitOk;
 
   link::ExecuteOptions run;
@@ -93,17 +81,8 @@ int run_send(const SendArgs& args) {
     p << "send: " << link::to_string(s.state) << ' ' << tenths * 10 << " % of " << summary.duration_s << " s\n";
     std::cerr << p.str() << std::flush;
   };
-  link::ExecutionReport done;
-  try {
-    done = client.execute(report.document_crc, run, progress);
-  } catch (const link::ControllerRefused& e) {
-    print_error(e.what());
-    return kExitRefused;
-  }
-  std::ostringstream end;
-  end << "send: executed by " << to.to_string() << " in " << done.elapsed_s << " s (" << done.heartbeats
-      << " heartbeats); state " << link::to_string(done.final_status.state) << '\n';
-  std::cerr << end.str() << std::flush;
+  const operation::Result done = require(op.execute(client, run, progress));
+  std::cerr << "send: " << done.details.front() << '\n' << std::flush;
   return kExitOk;
 }
 

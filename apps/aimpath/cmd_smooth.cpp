@@ -1,17 +1,13 @@
 // aimpath smooth: the planned trajectory (TRAJ.json) smoothed by a cubic B-spline within a
 // tolerance and timed at a constant tool speed with acceleration limits, sampled at the
 // controller rate (paper §6); TIMED.json and optionally CSV. Nothing is written on failure.
-#include <filesystem>
-#include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 
-#include "aimpath/core/error.hpp"
 #include "aimpath/motion/smooth.hpp"
-#include "aimpath/motion/timed_io.hpp"
 #include "aimpath/motion/timing.hpp"
-#include "aimpath/path/trajectory_io.hpp"
+#include "aimpath/operation/documents.hpp"
+#include "aimpath/operation/operation.hpp"
 #include "cli_common.hpp"
 
 namespace aimpath::cli {
@@ -28,38 +24,22 @@ struct SmoothArgs {
 };
 
 int run_smooth(const SmoothArgs& args) {
-  const path::TrajectoryDocument document = path::read_trajectory_json(args.trajectory_path);
-  if (document.trajectory.points.empty())
-    throw InputError(args.trajectory_path + ": points: the trajectory has no points");
-  motion::SmoothOptions smooth;
-  smooth.tolerance = args.tolerance;
-  motion::SmoothPath smoothed;
-  try {
-    smoothed = motion::smooth_path(document.trajectory, smooth);
-  } catch (const InputError& e) {
-    throw InputError(args.trajectory_path + ": " + e.what());
-  }
-  motion::TimingOptions timing;
-  timing.speed = args.speed;
-  timing.accel = args.accel;
-  timing.rate = args.rate;
-  const motion::TimedTrajectory timed = motion::time_path(smoothed, timing);
+  operation::Operation op;
+  require(op.load_trajectory(args.trajectory_path));
+  operation::MotionOptions options;
+  options.smooth.tolerance = args.tolerance;
+  options.timing.speed = args.speed;
+  options.timing.accel = args.accel;
+  options.timing.rate = args.rate;
+  op.set_motion_options(options);
+  const operation::Result smoothed = require(op.smooth());
+  const motion::TimedTrajectory& timed = op.timed()->timed;
 
   std::vector<std::pair<std::string, std::string>> outputs;
-  outputs.emplace_back(args.output_path, motion::timed_to_json(timed));
-  if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, motion::timed_to_csv(timed));
+  outputs.emplace_back(args.output_path, operation::timed_json(timed));
+  if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, operation::timed_csv(timed));
   write_all(outputs);  // all or nothing
-  std::ostringstream summary;
-  summary.precision(3);
-  summary << std::fixed << "smooth: " << document.trajectory.points.size() << " points ("
-          << smoothed.duplicates_removed << " duplicates merged), length " << timed.length
-          << " m, deviation max " << timed.max_deviation * 1e3 << " mm (tolerance "
-          << args.tolerance * 1e3 << " mm), approach smoothed by max "
-          << timed.max_approach_deviation * 180.0 / M_PI << " deg\n"
-          << "timing: " << timed.samples.size() << " samples at " << args.rate << " Hz, duration "
-          << timed.duration() << " s, speed " << args.speed << " m/s, accel " << args.accel
-          << " m/s^2\n";
-  std::cerr << summary.str();
+  print_report(smoothed);
   print_written(outputs);
   std::cerr << std::flush;
   return kExitOk;
