@@ -36,8 +36,9 @@ find_package(urdfdom REQUIRED)  # arm models (liburdfdom-dev)
 # Real scans recorded by real sensors (PCL's test data, BSD): tests/data/real.
 set(AIMPATH_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data/real" CACHE PATH "Real scans for reader tests")
 
-# Library stages, in dependency order (a stage links only stages before it):
-#   core -> io -> cloud -> surface -> raycast -> path ; scene (synthetic scans) -> core
+# Library stages (src/), in dependency order (a stage links only stages before it):
+#   core -> io -> cloud -> surface -> raycast -> path -> motion -> arm -> link;
+#   scene (synthetic scans) -> core
 add_subdirectory(src)
 add_subdirectory(apps)
 
@@ -54,9 +55,12 @@ if(AIMPATH_BUILD_BENCH)
 endif()
 
 # install + export: find_package(aimpath) gives aimpath::aimpath (every stage)
-# and aimpath::<stage> for each stage alone.
+# and aimpath::<stage> for each stage alone. Beside them: the arm models in
+# share/aimpath/arms and the format and protocol references in share/aimpath/doc.
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/aimpath DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/arms/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aimpath/arms)
+install(FILES docs/formats.md docs/protocol.md DESTINATION ${CMAKE_INSTALL_DATADIR}/aimpath/doc)
 install(EXPORT aimpathTargets NAMESPACE aimpath:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aimpath)
 configure_package_config_file(cmake/aimpathConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfig.cmake

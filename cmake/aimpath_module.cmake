@@ -11,6 +11,7 @@ function(aimpath_module name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  target_compile_features(${target} PUBLIC cxx_std_20)
   target_link_libraries(${target} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   install(TARGETS ${target} EXPORT aimpathTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

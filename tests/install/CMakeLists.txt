@@ -1,6 +1,0 @@
-cmake_minimum_required(VERSION 3.25)
-project(consumer CXX)
-set(CMAKE_CXX_STANDARD 20)
-find_package(aimpath REQUIRED)
-add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE aimpath::aimpath)
