@@ -3,10 +3,11 @@ foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
   add_subdirectory(${stage})
 endforeach()
 
-# find_package(aimpath) from an installed tree, by a project outside this one.
+# find_package(aimpath) from an installed tree, by a project outside this one whose
+# CMakeLists.txt is the README's (tests/install/check-install.sh).
 add_test(NAME Install.FindPackageConsumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check-install.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_SOURCE_DIR}/install)
+                 ${PROJECT_SOURCE_DIR})
 if(AIMPATH_SANITIZE)
   set_tests_properties(Install.FindPackageConsumer PROPERTIES
                        ENVIRONMENT "CONSUMER_CXX_FLAGS=-fsanitize=address,undefined")
