@@ -23,7 +23,8 @@ struct ArmArgs {
 
 inline void add_arm_options(CLI::App* app, ArmArgs& args) {
   app->add_option("--arm", args.urdf_path,
-                  "Arm model, URDF (default: the paper's 5-DOF arm, data/arms/paper_5dof.urdf)");
+                  "Arm model, URDF (default: the paper's 5-DOF arm, built in; installed as "
+                  "share/aimpath/arms/paper_5dof.urdf)");
   app->add_option("--tool-link", args.tool_link, "The URDF link that is the tool (default: the only leaf link)");
   app->add_option("--mount", args.mount,
                   "Arm base pose in the vehicle frame: \"x y z roll pitch yaw\" (m, deg; URDF rpy)")
