@@ -3,5 +3,5 @@
 foreach(stage IN ITEMS io cloud surface raycast motion link)
   add_subdirectory(${stage})
 endforeach()
-# Side by side with Embree, Open3D, CGAL, PCL (issue 6); each peer only where it is installed.
+# Side by side with Embree, Open3D, CGAL, PCL; each peer only where it is installed.
 add_subdirectory(peers)

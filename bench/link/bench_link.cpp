@@ -1,5 +1,5 @@
-// The link's figures, all in one run so they compare on a shared machine (the issue's
-// targets: upload of a 10,000-sample trajectory over loopback ≤ 50 ms including the
+// The link's figures, all in one run so they compare on a shared machine (the goals in
+// docs/performance.md: upload of a 10,000-sample trajectory over loopback ≤ 50 ms including the
 // receiver's checks; a setpoint stream sustained at 1 kHz with no loss on loopback).
 // Sender and reference controller in one process on two threads. Plain main: one line
 // per figure (best of the repeats for the uploads).

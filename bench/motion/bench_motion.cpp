@@ -1,4 +1,4 @@
-// Smoothing, timing and IK of a 10,000-point trajectory (the target: ≤ 50 ms on
+// Smoothing, timing and IK of a 10,000-point trajectory (the goal: ≤ 50 ms on
 // one core, all three together). The path: a 2 m sinuous pass on the bottom in front of
 // the paper's arm at its default mount, points 0.2 mm apart, tool pointing down and tilted
 // ±10° across the pass (as on a mesh); timed at 0.1 m/s, 0.1 m/s², 100 Hz; then IK of

@@ -1,4 +1,4 @@
-# Side by side with the peers (issue 6): one program per implementation, so the heavy
+# Side by side with the peers: one program per implementation, so the heavy
 # PCL/Open3D headers compile apart and a peer that is not installed skips only itself.
 # Benchmark-only: nothing else needs these packages. Run by scripts/bench-peers.
 function(aimpath_peer_bench name)

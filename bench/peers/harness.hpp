@@ -1,4 +1,4 @@
-// Harness of the side-by-side runs (issue 6): each measurement runs in a forked child so its
+// Harness of the side-by-side runs: each measurement runs in a forked child so its
 // peak memory is its own, and prints one JSON line
 //   {"task":..,"impl":..,"size":..,"seconds":..,"throughput":..,"peak_mb":..,...}
 // on stdout (progress goes to stderr). The parent only generates inputs (plain C++, no peer

@@ -1,4 +1,4 @@
-// aimpath's side of the side-by-side runs (issue 6): BVH and vertical-grid ray casting,
+// aimpath's side of the side-by-side runs: BVH and vertical-grid ray casting,
 // the batch API on 2 threads, the paper's linear scan with the previous-triangle hint
 // (small sizes), 2.5D Delaunay meshing and the plane fit. JSON lines on stdout.
 //   peers_aimpath [--max-exp 6] [--tasks raycast,mesh,plane] [--repeats 2] [--rays-side 1000]

@@ -1,4 +1,4 @@
-// CGAL's side (issue 6): AABB_tree over the seabed triangles with first_intersection
+// CGAL's side: AABB_tree over the seabed triangles with first_intersection
 // (Epick kernel), and Delaunay_triangulation_2 with Projection_traits_xy_3 used directly on
 // the unorganized seabed points (no edge filter: it covers the convex hull). JSON lines.
 //   peers_cgal [--max-exp 6] [--tasks raycast,mesh] [--repeats 2] [--rays-side 1000]

@@ -1,4 +1,4 @@
-// Embree 3's side of the ray-casting comparison (issue 6): scene build (default, medium
+// Embree 3's side of the ray-casting comparison: scene build (default, medium
 // quality, device "threads=1"), rtcIntersect1 per ray, rtcIntersect16 packets of 16
 // consecutive rays and the stream API (rtcIntersect1M, coherent flag on the camera and
 // raster sets), on the same seabed meshes and rays as peers_aimpath. JSON lines on stdout.

@@ -1,4 +1,4 @@
-// Open3D 0.16's side (issue 6): t::geometry::RaycastingScene (Embree inside; 1 device
+// Open3D 0.16's side: t::geometry::RaycastingScene (Embree inside; 1 device
 // thread, CastRays on 1 thread), ball pivoting (normals by EstimateNormals, k = 20,
 // oriented up; radii 1 and 2 point spacings) on the smaller clouds, and
 // PointCloud::SegmentPlane (1.5 cm, 3 points, 200 iterations). Same inputs as peers_aimpath.

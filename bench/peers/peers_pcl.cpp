@@ -1,4 +1,4 @@
-// PCL 1.13's side (issue 6): GreedyProjectionTriangulation with normal estimation (the
+// PCL 1.13's side: GreedyProjectionTriangulation with normal estimation (the
 // paper's meshing) on the unorganized seabed points, and SACSegmentation (SACMODEL_PLANE,
 // SAC_RANSAC, at most 200 iterations, 1.5 cm = 3 sigma threshold, coefficients optimized)
 // on the tilted bottom with outliers. Same inputs as peers_aimpath. JSON lines on stdout.

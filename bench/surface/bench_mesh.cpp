@@ -136,7 +136,7 @@ void BM_BrioOrder(benchmark::State& state) {
 BENCHMARK(BM_BrioOrder)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // Arg brio: 1 the mesher's insertion order (brio_order: rounds, each in Hilbert order),
-// 0 plain Hilbert order (the mesher's order before BRIO).
+// 0 plain Hilbert order (for comparison: what BRIO's rounds save).
 void BM_Delaunay2dOnly(benchmark::State& state) {
   const auto xy = plane_points(unorganized(static_cast<std::size_t>(state.range(0))));
   auto by_index = [&](std::size_t i) { return std::pair(xy[i].x, xy[i].y); };

@@ -1,4 +1,4 @@
-// The planner on noisy scans (issue 7): analytic scenes (a tilted plane, a sinusoidal
+// The planner on noisy scans: analytic scenes (a tilted plane, a sinusoidal
 // seabed, a pipe on the seabed) sampled with seeded noise and outliers, meshed as the CLI
 // does, planned in every mode and orientation, and the tool's approach axis and position
 // compared with the exact geometry.
@@ -26,9 +26,9 @@ namespace {
 using ::testing::HasSubstr;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// The issue's scan and goals: σ = 5 mm at 1.2 cm spacing; approach axis within 3° of the
-// true normal at the median and 10° at the worst; path RMS distance to the true surface
-// at most σ, and at most 0.6 σ with smoothing.
+// The scan and the goals: a good multibeam, σ = 5 mm at 1.2 cm spacing; approach axis
+// within 3° of the true normal at the median and 10° at the worst; path RMS distance to
+// the true surface at most σ, and at most 0.6 σ with smoothing.
 constexpr double kSpacing = 0.012;
 constexpr double kSigma = 0.005;
 constexpr double kMedianGoalDeg = 3.0;
@@ -165,7 +165,7 @@ TEST(NoisySurface, SurfaceIsTheDefaultOrientation) {
   EXPECT_EQ(PlanRequest{}.orientation, Orientation::kSurface);
 }
 
-// The issue's scan on a tilted plane and a sinusoidal seabed, both plan modes on the mesh:
+// That scan of a tilted plane and of a sinusoidal seabed, both plan modes on the mesh:
 // the default (surface) orientation meets the approach goals with the vertices as measured
 // (RMS ≤ σ) and smoothed (≤ 0.6 σ).
 TEST(NoisySurface, TiltedPlaneAndSinusoidMeetTheGoalsInEveryMode) {
@@ -198,7 +198,8 @@ TEST(NoisySurface, SinusoidWithOutliersMeetsTheGoals) {
 }
 
 // The paper's face normals and the mesh's vertex normals on the same scan: the noise's
-// normals (the issue measured a median 34°). The positions are the same mesh's.
+// normals (median errors of 30–34° and 12–13° on this scan). The positions are the same
+// mesh's.
 TEST(NoisySurface, FaceAndSmoothOrientationsFollowTheNoise) {
   const scene::Scene sc = sinusoid();
   const Scan s = scan(sc, kSigma, 0.0, 5, smoothing(false));

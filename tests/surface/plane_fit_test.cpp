@@ -19,7 +19,7 @@ namespace aimpath::surface {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// Brief's acceptance bounds for 10,000 points, sigma = 5 mm, 20 % outliers.
+// Acceptance bounds of the plane fit for 10,000 points, sigma = 5 mm, 20 % outliers.
 constexpr double kNormalTolDeg = 0.5;
 constexpr double kOffsetTol = 0.002;  // m
 constexpr double kSigma = 0.005;      // m, Gaussian noise along the normal
@@ -119,7 +119,7 @@ TEST(FitPlane, GeoreferencedCloudFarFromTheOriginIsAsAccurate) {
   // raw coordinates of 5e5 m would lose 5e5^2 · eps = 3e-5 m^2 — as much as sigma^2.
   // d itself is then only as good as the normal times the distance to the origin (1e-6
   // rad × 5.8e5 m = 0.6 m): what must stay accurate is the normal and the plane where
-  // the data are, so the brief's "d within 2 mm" is checked as the offset over the patch.
+  // the data are, so "d within 2 mm" (kOffsetTol) is checked as the offset over the patch.
   const Vec3 offset(500000.0, -300000.0, 120.0);
   const Sampled near = sample_plane(tilted_normal(), 2.0, 10000, kSigma, 0.2, 42);
   const Sampled far = sample_plane(tilted_normal(), 2.0, 10000, kSigma, 0.2, 42, offset);

@@ -1,4 +1,4 @@
-// The whole of §6 in one call, for front ends (the demo, the console): the planned
+// The whole of §6 in one call, for front ends (`aimpath demo` uses it): the planned
 // trajectory smoothed, timed, turned into joint motion, slowed down if asked, validated.
 #pragma once
 

@@ -1,5 +1,5 @@
-// The reference controller endpoint (the receiving side of the link; `aimpath listen` and
-// the simulator use it). The protocol logic is free of I/O: handle() takes one datagram and
+// The reference controller endpoint (the receiving side of the link; `aimpath listen`
+// runs it). The protocol logic is free of I/O: handle() takes one datagram and
 // the time, and appends replies; tick() lets time pass (and emits the setpoints that came
 // due); serve() runs it on a UdpSocket. State machine, timeouts and counters:
 // docs/protocol.md.

@@ -1,4 +1,4 @@
-// The sending side of the link (`aimpath send`, the operator console): uploads a trajectory
+// The sending side of the link (what `aimpath send` runs): uploads a trajectory
 // document in chunks with selective acknowledgement and retransmission, and commands the
 // controller. Every wait is bounded by the call's timeout. Protocol: docs/protocol.md.
 #pragma once

@@ -1,6 +1,6 @@
 // The trajectory a controller may execute, read again from the uploaded document and
-// checked on the receiving side (issue 5: "a trajectory becomes executable only when
-// complete and validated, the motion issue's checks run again on the receiving side").
+// checked on the receiving side: a trajectory becomes executable only when it is complete
+// and has passed the arm or motion stage's checks again here.
 //
 //  - JOINTS.json ("aimpath.joints/1"): every check of the arm stage's arm::find_violation
 //    against the controller's own arm model (not the limits written in the document): the

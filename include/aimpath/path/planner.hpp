@@ -36,7 +36,7 @@ struct PlanRequest {
   double flat_inlier_fraction = surface::PlaneFitOptions{}.flat_inlier_fraction;
   // Metres between points: flat, 0 = the targets only; template, the step g (0 = 0.01 m).
   double step = 0.0;
-  // kSurface (issue 7): scan normals at the tool's scale; kFace is the paper's (§4).
+  // kSurface: scan normals at the tool's scale; kFace is the paper's (§4).
   Orientation orientation = Orientation::kSurface;
   double standoff = 0.0;     // tool held this far off the surface along −a, metres
   bool bridge_gaps = false;  // transect: join interruptions with straight bridges

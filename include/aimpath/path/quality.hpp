@@ -19,7 +19,7 @@ struct QualityReport {
   double max_angle_deg = 0.0;
   double mean_angle_deg = 0.0;
 
-  // The accuracy the scan allows (issue 7), filled on a mesh with estimated normals and
+  // The accuracy the scan allows, filled on a mesh with estimated normals and
   // Orientation::kSurface; else empty and zero. Per point, interpolated from the vertices.
   std::vector<double> noise;            // local noise σ of the scan, metres
   std::vector<double> position_sigma;   // 1σ of the surface position, metres
@@ -32,7 +32,8 @@ struct QualityReport {
   double angle_sigma_max_deg = 0.0;
 };
 
-/// Thresholds of accuracy_warnings: the issue's goal for the median approach error.
+/// Thresholds of accuracy_warnings: the goal for the median approach error (the one
+/// tests/path/noisy_surface_test.cpp holds the default planning to).
 inline constexpr double kAccuracyWarnAngleDeg = 3.0;
 
 /// Warnings (one line each) when the scan is too noisy or too sparse for the tool:

@@ -1,6 +1,6 @@
 // The measured surface as the planner sees it: an immutable triangle mesh with its BVH,
-// adjacency and outward normals, built once and shared (MuJoCo mjModel style) by the
-// planner, the GUI and the simulator threads.
+// adjacency and outward normals, built once and then only read (MuJoCo mjModel style),
+// so any number of threads may share it.
 #pragma once
 
 #include <cstdint>
@@ -20,8 +20,8 @@ namespace aimpath::path {
 /// Which normal gives the tool's approach on a mesh: the normal of the triangle the point
 /// lies on (the paper, §4), the mesh's vertex normals interpolated at the point (kSmooth),
 /// or the normals estimated from the scan at the tool's scale (cloud/normals.hpp) at the
-/// vertices, interpolated at the point (kSurface, issue 7: on a noisy scan the face
-/// normals are the noise's).
+/// vertices, interpolated at the point (kSurface: on a noisy scan the face normals are
+/// the noise's).
 enum class Orientation { kFace, kSmooth, kSurface };
 
 struct MeshSurfaceOptions {
