@@ -176,9 +176,9 @@ struct Options {
 };
 
 /// Parses the command line, and makes malloc keep what is freed (no trimming, no mmap per
-/// large block) so the best of the repeats runs warm: first-touch page faults, expensive on
-/// this VM (~1/3 of a cold 10^6-point plane fit), are then out of every implementation's
-/// figures alike. Call first in main.
+/// large block) so the best of the repeats runs warm: first-touch page faults (expensive
+/// on a VM; docs/performance.md) are then out of every implementation's figures alike.
+/// Call first in main.
 inline Options parse_options(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, -1);

@@ -44,12 +44,11 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
 
   // The finite points, inserted in BRIO order (hilbert_order.hpp: rounds of a sample
   // by a hash of the coordinates, each in Hilbert order; as CGAL's spatial sort, whose
-  // sparse first rounds save the flips a plain Hilbert order's frontier costs, ~30 % of
-  // the triangulation at 10^6). CGAL's range insertion sorts too, but through an index
-  // array into the points (a cache miss per comparison); a radix sort on the curve index
-  // is several times faster.
-  // The big arrays get transparent huge pages (core/huge_pages.hpp): on a VM a first
-  // touched 4 KiB page costs ~10 µs, which would be a third of the time at 10^6 points.
+  // sparse first rounds save the flips a plain Hilbert order's frontier costs). CGAL's
+  // range insertion sorts too, but through an index array into the points (a cache miss
+  // per comparison); a radix sort on the curve index avoids that.
+  // The big arrays get transparent huge pages (core/huge_pages.hpp): first touching 4 KiB
+  // pages is dear on a VM. Figures for both: docs/performance.md, Meshing.
   std::vector<std::uint32_t> finite;
   reserve_huge(finite, cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {

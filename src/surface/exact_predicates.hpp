@@ -8,18 +8,18 @@
 //  - integer: when every coordinate difference is exact (all Two_Diff tails zero) and
 //    the differences are integers m·2^-s, |m| < 2^61, for one s, the determinant in
 //    __int128 / 256-bit integers. On grids (differences of nearby coordinates are exact,
-//    Sterbenz, and on one scale) this decides nearly everything, ~40 ns an in-circle.
+//    Sterbenz, and on one scale) this decides nearly everything, and cheaply.
 //  - stage B (Shewchuk's): the determinant of the rounded differences as an exact
 //    expansion. Its sign is the answer when its estimate clears Shewchuk's stage-B
 //    error bound, or when the differences were exact (then it is the exact determinant).
 //  - exact: otherwise the determinant of the exact differences (each a 2-component
 //    expansion: rounded value and tail), multiplied out in full. Slow (up to 1536
 //    components for in-circle) but rare.
-// Measured on a 1000×1000 grid at h = 0.01 (in-circle of the cells' corners): stage B
-// alone ~250 ns a call against CGAL's ~220 ns (a 96-component expansion: it did not pay),
-// the integer stage ~40 ns. Shewchuk's stage C (a first-order correction with the tails)
-// is left out: it only pays where the tails are nonzero, which the grids and the
-// jittered clouds almost never reach.
+// Stage B alone costs about as much as CGAL's exact fallback on a grid's in-circle tests
+// (a 96-component expansion); the integer stage in front of it is what makes the exact
+// path cheap there (figures: docs/performance.md, Meshing). Shewchuk's stage C (a
+// first-order correction with the tails) is left out: it only pays where the tails are
+// nonzero, which the grids and the jittered clouds almost never reach.
 //
 // Range: expansion arithmetic is exact only without overflow and with every product
 // error representable (and the integer stage's scaling needs normal exponents).
@@ -77,7 +77,7 @@ inline void two_diff(double a, double b, double& x, double& y) {
 
 // x + y = a · b exactly (no underflow), x = fl(a · b). With a hardware fused multiply-add
 // (__FMA__: -march=native or -mfma) its error is one fma; without, std::fma is a libm
-// call (measured: the stages then cost more than CGAL's), so Dekker's product of
+// call (the stages would then cost more than CGAL's), so Dekker's product of
 // Veltkamp halves (a = hi + lo, 26 bits each) is used, as in Shewchuk's predicates.c.
 #ifdef __FMA__
 struct Split {
@@ -245,7 +245,7 @@ enum class Stage { kInteger, kB, kExact };
 // are integers m·2^-s with |m| < 2^61 for one s (their magnitudes within ~60 bits of their
 // finest bit: grids, and nearby points of any cloud), the determinant is an integer
 // polynomial in the m: 2×2 minors and lifts below 2^123 in __int128, their products below
-// 2^246 in 256 bits. Its sign is the determinant's. ~10× cheaper than the expansions.
+// 2^246 in 256 bits. Its sign is the determinant's. Much cheaper than the expansions.
 
 /// The m = d·2^s of the differences d[0..n), all |m| < 2^61 integers, if they exist.
 template <std::size_t n>

@@ -1,7 +1,7 @@
 // Transparent huge pages for large arrays written once (a mesh, its normals, sort keys).
-// On the VMs aimpath runs on, the first touch of a 4 KiB page costs ~10 µs: a 1M-point
-// mesh's 80 MB of output would spend more time in page faults than in being computed.
-// Backed by 2 MiB pages, the same memory faults 512 times less often.
+// Where first touching a 4 KiB page is dear (virtual machines; figures in
+// docs/performance.md), a large output can cost more in page faults than in being
+// computed. Backed by 2 MiB pages, the same memory faults 512 times less often.
 #pragma once
 
 #include <cstddef>

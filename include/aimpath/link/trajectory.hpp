@@ -19,8 +19,9 @@
 //    (it needs the IK of every sample; send JOINTS.json for a controller that checks it).
 //
 // The scan is the link's own (a validating JSON scanner with exact std::from_chars
-// numbers, tests/link/trajectory_test.cpp shows it equal to the motion stage's parser),
-// about 5× faster than the DOM parse, so the check fits in the upload's 50 ms budget.
+// numbers, tests/link/trajectory_test.cpp shows it equal to the motion stage's parser)
+// rather than a JSON tree, so the check fits in the upload's 50 ms budget (figures:
+// docs/performance.md, UDP link).
 #pragma once
 
 #include <cstdint>

@@ -82,9 +82,10 @@ struct MeshSurface {
 };
 
 /// The recommended preparation for planning with `orientation`: for kSurface, normals at
-/// the tool's scale and the vertices smoothed over the normal radius (issue 7's
-/// measurement: the path's RMS distance to the true surface falls from ~0.8σ to ~0.26σ of
-/// the scan noise, and a pipe/seabed corner stays sharp; tests/path/noisy_surface_test.cpp);
+/// the tool's scale and the vertices smoothed over the normal radius (on the noisy test
+/// scenes of tests/path/noisy_surface_test.cpp the path's RMS distance to the true surface
+/// is then at most 0.6σ of the scan noise instead of ~σ, and a pipe/seabed corner stays
+/// sharp);
 /// for kFace and kSmooth, the paper's method, the vertices as measured and no estimation.
 MeshSurfaceOptions mesh_surface_options_for(Orientation orientation);
 
