@@ -1,6 +1,6 @@
 // The trajectory a controller may execute, read again from the uploaded document and
-// checked on the receiving side (issue 5: "a trajectory becomes executable only when
-// complete and validated, the motion issue's checks run again on the receiving side").
+// checked on the receiving side: a trajectory becomes executable only when it is complete
+// and has passed the arm or motion stage's checks again here.
 //
 //  - JOINTS.json ("aimpath.joints/1"): every check of the arm stage's arm::find_violation
 //    against the controller's own arm model (not the limits written in the document): the
@@ -19,8 +19,9 @@
 //    (it needs the IK of every sample; send JOINTS.json for a controller that checks it).
 //
 // The scan is the link's own (a validating JSON scanner with exact std::from_chars
-// numbers, tests/link/trajectory_test.cpp shows it equal to the motion stage's parser),
-// about 5× faster than the DOM parse, so the check fits in the upload's 50 ms budget.
+// numbers, tests/link/trajectory_test.cpp shows it equal to the motion stage's parser)
+// rather than a JSON tree, so the check fits in the upload's 50 ms budget (figures:
+// docs/performance.md, UDP link).
 #pragma once
 
 #include <cstdint>

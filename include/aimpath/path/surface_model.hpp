@@ -1,6 +1,6 @@
 // The measured surface as the planner sees it: an immutable triangle mesh with its BVH,
-// adjacency and outward normals, built once and shared (MuJoCo mjModel style) by the
-// planner, the GUI and the simulator threads.
+// adjacency and outward normals, built once and then only read (MuJoCo mjModel style),
+// so any number of threads may share it.
 #pragma once
 
 #include <cstdint>
@@ -20,8 +20,8 @@ namespace aimpath::path {
 /// Which normal gives the tool's approach on a mesh: the normal of the triangle the point
 /// lies on (the paper, §4), the mesh's vertex normals interpolated at the point (kSmooth),
 /// or the normals estimated from the scan at the tool's scale (cloud/normals.hpp) at the
-/// vertices, interpolated at the point (kSurface, issue 7: on a noisy scan the face
-/// normals are the noise's).
+/// vertices, interpolated at the point (kSurface: on a noisy scan the face normals are
+/// the noise's).
 enum class Orientation { kFace, kSmooth, kSurface };
 
 struct MeshSurfaceOptions {
@@ -82,9 +82,10 @@ struct MeshSurface {
 };
 
 /// The recommended preparation for planning with `orientation`: for kSurface, normals at
-/// the tool's scale and the vertices smoothed over the normal radius (issue 7's
-/// measurement: the path's RMS distance to the true surface falls from ~0.8σ to ~0.26σ of
-/// the scan noise, and a pipe/seabed corner stays sharp; tests/path/noisy_surface_test.cpp);
+/// the tool's scale and the vertices smoothed over the normal radius (on the noisy test
+/// scenes of tests/path/noisy_surface_test.cpp the path's RMS distance to the true surface
+/// is then at most 0.6σ of the scan noise instead of ~σ, and a pipe/seabed corner stays
+/// sharp);
 /// for kFace and kSmooth, the paper's method, the vertices as measured and no estimation.
 MeshSurfaceOptions mesh_surface_options_for(Orientation orientation);
 
