@@ -1,5 +1,5 @@
-# operation: one supervised manipulative operation, scan to execution, for every front end
-# (the aimpath command, a console, a simulator); the built-in scenario and its truth checks.
+# operation: one supervised manipulative operation, scan to execution, for every front end;
+# the built-in scenario and its truth checks.
 aimpath_module(operation
   SOURCES
     operation.cpp

@@ -2,8 +2,8 @@
 // surface model; the operator's indications (camera rays) become targets on it; a tool
 // path is planned through them (paper §3–5), smoothed and timed (§6), turned into joint
 // motion of the arm and validated; and only then uploaded to the arm's controller and
-// executed. Every front end (the `aimpath` command, an operator console, a simulator)
-// drives the same Operation, so that they can never disagree.
+// executed. Front ends drive this one Operation (the `aimpath` command does), so that
+// no two of them can disagree.
 //
 // Each step returns a Result (a status and the one-line message the command line prints)
 // instead of throwing, and each change of an input discards exactly what was derived from
