@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aimpath/cloud/dvl_beams.hpp"
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/io/cloud_io.hpp"
@@ -25,6 +26,7 @@
 #include "aimpath/path/trajectory_io.hpp"
 #include "aimpath/scene/sampling.hpp"
 #include "aimpath/scene/scene.hpp"
+#include "aimpath/surface/dvl_plane.hpp"
 #include "aimpath/surface/mesher.hpp"
 #include "aimpath/surface/plane_fit.hpp"
 
@@ -110,6 +112,33 @@ std::vector<Task> demo_tasks() {
 std::array<double, 2> aim_deg(const Vec3& p_V) {
   const auto [pan, tilt] = path::pan_tilt_deg_towards(kCamera_V, p_V);
   return {round_to(pan, kAimResolutionDeg), round_to(tilt, kAimResolutionDeg)};
+}
+
+// The DVL under the hull (Table 1: 0.9 m high, so its transducers 0.45 m below the centre
+// of buoyancy): four beams 30 deg off the vertical in a Janus cross, ranged on the exact
+// scene. These are the few bottom points of §3 (Fig. 3) that the plane can come from.
+const Vec3 kDvl_V(0.0, 0.0, -0.45);
+constexpr double kDvlBeamAngleDeg = 30.0;
+
+std::vector<cloud::DvlBeam> dvl_beams(const scene::Scene& truth) {
+  std::vector<cloud::DvlBeam> beams;
+  const double off = kDvlBeamAngleDeg * M_PI / 180.0;
+  for (int k = 0; k < 4; ++k) {
+    const double azimuth = (45.0 + 90.0 * k) * M_PI / 180.0;
+    const Vec3 direction(std::sin(off) * std::cos(azimuth), std::sin(off) * std::sin(azimuth), -std::cos(off));
+    const auto hit = scene::intersect(truth, kDvl_V, direction, 20.0);
+    if (!hit) throw ProcessingError("demo: DVL beam " + std::to_string(k) + " finds no bottom within 20 m");
+    beams.push_back({kDvl_V, direction, hit->t});
+  }
+  return beams;
+}
+
+std::string dvl_json(const std::vector<cloud::DvlBeam>& beams) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const cloud::DvlBeam& b : beams)
+    list.push_back({{"origin", to_json(b.origin_V)}, {"direction", to_json(b.direction_V)}, {"range", b.range}});
+  const nlohmann::json doc = {{"format", "aimpath.dvl/1"}, {"frame", "vehicle"}, {"beams", list}};
+  return doc.dump(2) + "\n";
 }
 
 // The tool's speed along the path in the demo, m/s (a cleaning brush's pace).
@@ -274,6 +303,9 @@ std::string run_demo(const DemoOptions& args) {
   surface::PlaneFitOptions plane_options;
   plane_options.seed = args.seed;
   const surface::PlaneFit plane = surface::fit_plane(grid.cloud, plane_options);
+  const std::vector<cloud::DvlBeam> dvl = dvl_beams(truth);
+  const surface::PlaneFit dvl_fit = surface::dvl_plane(dvl);
+  write_all({{(dir / "dvl.json").string(), dvl_json(dvl)}});
 
   surface::MeshOptions organized;
   organized.method = surface::MeshMethod::kOrganized;
@@ -334,6 +366,13 @@ std::string run_demo(const DemoOptions& args) {
         {"inlier_threshold", plane.inlier_threshold},
         {"flat", plane.flat},
         {"why_not_flat", not_flat_reason}}},
+      {"dvl",
+       {{"file", "dvl.json"},
+        {"beams", dvl.size()},
+        {"normal", to_json(dvl_fit.plane.m)},
+        {"d", dvl_fit.plane.d},
+        {"rms", dvl_fit.rms},
+        {"flat", dvl_fit.flat}}},
       {"meshes",
        {{"organized", mesh_json("mesh_organized.ply", mesh_organized, acc_organized)},
         {"unorganized", mesh_json("mesh.ply", mesh_unorganized, acc_unorganized)}}}};
@@ -372,7 +411,11 @@ std::string run_demo(const DemoOptions& args) {
             << (plane.flat ? "flat enough for a plane path"
                            : "NOT flat enough for a plane path (" + not_flat_reason +
                                  "): the pipe and the rough patch stand out; use the mesh")
-            << '\n';
+            << '\n'
+            << "  dvl.json: " << dvl.size() << " beams of the DVL under the hull, " << fixed(kDvlBeamAngleDeg, 0)
+            << " deg off the vertical; their plane: m = (" << fixed(dvl_fit.plane.m.x()) << ", "
+            << fixed(dvl_fit.plane.m.y()) << ", " << fixed(dvl_fit.plane.m.z()) << "), d = "
+            << fixed(dvl_fit.plane.d) << " m, residual " << mm(dvl_fit.rms) << " RMS\n";
   for (const auto& [name, result, acc] :
        {std::tuple{"mesh_organized.ply", &mesh_organized, acc_organized},
         std::tuple{"mesh.ply", &mesh_unorganized, acc_unorganized}}) {
