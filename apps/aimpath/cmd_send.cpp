@@ -12,6 +12,7 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,9 +30,12 @@ namespace {
 struct SendArgs {
   std::string document_path;
   std::string to;
-  double timeout_s = 5.0;
+  std::optional<double> timeout_s;  // unset: kUploadBudgetS (+ the run and kRunMarginS)
   bool execute = false;
 };
+
+constexpr double kUploadBudgetS = 5.0;  // the upload's default deadline
+constexpr double kRunMarginS = 5.0;     // --execute: beyond the trajectory's length
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -52,10 +56,14 @@ int run_send(const SendArgs& args) {
   require(op.load_document(read_bytes(args.document_path), args.document_path));
   const link::DocumentSummary summary = op.upload_state()->summary;
 
-  const auto timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(args.timeout_s * 1000.0)));
-  if (args.execute && summary.duration_s >= args.timeout_s) {
+  // By default the upload gets kUploadBudgetS and, with --execute, the run its own length
+  // and kRunMarginS more; a --timeout given bounds both together.
+  const double timeout_s =
+      args.timeout_s ? *args.timeout_s : kUploadBudgetS + (args.execute ? summary.duration_s + kRunMarginS : 0.0);
+  const auto timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(timeout_s * 1000.0)));
+  if (args.execute && summary.duration_s >= timeout_s) {
     std::ostringstream why;
-    why << "--timeout " << args.timeout_s << " s is not longer than the trajectory (" << summary.duration_s
+    why << "--timeout " << timeout_s << " s is not longer than the trajectory (" << summary.duration_s
         << " s): --execute waits for its end";
     throw UsageError(why.str());
   }
@@ -104,8 +112,8 @@ Command make_send_command(CLI::App& parent) {
                 "Then execute it and wait until the controller reports DONE (progress on stderr; heartbeats "
                 "keep its watchdog fed)");
   app->add_option("--timeout", args->timeout_s,
-                  "Give up after this many seconds, upload and (--execute) run together (at most 3600)")
-      ->capture_default_str()
+                  "Give up after this many seconds, upload and (--execute) run together, at most 3600 "
+                  "(default: 5 s for the upload, and with --execute the trajectory's length + 5 s more)")
       ->check(positive_finite())
       ->check(CLI::Range(0.0, 3600.0));
   return Command{app, [args]() -> int { return run_send(*args); }};
