@@ -27,3 +27,8 @@ add_test(NAME Apps.GoldenOutputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/run.sh $<TARGET_FILE:aimpath> ${AIMPATH_REAL_DATA_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/golden-report.txt ${CMAKE_CURRENT_SOURCE_DIR}/golden/expected.txt)
 set_tests_properties(Apps.GoldenOutputs PROPERTIES TIMEOUT 900)
+
+# The README's command section, run as written in the folder the demo writes.
+add_test(NAME Apps.ReadmeCommands
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.sh $<TARGET_FILE:aimpath> ${PROJECT_SOURCE_DIR}/README.md)
+set_tests_properties(Apps.ReadmeCommands PROPERTIES TIMEOUT 600)
