@@ -10,5 +10,6 @@ aimpath_module(arm
     reach.cpp
     joints_io.cpp
     motion_plan.cpp
+    time_optimal.cpp
   DEPS aimpath::motion
   PRIVATE_DEPS urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
