@@ -16,9 +16,10 @@ namespace {
 
 constexpr double kMaxSamples = 1e7;
 constexpr double kMaxStations = 1e6;
-// Arc-length table step, as motion::time_path: fine enough for the curvature peaks of
-// smoothed corners.
+// Arc-length table: steps of at most 1 mm (as motion::time_path), finer in tight curves.
 constexpr double kTableStep = 1e-3;
+constexpr double kTableTurn = 0.02;
+constexpr std::size_t kMaxTable = 100'000'000;
 // IK offset for q' and q'' by central differences: IK converges to ~1e-10 rad, so
 // q'' is good to ~1e-4 rad/m², while the truncation error δ²·q''''/12 stays far below
 // the limits' scale.
@@ -132,26 +133,30 @@ struct Table {
   }
 };
 
+// Steps of at most kTableStep, and of at most kTableTurn radians of the tangent's turn,
+// so that a smoothed corner's curvature peak (a radius of a few mm) is sampled closely and
+// its chords are its arc (relative error turn²/24 ≈ 2e-5).
 Table arc_length_table(const motion::SmoothPath& path) {
   const double U = path.u_max();
-  const std::size_t M = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(U / kTableStep)));
   Table t;
-  t.u.resize(M + 1);
-  t.s.resize(M + 1);
-  t.kappa.resize(M + 1);
-  t.speed.resize(M + 1);
+  double u = 0.0;
   Vec3 prev = Vec3::Zero();
-  for (std::size_t j = 0; j <= M; ++j) {
-    const double u = U * double(j) / double(M);
+  for (;;) {
     double c[9];
     path.position.evaluate_into(u, 2, c);
     const Vec3 p(c[0], c[1], c[2]), d1(c[3], c[4], c[5]), d2(c[6], c[7], c[8]);
-    t.u[j] = u;
-    t.s[j] = j == 0 ? 0.0 : t.s[j - 1] + (p - prev).norm();
-    prev = p;
     const double n1 = d1.norm();
-    t.speed[j] = n1;
-    t.kappa[j] = n1 > 1e-12 ? d1.cross(d2).norm() / (n1 * n1 * n1) : 0.0;
+    const double kappa = n1 > 1e-12 ? d1.cross(d2).norm() / (n1 * n1 * n1) : 0.0;
+    t.s.push_back(t.u.empty() ? 0.0 : t.s.back() + (p - prev).norm());
+    t.u.push_back(u);
+    t.speed.push_back(n1);
+    t.kappa.push_back(kappa);
+    prev = p;
+    if (u >= U) break;
+    if (t.u.size() > kMaxTable) throw ProcessingError("time-optimal timing: the path is too long or too tightly curved");
+    const double ds = std::min(kTableStep, kappa > 0.0 ? kTableTurn / kappa : kTableStep);
+    // du from ds by |C'|; never below a millionth of a table step (a cusp, C' = 0).
+    u = std::min(U, u + std::max(ds / std::max(n1, 1e-12), 1e-6 * kTableStep));
   }
   return t;
 }
@@ -219,15 +224,10 @@ Station make_station(double s, const Eigen::VectorXd& seed, const motion::Smooth
   return st;
 }
 
-// The limits at one station as lines in (u, x).
-void station_lines(const Station& st, double kappa, const ArmModel& model, double V2, double A, std::vector<Line>& ls) {
+// The joint limits at one station as lines in (u, x), after the tool speed.
+void station_lines(const Station& st, const ArmModel& model, double V2, std::vector<Line>& ls) {
   ls.clear();
   ls.push_back(normalised(0.0, 1.0, V2, 0));
-  // |(u, κx)| <= A by the inscribed polygon: edge normals at (k + ½)π/m, distance A cos(π/2m).
-  for (int k = 0; k < kPolygonEdges; ++k) {
-    const double th = (k + 0.5) * M_PI / kPolygonEdges;
-    ls.push_back(normalised(std::cos(th), std::sin(th) * kappa, A * std::cos(0.5 * M_PI / kPolygonEdges), 1));
-  }
   if (!st.solved) return;
   for (std::size_t j = 0; j < model.dof(); ++j) {
     const ArmJoint& J = model.joints[j];
@@ -239,17 +239,31 @@ void station_lines(const Station& st, double kappa, const ArmModel& model, doubl
   }
 }
 
+// |(u, κx)| <= A by the inscribed polygon: edge normals at (k + ½)π/m, distance A cos(π/2m).
+void tool_accel_lines(double kappa, double A, double shift, std::vector<Line>& ls) {
+  for (int k = 0; k < kPolygonEdges; ++k) {
+    const double th = (k + 0.5) * M_PI / kPolygonEdges;
+    const double a = std::cos(th), b = std::sin(th) * kappa;
+    ls.push_back(normalised(a + shift * b, b, A * std::cos(0.5 * M_PI / kPolygonEdges), 1));
+  }
+}
+
 // TOPP-RA on the stations' lines: x_i = ṡ² at the stations, u_i = s̈ on [s_i, s_{i+1}].
 // Stage i holds the limits of both its stations (TOPP-RA's first-order interpolation):
-// those of s_{i+1} at x_{i+1} = x_i + 2Δu_i, so the last station's limits hold too.
+// those of s_{i+1} at x_{i+1} = x_i + 2Δu_i, so the last station's limits hold too. The
+// tool's acceleration is bounded at both ends with the stage's largest curvature kappa[i];
+// |(u, κx)| is convex in x, which is linear along the stage, so it holds all along.
 void topp_passes(const std::vector<double>& s, const std::vector<std::vector<Line>>& lines,
-                 std::vector<std::vector<Line>>& stage, std::vector<double>& x, std::vector<double>& uu) {
+                 const std::vector<double>& kappa, double A, std::vector<std::vector<Line>>& stage,
+                 std::vector<double>& x, std::vector<double>& uu) {
   const std::size_t N = s.size() - 1;
   stage.resize(N);
   for (std::size_t i = 0; i < N; ++i) {
     const double D = s[i + 1] - s[i];
     stage[i] = lines[i];
     for (const Line& l : lines[i + 1]) stage[i].push_back(Line{l.a + 2.0 * D * l.b, l.b, l.c, l.tag});
+    tool_accel_lines(kappa[i], A, 0.0, stage[i]);
+    tool_accel_lines(kappa[i], A, 2.0 * D, stage[i]);
   }
   // Backward: controllable sets [0, xbar_i], xbar_N = 0 (at rest at the end).
   std::vector<double> xbar(N + 1, 0.0);
@@ -362,7 +376,7 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   // none does.
   const double V2 = options.speed * options.speed;
   const double A = options.accel;
-  std::vector<double> s, x, uu;
+  std::vector<double> s, x, uu, kappa;
   std::vector<std::vector<Line>> lines, stage;
   using Probes = std::vector<Station>;
   std::vector<Probes> probes;  // per interval, its probes once computed
@@ -371,17 +385,21 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
     s.resize(N + 1);
     for (std::size_t i = 0; i <= N; ++i) s[i] = st[i].s;
     lines.resize(N + 1);
-    for (std::size_t i = 0; i <= N; ++i) {
-      // Largest curvature half way to the neighbours either side: the two stations of a
-      // stage cover all of it.
-      const double lo = i == 0 ? 0.0 : 0.5 * (s[i - 1] + s[i]), hi = i == N ? L : 0.5 * (s[i] + s[i + 1]);
-      double kappa = 0.0;
-      const auto first = std::lower_bound(table.s.begin(), table.s.end(), lo);
-      for (auto it = first; it != table.s.end() && *it <= hi; ++it)
-        kappa = std::max(kappa, table.kappa[static_cast<std::size_t>(it - table.s.begin())]);
-      station_lines(st[i], kappa, model, V2, A, lines[i]);
+    for (std::size_t i = 0; i <= N; ++i) station_lines(st[i], model, V2, lines[i]);
+    // The largest curvature on each stage, from the table and its ends.
+    kappa.assign(N, 0.0);
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto first = std::upper_bound(table.s.begin(), table.s.end(), s[i]);
+      const std::size_t j0 = static_cast<std::size_t>(first - table.s.begin());
+      double k = std::max(table.kappa[j0 == 0 ? 0 : j0 - 1], table.kappa[std::min(j0, table.s.size() - 1)]);
+      for (std::size_t j = j0; j < table.s.size() && table.s[j] <= s[i + 1]; ++j) k = std::max(k, table.kappa[j]);
+      if (j0 < table.s.size()) {
+        const auto last = std::upper_bound(table.s.begin(), table.s.end(), s[i + 1]);
+        if (last != table.s.end()) k = std::max(k, table.kappa[static_cast<std::size_t>(last - table.s.begin())]);
+      }
+      kappa[i] = k;
     }
-    topp_passes(s, lines, stage, x, uu);
+    topp_passes(s, lines, kappa, A, stage, x, uu);
     if (round == kMaxRefinements || st.size() > kMaxRefinedStations * (N0 + 1)) break;
     std::vector<Station> refined;
     std::vector<Probes> refined_probes;
