@@ -1,6 +1,6 @@
 # Benchmarks: separate executables (Google Benchmark), run by scripts/run-bench; figures
 # recorded in docs/performance.md.
-foreach(stage IN ITEMS io cloud surface raycast motion link)
+foreach(stage IN ITEMS io cloud surface raycast motion arm link)
   add_subdirectory(${stage})
 endforeach()
 # Side by side with Embree, Open3D, CGAL, PCL (issue 6); each peer only where it is installed.

@@ -28,9 +28,9 @@ constexpr double kDiffStep = 1e-3;
 // vertices lie on the circle at kπ/m, so a pure tangential or pure centripetal
 // acceleration gets the full bound and no direction loses more than 1 − cos(π/2m) ≈ 0.9 %.
 constexpr int kPolygonEdges = 12;
-// Refinement: an interval is split where a joint limit at its midpoint is exceeded by
-// more than this fraction, for at most kMaxRefinements rounds and kMaxRefinedStations
-// times the stations asked for.
+// Refinement: a stage is split at its midpoint where a joint limit at one of its probes
+// is exceeded by more than this fraction, for at most kMaxRefinements rounds and
+// kMaxRefinedStations times the stations asked for.
 constexpr double kRefineSlack = 0.01;
 constexpr int kProbes = 3;  // odd: the middle one is the midpoint
 constexpr int kMaxRefinements = 12;
@@ -348,7 +348,8 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   const double L = table.s.back();
   const double count = std::ceil(L / options.step - 1e-9);
   if (count > kMaxStations) throw ProcessingError("time-optimal timing: more than 10^6 stations");
-  const std::size_t N0 = std::max<std::size_t>(1, static_cast<std::size_t>(count));
+  // Two stages at least: from rest to rest needs a station in between.
+  const std::size_t N0 = std::max<std::size_t>(2, static_cast<std::size_t>(count));
   std::vector<Station> st(N0 + 1);
   for (std::size_t i = 0; i <= N0; ++i) {
     st[i].s = i == N0 ? L : L * double(i) / double(N0);
@@ -386,18 +387,14 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
     for (std::size_t i = 0; i <= N; ++i) s[i] = st[i].s;
     lines.resize(N + 1);
     for (std::size_t i = 0; i <= N; ++i) station_lines(st[i], model, V2, lines[i]);
-    // The largest curvature on each stage, from the table and its ends.
+    // The largest curvature on each stage: the table's entries in it and either side of it.
     kappa.assign(N, 0.0);
     for (std::size_t i = 0; i < N; ++i) {
-      const auto first = std::upper_bound(table.s.begin(), table.s.end(), s[i]);
-      const std::size_t j0 = static_cast<std::size_t>(first - table.s.begin());
-      double k = std::max(table.kappa[j0 == 0 ? 0 : j0 - 1], table.kappa[std::min(j0, table.s.size() - 1)]);
-      for (std::size_t j = j0; j < table.s.size() && table.s[j] <= s[i + 1]; ++j) k = std::max(k, table.kappa[j]);
-      if (j0 < table.s.size()) {
-        const auto last = std::upper_bound(table.s.begin(), table.s.end(), s[i + 1]);
-        if (last != table.s.end()) k = std::max(k, table.kappa[static_cast<std::size_t>(last - table.s.begin())]);
-      }
-      kappa[i] = k;
+      const auto b = table.s.begin();
+      const std::size_t lo = static_cast<std::size_t>(std::upper_bound(b, table.s.end(), s[i]) - b);
+      const std::size_t hi = static_cast<std::size_t>(std::lower_bound(b, table.s.end(), s[i + 1]) - b);
+      for (std::size_t j = lo == 0 ? 0 : lo - 1; j <= std::min(hi, table.s.size() - 1); ++j)
+        kappa[i] = std::max(kappa[i], table.kappa[j]);
     }
     topp_passes(s, lines, kappa, A, stage, x, uu);
     if (round == kMaxRefinements || st.size() > kMaxRefinedStations * (N0 + 1)) break;
@@ -448,7 +445,8 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   for (std::size_t i = 0; i <= N; ++i) v[i] = std::sqrt(std::max(0.0, x[i]));
   for (std::size_t i = 0; i < N; ++i) {
     const double vs = v[i] + v[i + 1];
-    if (!(vs > 0.0)) throw ProcessingError("time-optimal timing: the tool stops at s = " + std::to_string(s[i]) + " m");
+    if (!(vs > 0.0)) throw ProcessingError("time-optimal timing: the limits leave the tool no motion at s = " +
+                            std::to_string(s[i]) + " m");
     t[i + 1] = t[i] + 2.0 * (s[i + 1] - s[i]) / vs;
   }
   const double T = t[N];

@@ -392,6 +392,11 @@ TEST(TimeOptimalTest, BadInputIsAnInputErrorNamingTheValue) {
     EXPECT_NE(error_of(sp, o).find("step"), std::string::npos) << bad;
   }
   EXPECT_NE(error_of(motion::SmoothPath{}, {}).find("empty"), std::string::npos);
+  // Shorter than a station step: still from rest to rest, as the trapezoid (a triangle here).
+  const motion::SmoothPath tiny =
+      motion::smooth_path(bottom_polyline({Vec3(0.8, 0.0, -1.45), Vec3(0.805, 0.0, -1.45)}, 0.001));
+  const TimeOptimalResult short_one = time_optimal(tiny, arm(), default_mount());
+  EXPECT_NEAR(short_one.report.duration, 2 * std::sqrt(0.005 / 0.1), 1e-6);
   // A single point: one sample, at rest.
   path::Trajectory one;
   one.points.push_back(path::TrajectoryPoint{});

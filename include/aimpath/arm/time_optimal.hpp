@@ -7,11 +7,12 @@
 //
 // Method: TOPP-RA, H. Pham and Q.-C. Pham, "A New Approach to Time-Optimal Path
 // Parameterization Based on Reachability Analysis", IEEE Trans. Robotics 34(3), 2018.
-// On N + 1 stations s_i along the path (arc length), with x = ṡ² and u = s̈ constant on
-// each interval (x_{i+1} = x_i + 2 Δ u_i), every limit is linear in (u, x) at a station;
-// a backward pass computes the controllable sets [0, x̄_i], a greedy forward pass takes
-// the largest u that stays in them. Each step is a two-variable LP, solved exactly by
-// enumerating the intersections of its constraint lines.
+// On stations s_i along the path (arc length), with x = ṡ² and u = s̈ constant on each
+// stage between two (x_{i+1} = x_i + 2 Δ_i u_i), every limit is linear in (u, x) at a
+// station; a backward pass computes the controllable sets [0, x̄_i], a greedy forward pass
+// takes the largest u that stays in them. Each step is a two-variable LP, solved exactly
+// by enumerating the intersections of its constraint lines. No jerk limit: s̈ steps at
+// the stations.
 #pragma once
 
 #include <cstddef>
@@ -29,7 +30,7 @@ struct TimeOptimalOptions {
   double speed = 0.05;  // m/s: the requested tool speed, an upper bound on ṡ
   double accel = 0.1;   // m/s²: bound on |p̈| = |p' s̈ + p'' ṡ²|, the tool's acceleration vector
   double rate = 100.0;  // Hz: the controller's sample rate
-  double step = 0.01;   // m: spacing of the stations along the path (the last one may be closer)
+  double step = 0.01;   // m: spacing of the stations along the path (equal, at most this)
   SolveOptions solve;   // IK along the path; q_current pins the branch (else as solve_joint_trajectory)
 };
 
@@ -61,7 +62,7 @@ struct TimeOptimalReport {
   double speed = 0.0;            // m/s, requested
   double at_speed_fraction = 0.0;  // of the length, stations within 0.1 % of the requested speed
   std::vector<SlowStretch> slow;   // in path order
-  std::vector<double> station_s;      // m, N + 1 stations
+  std::vector<double> station_s;      // m, the stations (step apart, more where split), 0 .. length
   std::vector<double> station_speed;  // m/s at each station
   std::size_t unreachable_stations = 0;  // stations IK could not solve: their joint limits are left out
   double first_unreachable_s = 0.0;      // m, when unreachable_stations > 0
@@ -78,17 +79,18 @@ struct TimeOptimalResult {
 
 /// Times the smoothed path (the tool's position, approach and travel direction from
 /// path.evaluate) for the arm at mount X_VB. Samples at t_k = k / rate plus the end time,
-/// as motion::time_path does; speed 0 at both ends. Limits hold at the stations (the
-/// tool's curvature is taken as its largest within one step either side, so a corner
-/// between stations is not missed); between stations q̇ and q̈ may exceed them by what the
-/// stations' spacing lets the path's derivatives change (smaller step: closer).
-/// q' and q'' along the path: IK at s_i and s_i ± 1 mm, each seeded by the station's
-/// solution, by central differences. A station IK cannot solve keeps only the tool limits
+/// as motion::time_path does; speed 0 at both ends. The joint limits hold at the stations:
+/// each stage bounds both of its stations (q' and q'' there by IK at s and s ± 1 mm,
+/// seeded by the station's solution, central differences), and a stage is split in two
+/// while one of three probes inside it exceeds a joint limit by more than 1 % (at most
+/// 12 rounds, 8× the stations asked for). The tool's |p̈| holds all along: each stage
+/// bounds it with its largest curvature, by a 12-sided polygon inscribed in the disk
+/// (at most 0.9 % inside it). A station IK cannot solve keeps only the tool limits
 /// (counted in the report; joints then carries the IK status, as validate() reports).
 /// A single-point path gives one sample at rest.
 /// Throws InputError naming the value if speed, accel, rate or step is not finite and
-/// > 0, or the path is empty (no position spline); ProcessingError beyond 10⁷ samples
-/// or 10⁶ stations.
+/// > 0, or the path is empty (no position spline); ProcessingError if the limits leave
+/// the tool no motion at some station, beyond 10⁷ samples or 10⁶ stations.
 TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& model, const Iso3& X_VB,
                                const TimeOptimalOptions& options = {});
 
