@@ -225,7 +225,7 @@ Station make_station(double s, const Eigen::VectorXd& seed, const motion::Smooth
 }
 
 // The joint limits at one station as lines in (u, x), after the tool speed.
-void station_lines(const Station& st, const ArmModel& model, double V2, std::vector<Line>& ls) {
+void station_lines(const Station& st, const ArmModel& model, double V2, double scale, std::vector<Line>& ls) {
   ls.clear();
   ls.push_back(normalised(0.0, 1.0, V2, 0));
   if (!st.solved) return;
@@ -233,9 +233,10 @@ void station_lines(const Station& st, const ArmModel& model, double V2, std::vec
     const ArmJoint& J = model.joints[j];
     const int tag = 2 + 2 * static_cast<int>(j);
     const double d1 = st.d1[static_cast<Eigen::Index>(j)], d2 = st.d2[static_cast<Eigen::Index>(j)];
-    if (std::abs(d1) > 0.0) ls.push_back(normalised(0.0, d1 * d1, J.velocity * J.velocity, tag));
-    ls.push_back(normalised(d1, d2, J.acceleration, tag + 1));
-    ls.push_back(normalised(-d1, -d2, J.acceleration, tag + 1));
+    const double v = scale * J.velocity, a = scale * J.acceleration;
+    if (std::abs(d1) > 0.0) ls.push_back(normalised(0.0, d1 * d1, v * v, tag));
+    ls.push_back(normalised(d1, d2, a, tag + 1));
+    ls.push_back(normalised(-d1, -d2, a, tag + 1));
   }
 }
 
@@ -322,6 +323,8 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   check_positive(options.accel, "acceleration");
   check_positive(options.rate, "rate");
   check_positive(options.step, "step");
+  if (!(options.joint_margin >= 0.0 && options.joint_margin < 1.0))
+    throw InputError("time-optimal timing: joint margin must be in [0, 1), got " + std::to_string(options.joint_margin));
   if (!path.single && path.position.knots.empty()) throw InputError("time-optimal timing: the path is empty");
 
   TimeOptimalResult result;
@@ -377,6 +380,7 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   // none does.
   const double V2 = options.speed * options.speed;
   const double A = options.accel;
+  const double scale = 1.0 - options.joint_margin;
   std::vector<double> s, x, uu, kappa;
   std::vector<std::vector<Line>> lines, stage;
   using Probes = std::vector<Station>;
@@ -386,7 +390,7 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
     s.resize(N + 1);
     for (std::size_t i = 0; i <= N; ++i) s[i] = st[i].s;
     lines.resize(N + 1);
-    for (std::size_t i = 0; i <= N; ++i) station_lines(st[i], model, V2, lines[i]);
+    for (std::size_t i = 0; i <= N; ++i) station_lines(st[i], model, V2, scale, lines[i]);
     // The largest curvature on each stage: the table's entries in it and either side of it.
     kappa.assign(N, 0.0);
     for (std::size_t i = 0; i < N; ++i) {
@@ -417,8 +421,8 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
         const double xm = x[i] + 2.0 * uu[i] * (m.s - s[i]), vm = std::sqrt(std::max(0.0, xm));
         for (std::size_t j = 0; j < model.dof(); ++j) {
           const auto jj = static_cast<Eigen::Index>(j);
-          worst = std::max(worst, std::abs(m.d1[jj]) * vm / model.joints[j].velocity);
-          worst = std::max(worst, std::abs(m.d1[jj] * uu[i] + m.d2[jj] * xm) / model.joints[j].acceleration);
+          worst = std::max(worst, std::abs(m.d1[jj]) * vm / (scale * model.joints[j].velocity));
+          worst = std::max(worst, std::abs(m.d1[jj] * uu[i] + m.d2[jj] * xm) / (scale * model.joints[j].acceleration));
         }
       }
       if (worst > 1.0 + kRefineSlack && !pr.empty()) {

@@ -129,9 +129,9 @@ double max_tool_accel(const motion::TimedTrajectory& timed) {
   return m;
 }
 
-// The limits hold at the stations (and within 1 % at probes between them); between
-// stations q' and q'' of the path change, and 100 Hz differences of IK (converged to
-// ~1e-10 rad) add their own error: seen up to 1.7 % over on the joints here.
+// Without a margin, the joint limits hold at the stations (and within 1 % at probes
+// between them); between stations q' and q'' of the path change, and 100 Hz differences
+// of IK (converged to ~1e-10 rad) add their own error: seen up to 1.7 % over here.
 constexpr double kBetweenStations = 0.03;
 
 TEST(TimeOptimalTest, StraightPassIsTheAnalyticTrapezoid) {
@@ -189,14 +189,26 @@ TEST(TimeOptimalTest, EveryJointWithinItsLimitsByFiniteDifferences) {
     o.speed = c.speed;
     o.accel = c.accel;
     if (c.pin) o.solve.q_current = branch_nearest_singularity(sp);
-    const TimeOptimalResult r = time_optimal(sp, arm(), default_mount(), o);
-    EXPECT_EQ(r.report.unreachable_stations, 0u) << c.name;
-    const Rates rates = joint_rates(r);
+    // The limits as they are (no margin): within kBetweenStations.
+    o.joint_margin = 0.0;
+    const TimeOptimalResult bare = time_optimal(sp, arm(), default_mount(), o);
+    EXPECT_EQ(bare.report.unreachable_stations, 0u) << c.name;
+    const Rates rates = joint_rates(bare);
     EXPECT_LE(rates.velocity, 1.0 + kBetweenStations) << c.name;
     EXPECT_LE(rates.accel, 1.0 + kBetweenStations) << c.name << ": " << rates.where;
     // Something binds: the timing is not merely slow.
-    EXPECT_GT(std::max(rates.velocity, rates.accel), 0.9) << c.name;
-    EXPECT_LE(max_tool_accel(r.timed), o.accel * (1.0 + kBetweenStations)) << c.name;
+    EXPECT_GT(std::max(rates.velocity, rates.accel), 0.95) << c.name;
+    // With the default margin: within the limits, and the project's validation passes.
+    o.joint_margin = TimeOptimalOptions{}.joint_margin;
+    const TimeOptimalResult r = time_optimal(sp, arm(), default_mount(), o);
+    const Rates kept = joint_rates(r);
+    EXPECT_LE(kept.velocity, 1.0) << c.name;
+    EXPECT_LE(kept.accel, 1.0) << c.name << ": " << kept.where;
+    const auto issue = find_violation(arm(), r.joints);
+    EXPECT_FALSE(issue) << c.name << ": " << issue->message();
+    EXPECT_LE(max_tool_accel(r.timed), o.accel * (1.0 + 1e-3)) << c.name;
+    std::printf("%s: joints' |qd|, |qdd| / limit, max: %.4f, %.4f (no margin), %.4f, %.4f (default margin)\n", c.name,
+                rates.velocity, rates.accel, kept.velocity, kept.accel);
     for (std::size_t k = 0; k < r.timed.samples.size(); ++k) {
       EXPECT_LE(r.timed.samples[k].speed, o.speed * (1 + 1e-12)) << c.name;
       if (k > 0) {
@@ -295,6 +307,7 @@ TEST(TimeOptimalTest, DurationWithinTenPercentOfABruteForceBound) {
   TimeOptimalOptions o;
   o.speed = 0.05;
   o.accel = 0.1;
+  o.joint_margin = 0.0;  // the limits as the programme below uses them
   o.solve.q_current = branch_nearest_singularity(sp);
   const TimeOptimalResult r = time_optimal(sp, arm(), default_mount(), o);
   const double dp = dynamic_programme_duration(sp, r.joints.samples.front().q, o.speed, o.accel, 2.5e-3, 100);
@@ -390,6 +403,9 @@ TEST(TimeOptimalTest, BadInputIsAnInputErrorNamingTheValue) {
     o = {};
     o.step = bad;
     EXPECT_NE(error_of(sp, o).find("step"), std::string::npos) << bad;
+    o = {};
+    o.joint_margin = bad == 0.0 ? 1.0 : bad;
+    EXPECT_NE(error_of(sp, o).find("joint margin"), std::string::npos) << bad;
   }
   EXPECT_NE(error_of(motion::SmoothPath{}, {}).find("empty"), std::string::npos);
   // Shorter than a station step: still from rest to rest, as the trapezoid (a triangle here).

@@ -31,6 +31,11 @@ struct TimeOptimalOptions {
   double accel = 0.1;   // m/s²: bound on |p̈| = |p' s̈ + p'' ṡ²|, the tool's acceleration vector
   double rate = 100.0;  // Hz: the controller's sample rate
   double step = 0.01;   // m: spacing of the stations along the path (equal, at most this)
+  // The joints' velocity and acceleration limits are used at (1 − joint_margin) of their
+  // value: between stations, and in the output's 100 Hz differences, they may be exceeded
+  // by a few percent of what the stations hold (up to 1.7 % seen), and validate() checks
+  // the full limits. In [0, 1).
+  double joint_margin = 0.03;
   SolveOptions solve;   // IK along the path; q_current pins the branch (else as solve_joint_trajectory)
 };
 
@@ -89,7 +94,7 @@ struct TimeOptimalResult {
 /// (counted in the report; joints then carries the IK status, as validate() reports).
 /// A single-point path gives one sample at rest.
 /// Throws InputError naming the value if speed, accel, rate or step is not finite and
-/// > 0, or the path is empty (no position spline); ProcessingError if the limits leave
+/// > 0, joint_margin not in [0, 1), or the path is empty (no position spline); ProcessingError if the limits leave
 /// the tool no motion at some station, beyond 10⁷ samples or 10⁶ stations.
 TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& model, const Iso3& X_VB,
                                const TimeOptimalOptions& options = {});
