@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
-#include <optional>
 #include <string>
 
 #include "aimpath/core/error.hpp"
