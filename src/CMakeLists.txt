@@ -1,6 +1,7 @@
 # Pipeline stages in dependency order; a stage may link only the ones before it.
 set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link)
 set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
+add_subdirectory(common)  # private helpers of the stages, not a stage
 foreach(stage IN LISTS AIMPATH_STAGES)
   add_subdirectory(${stage})
 endforeach()
@@ -12,3 +13,6 @@ set_target_properties(aimpath_all PROPERTIES EXPORT_NAME aimpath)
 list(TRANSFORM AIMPATH_STAGES PREPEND aimpath_ OUTPUT_VARIABLE _aimpath_libraries)
 target_link_libraries(aimpath_all INTERFACE ${_aimpath_libraries})
 install(TARGETS aimpath_all EXPORT aimpathTargets)
+
+# Each stage's direct dependencies, for tests/architecture (the stage table's check).
+aimpath_stage_graph(${PROJECT_BINARY_DIR}/aimpath_stage_graph.txt)

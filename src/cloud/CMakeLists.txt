@@ -8,5 +8,5 @@ aimpath_module(cloud
     spacing.cpp
     dvl_beams.cpp
     normals.cpp
-  DEPS aimpath::io
-  PRIVATE_DEPS Threads::Threads nanoflann::nanoflann nlohmann_json::nlohmann_json)
+  DEPS aimpath::core
+  PRIVATE_DEPS aimpath::common Threads::Threads nanoflann::nanoflann)

@@ -11,4 +11,4 @@ aimpath_module(io
     stl_reader.cpp
     xyz_reader.cpp
   DEPS aimpath::core
-  PRIVATE_DEPS liblzf::liblzf nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS liblzf::liblzf)

@@ -6,4 +6,4 @@ aimpath_module(motion
     timing.cpp
     timed_io.cpp
   DEPS aimpath::path
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS aimpath::common)

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "aimpath/core/error.hpp"
-#include "../common/json_reader.hpp"
+#include "common/json_reader.hpp"
 
 namespace aimpath::motion {
 namespace {

@@ -13,4 +13,4 @@ aimpath_module(path
     trajectory_svg.cpp
     planner.cpp
   DEPS aimpath::raycast aimpath::surface
-  PRIVATE_DEPS muparser::muparser nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS aimpath::common muparser::muparser)

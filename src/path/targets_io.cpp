@@ -7,7 +7,7 @@
 #include <string>
 
 #include "aimpath/core/error.hpp"
-#include "../common/json_reader.hpp"
+#include "common/json_reader.hpp"
 
 namespace aimpath::path {
 

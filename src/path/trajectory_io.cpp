@@ -10,7 +10,7 @@
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
-#include "../common/json_reader.hpp"
+#include "common/json_reader.hpp"
 
 namespace aimpath::path {
 namespace {

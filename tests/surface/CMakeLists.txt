@@ -9,7 +9,7 @@ aimpath_test(surface_tests
     mesher_test.cpp
     hilbert_order_test.cpp
     delaunay2d_test.cpp
-  DEPS aimpath::surface)
+  DEPS aimpath::surface aimpath::io)
 # hilbert_order_test and delaunay2d_test check private helpers of the Delaunay mesher;
 # delaunay2d_test compares with CGAL's triangulation.
 target_include_directories(surface_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/surface)

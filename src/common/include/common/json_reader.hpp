@@ -1,6 +1,7 @@
-// Reading our JSON files with errors that name the file and the JSON path
-// ("targets.json: rays[1].direction: expected 3 numbers"). Private to the stages that read
-// JSON (path, motion): src/ only, never installed.
+// Reading our JSON files through nlohmann's DOM, with errors that name the file and the
+// JSON path ("targets.json: rays[1].direction: expected 3 numbers, found an array of 2"),
+// worded by json_rules.hpp. Private to the stages (the aimpath::common target): never
+// installed.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 
 #include "aimpath/core/error.hpp"
 #include "aimpath/core/types.hpp"
+#include "common/json_rules.hpp"
 
 namespace aimpath::jsonio {
 
@@ -36,7 +38,7 @@ inline std::string kind_of(const nlohmann::json& j) {
   if (j.is_boolean()) return "a boolean";
   if (j.is_number()) return "a number";
   if (j.is_string()) return "a string";
-  if (j.is_array()) return "an array of " + std::to_string(j.size());
+  if (j.is_array()) return array_of(j.size());
   return "an object";
 }
 
@@ -45,7 +47,7 @@ class JsonReader {
   explicit JsonReader(std::string_view name) : name_(name) {}
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + what);
+    jsonio::fail(name_, where, what);
   }
 
   nlohmann::json parse(std::string_view text) const {
@@ -56,37 +58,37 @@ class JsonReader {
       std::string what = e.what();
       const auto close = what.find("] ");
       if (close != std::string::npos) what = what.substr(close + 2);
-      throw InputError(name_ + ": byte " + std::to_string(e.byte) + ": " + what);
+      fail_at_byte(name_, e.byte, what);
     } catch (const nlohmann::json::exception& e) {  // e.g. a number out of double range
       std::string what = e.what();
       const auto close = what.find("] ");
       if (close != std::string::npos) what = what.substr(close + 2);
-      throw InputError(name_ + ": " + what);
+      fail("", what);
     }
   }
 
   void expect_object(const nlohmann::json& j, const std::string& where) const {
-    if (!j.is_object()) fail(where, "expected an object, found " + kind_of(j));
+    if (!j.is_object()) fail(where, expected("an object", kind_of(j)));
   }
   void expect_array(const nlohmann::json& j, const std::string& where) const {
-    if (!j.is_array()) fail(where, "expected an array, found " + kind_of(j));
+    if (!j.is_array()) fail(where, expected("an array", kind_of(j)));
   }
 
   const nlohmann::json& member(const nlohmann::json& object, const char* key,
                                const std::string& where) const {
     const auto it = object.find(key);
-    if (it == object.end()) fail(where, std::string("missing \"") + key + "\"");
+    if (it == object.end()) fail(where, missing(key));
     return *it;
   }
 
   static std::string path(const std::string& where, const char* key) {
-    return where.empty() ? std::string(key) : where + "." + key;
+    return member_path(where, key);
   }
 
   double number(const nlohmann::json& j, const std::string& where) const {
-    if (!j.is_number()) fail(where, "expected a number, found " + kind_of(j));
+    if (!j.is_number()) fail(where, expected("a number", kind_of(j)));
     const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(where, "expected a finite number");
+    if (!std::isfinite(v)) fail(where, std::string(kNotFinite));
     return v;
   }
 
@@ -94,7 +96,7 @@ class JsonReader {
   std::array<double, N> numbers(const nlohmann::json& j, const std::string& where) const {
     bool ok = j.is_array() && j.size() == N;
     for (std::size_t i = 0; ok && i < N; ++i) ok = j[i].is_number();
-    if (!ok) fail(where, "expected " + std::to_string(N) + " numbers, found " + kind_of(j));
+    if (!ok) fail(where, expected(numbers_text(N), kind_of(j)));
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
       out[i] = j[i].get<double>();
@@ -109,12 +111,12 @@ class JsonReader {
   }
 
   std::string string(const nlohmann::json& j, const std::string& where) const {
-    if (!j.is_string()) fail(where, "expected a string, found " + kind_of(j));
+    if (!j.is_string()) fail(where, expected("a string", kind_of(j)));
     return j.get<std::string>();
   }
 
   bool boolean(const nlohmann::json& j, const std::string& where) const {
-    if (!j.is_boolean()) fail(where, "expected true or false, found " + kind_of(j));
+    if (!j.is_boolean()) fail(where, expected("true or false", kind_of(j)));
     return j.get<bool>();
   }
 
@@ -123,7 +125,7 @@ class JsonReader {
   T index(const nlohmann::json& j, const std::string& where) const {
     if (!j.is_number_unsigned() ||
         j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) {
-      fail(where, "expected a non-negative integer, found " + kind_of(j));
+      fail(where, expected("a non-negative integer", kind_of(j)));
     }
     return static_cast<T>(j.get<std::uint64_t>());
   }
@@ -133,7 +135,7 @@ class JsonReader {
   void check_format(const nlohmann::json& doc, const char* tag, bool required) const {
     const auto format = doc.find("format");
     if (format == doc.end()) {
-      if (required) fail("", std::string("missing \"format\": expected \"") + tag + "\"");
+      if (required) fail("", missing("format") + ": expected \"" + tag + "\"");
     } else if (!format->is_string() || format->get<std::string>() != tag) {
       fail("format", std::string("expected \"") + tag + "\", found " +
                          (format->is_string() ? "\"" + format->get<std::string>() + "\""
