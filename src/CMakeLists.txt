@@ -1,5 +1,5 @@
 # Pipeline stages in dependency order; a stage may link only the ones before it.
-set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link)
+set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link link_checks)
 set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
 add_subdirectory(common)  # private helpers of the stages, not a stage
 foreach(stage IN LISTS AIMPATH_STAGES)

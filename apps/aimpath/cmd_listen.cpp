@@ -1,5 +1,6 @@
 // aimpath listen: the reference controller endpoint (docs/protocol.md). It receives
-// uploads, verifies them (complete, CRC-32, then link::check_trajectory: for JOINTS.json
+// uploads, verifies them (complete, CRC-32, then link_checks::check_trajectory, the
+// controller's injected validator: for JOINTS.json
 // the arm stage's validation against this controller's arm (--arm, --mount), for
 // TIMED.json the motion stage's checks and the speeds), stores each accepted document
 // atomically with -o, executes it on EXECUTE (setpoints at their times, to --stream) and
@@ -15,7 +16,7 @@
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/controller.hpp"
-#include "aimpath/link/trajectory.hpp"
+#include "aimpath/link_checks/trajectory.hpp"
 #include "aimpath/link/udp_socket.hpp"
 #include "arm_options.hpp"
 #include "cli_common.hpp"
@@ -48,7 +49,7 @@ int run_listen(const ListenArgs& args) {
     }
   }
   const arm::ArmModel model = load_arm(args.arm);
-  link::TrajectoryChecks checks;
+  link_checks::TrajectoryChecks checks;
   checks.arm = &model;
   checks.X_VB = parse_mount(args.arm.mount);
   struct Summary {
@@ -56,7 +57,7 @@ int run_listen(const ListenArgs& args) {
     std::size_t samples = 0;
   } last_summary;  // of the document being judged, for the status line
   options.validate = [&](std::span<const std::uint8_t> document) {
-    link::ReceivedTrajectory received = link::check_trajectory(document, "received document", checks);
+    link_checks::ReceivedTrajectory received = link_checks::check_trajectory(document, "received document", checks);
     last_summary = {received.format, received.setpoints.size()};
     return link::DocumentInfo{received.duration_s, std::move(received.setpoints)};
   };

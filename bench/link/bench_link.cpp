@@ -4,7 +4,7 @@
 // Sender and reference controller in one process on two threads. Plain main: one line
 // per figure (best of the repeats for the uploads).
 //   bench_link [samples=10000] [repeats=5] [stream_seconds=3]
-//  1. upload of TIMED.json: transport only; with link::check_trajectory (what `aimpath
+//  1. upload of TIMED.json: transport only; with link_checks::check_trajectory (what `aimpath
 //     listen` runs); with the motion stage's DOM parser (the previous check) for comparison;
 //  2. upload of JOINTS.json with check_trajectory (the arm's limits, forward kinematics);
 //  3. the controller executing a 1 kHz trajectory, streaming its setpoints to a subscriber
@@ -23,7 +23,7 @@
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/stream.hpp"
-#include "aimpath/link/trajectory.hpp"
+#include "aimpath/link_checks/trajectory.hpp"
 #include "aimpath/motion/timed_io.hpp"
 
 namespace {
@@ -131,8 +131,8 @@ int main(int argc, char** argv) {
 
   const std::string timed = timed_document(samples);
   const std::string joints = joints_document(samples);
-  auto link_checks = [](std::span<const std::uint8_t> d) {
-    link::ReceivedTrajectory r = link::check_trajectory(d, "bench");
+  auto receiver_checks = [](std::span<const std::uint8_t> d) {
+    link_checks::ReceivedTrajectory r = link_checks::check_trajectory(d, "bench");
     return link::DocumentInfo{r.duration_s, std::move(r.setpoints)};
   };
   auto motion_parser = [](std::span<const std::uint8_t> d) {
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
     double best_link = 1e300, best_motion = 1e300;
     for (int r = 0; r < repeats; ++r) {
       auto t0 = Clock::now();
-      (void)link::check_trajectory(doc, "bench");
+      (void)link_checks::check_trajectory(doc, "bench");
       best_link = std::min(best_link, ms(Clock::now() - t0));
       if (text == &timed) {
         t0 = Clock::now();
@@ -159,12 +159,12 @@ int main(int argc, char** argv) {
                 text == &timed ? (", motion::parse_timed_json " + std::to_string(best_motion) + " ms").c_str() : "");
   }
   bench_upload(("TIMED.json, " + n + " samples, transport only (CRC-verified)").c_str(), timed, {}, repeats);
-  bench_upload(("TIMED.json, " + n + " samples, receiver's checks (link::check_trajectory)").c_str(), timed,
-               link_checks, repeats);
+  bench_upload(("TIMED.json, " + n + " samples, receiver's checks (link_checks::check_trajectory)").c_str(), timed,
+               receiver_checks, repeats);
   bench_upload(("TIMED.json, " + n + " samples, receiver's checks by the motion DOM parser (previous)").c_str(),
                timed, motion_parser, repeats);
   bench_upload(("JOINTS.json, " + n + " samples, receiver's checks (arm limits + FK)").c_str(), joints,
-               link_checks, repeats);
+               receiver_checks, repeats);
 
   // 3. The controller plays a 1 kHz trajectory to a subscriber.
   const int stream_samples = static_cast<int>(stream_seconds * 1000.0) + 1;
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
     link::UdpSocket subscriber(0, "127.0.0.1");
     link::ControllerOptions options;
-    options.validate = link_checks;
+    options.validate = receiver_checks;
     options.stream_to = link::loopback(subscriber.local_port());
     Served server(options);
     link::StreamMonitor monitor;

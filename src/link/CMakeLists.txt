@@ -1,6 +1,6 @@
 # link: the UDP protocol to the arm's controller (docs/protocol.md): wire format, setpoint
-# stream, sender and reference controller, and the receiving side's trajectory checks
-# (the arm and motion stages' validation, run again).
+# stream, sender and reference controller, and the reader of the documents it carries
+# (what needs no arm model). The arm-aware checks of the receiving side are link_checks'.
 aimpath_module(link
   SOURCES
     crc32.cpp
@@ -11,6 +11,5 @@ aimpath_module(link
     controller.cpp
     sender.cpp
     document.cpp
-    trajectory.cpp
-  DEPS aimpath::core aimpath::arm
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  DEPS aimpath::core
+  PRIVATE_DEPS aimpath::common)

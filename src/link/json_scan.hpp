@@ -1,9 +1,11 @@
 // A small validating JSON scanner for the trajectory documents the controller receives
-// (private to the link stage). Pull style and allocation-free on the hot path: strings
-// without escapes are views into the text, numbers go through std::from_chars (exact,
-// round-trips with nlohmann's dump), any value can be skipped with its syntax checked.
-// RFC 8259 grammar; nesting deeper than kMaxDepth is refused (bounded recursion).
-// Errors: InputError "<name>: byte <offset>: <what>" (syntax) or "<name>: <path>: <what>".
+// (private to the link stage): the DOM parse is too slow for the upload's budget
+// (docs/protocol.md). Pull style and allocation-free on the hot path: strings without
+// escapes are views into the text, numbers go through std::from_chars (exact, round-trips
+// with nlohmann's dump), any value can be skipped with its syntax checked. RFC 8259
+// grammar; nesting deeper than jsonio::kMaxDepth is refused (bounded recursion).
+// Errors, worded as every reader's (common/json_rules.hpp): InputError "<name>: byte
+// <offset>: <what>" (syntax) or "<name>: <path>: <what>".
 #pragma once
 
 #include <charconv>
@@ -14,12 +16,13 @@
 #include <string_view>
 
 #include "aimpath/core/error.hpp"
+#include "common/json_rules.hpp"
 
 namespace aimpath::link::detail {
 
 class JsonScanner {
  public:
-  static constexpr int kMaxDepth = 64;
+  static constexpr int kMaxDepth = jsonio::kMaxDepth;
 
   JsonScanner(std::string_view text, std::string_view name) : text_(text), name_(name) {}
 
@@ -27,11 +30,33 @@ class JsonScanner {
   void seek(std::size_t offset) { at_ = offset; }
   const std::string& name() const { return name_; }
 
-  [[noreturn]] void fail_at(const std::string& what) const {
-    throw InputError(name_ + ": byte " + std::to_string(at_) + ": " + what);
-  }
+  [[noreturn]] void fail_at(const std::string& what) const { jsonio::fail_at_byte(name_, at_, what); }
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + what);
+    jsonio::fail(name_, where, what);
+  }
+  /// Fails "expected <what>, found <the next value's kind>" (json_rules' words: "a string",
+  /// "an array of 2", …); a syntax error in that value is reported instead.
+  [[noreturn]] void fail_expected(const std::string& where, std::string_view what) {
+    const std::size_t start = offset();
+    const std::string found = kind();
+    seek(start);
+    fail(where, jsonio::expected(what, found));
+  }
+
+  /// What the next value is, in json_rules' words; moves past it.
+  std::string kind() {
+    switch (peek()) {
+      case '"': string(); return "a string";
+      case '{': skip(); return "an object";
+      case '[': {
+        std::size_t n = 0;
+        array([&](std::size_t) { skip(1); ++n; });
+        return jsonio::array_of(n);
+      }
+      case 't': case 'f': skip(); return "a boolean";
+      case 'n': skip(); return "null";
+      default: skip(); return "a number";
+    }
   }
 
   void ws() {
@@ -127,17 +152,22 @@ class JsonScanner {
   /// The same, where() called only to build the message (no string on the hot path).
   template <typename Where>
   double number_at(Where&& where) {
-    if (!is_number_next()) fail(where(), "expected a number");
+    return number_at(where, [] { return std::string(jsonio::kNotFinite); });
+  }
+  /// The same, not_finite() the message for a value beyond double's range (1e999).
+  template <typename Where, typename NotFinite>
+  double number_at(Where&& where, NotFinite&& not_finite) {
+    if (!is_number_next()) fail_expected(where(), "a number");
     const std::size_t start = token();
     double v = 0.0;
     const auto [end, ec] = std::from_chars(text_.data() + start, text_.data() + at_, v);
     if (ec == std::errc::result_out_of_range) {
       const std::string copy(text_.substr(start, at_ - start));
       v = std::strtod(copy.c_str(), nullptr);
-      if (!std::isfinite(v)) fail(where(), "expected a finite number");
+      if (!std::isfinite(v)) fail(where(), not_finite());
       return v;
     }
-    if (ec != std::errc() || end != text_.data() + at_) fail(where(), "expected a finite number");
+    if (ec != std::errc() || end != text_.data() + at_) fail(where(), not_finite());
     return v;
   }
 

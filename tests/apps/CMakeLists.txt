@@ -17,6 +17,6 @@ add_dependencies(motion_cli_tests aimpath)
 # `aimpath send` and `aimpath listen` end to end on loopback.
 aimpath_test(link_cli_tests
   SOURCES link_cli_test.cpp
-  DEPS aimpath::link aimpath::motion)
+  DEPS aimpath::link aimpath::arm)
 target_compile_definitions(link_cli_tests PRIVATE AIMPATH_CLI="$<TARGET_FILE:aimpath>")
 add_dependencies(link_cli_tests aimpath)

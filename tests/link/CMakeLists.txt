@@ -3,6 +3,6 @@ aimpath_test(link_tests
     wire_test.cpp
     controller_test.cpp
     loopback_test.cpp
-    trajectory_test.cpp
+    document_test.cpp
     stream_test.cpp
-  DEPS aimpath::link aimpath::arm aimpath::motion Threads::Threads)
+  DEPS aimpath::link aimpath::link_checks aimpath::arm aimpath::motion Threads::Threads)

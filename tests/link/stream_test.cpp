@@ -13,7 +13,7 @@
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/stream.hpp"
-#include "aimpath/link/trajectory.hpp"
+#include "aimpath/link_checks/trajectory.hpp"
 #include "aimpath/motion/timed_io.hpp"
 #include "controller_thread.hpp"
 
@@ -21,6 +21,8 @@ namespace aimpath::link {
 namespace {
 
 using namespace std::chrono_literals;
+using link_checks::check_trajectory;
+using link_checks::ReceivedTrajectory;
 
 std::vector<std::uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()}; }
 

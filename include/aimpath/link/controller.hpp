@@ -10,8 +10,10 @@
 //  - at most max_sessions sessions, each holding at most max_document_bytes (when full, a
 //    new session replaces the least recently heard one without an upload in progress);
 //  - a trajectory is accepted only when every chunk arrived, its CRC-32 equals the
-//    sender's, and validate() accepted it (link::check_trajectory in `aimpath listen`: the
-//    motion and arm stages' checks run again); a refusal's reason is the last error;
+//    sender's, and validate() accepted it (an injected check: in `aimpath listen`
+//    link_checks::check_trajectory, the motion and arm stages' checks run again; a
+//    controller without an arm model may use link::read_document and
+//    link::check_tool_motion); a refusal's reason is the last error;
 //  - EXECUTE plays the accepted trajectory: its setpoints go out at their times (to
 //    stream_to), progress runs 0..1, and at the end the state is DONE;
 //  - while EXECUTING, no HEARTBEAT or SETPOINT for `watchdog` switches to HOLD, and so does
@@ -43,8 +45,9 @@ struct DocumentInfo {
   std::vector<Setpoint> setpoints;
 };
 
-/// Checks a reassembled document (the motion stage's checks, run again on the receiving
-/// side). Throws (any std::exception; its what() goes back to the sender) to reject it.
+/// Checks a reassembled document (the receiving side's checks, injected: the link itself
+/// judges nothing about the trajectory). Throws (any std::exception; its what() goes back
+/// to the sender) to reject it.
 using DocumentValidator = std::function<DocumentInfo(std::span<const std::uint8_t> document)>;
 
 struct ControllerOptions {

@@ -1,19 +1,72 @@
 // The documents the link carries: TIMED.json ("aimpath.timed/1") and JOINTS.json
-// ("aimpath.joints/1"), sent as their file bytes. inspect_document checks what a controller
-// needs before it may execute one, without depending on the motion or arm stages: the
-// format tag, samples present, t finite and strictly increasing, and the per-sample vectors
-// of the right size and finite (layouts in docs/formats.md).
+// ("aimpath.joints/1"), sent as their file bytes (layouts in docs/formats.md). Read here
+// with what needs no arm model and no geometry, so that a controller links the protocol
+// alone; the arm-aware checks of the receiving side are the link_checks stage's.
+//
+// read_document is the link's one reader of both formats: a validating scanner with exact
+// std::from_chars numbers, about 5× faster than the DOM parse, so the receiving side's
+// check fits in the upload's 50 ms budget (docs/protocol.md). It reads the layout: the
+// format tag; for TIMED the frame "vehicle", speed/accel/rate_hz (rate_hz > 0), samples
+// with t, p, a, n; for JOINTS the joint names and samples with t, q, qd, qdd of one value
+// per joint; every number finite and t strictly increasing. check_tool_motion adds the
+// judgments of a TIMED document that a tool-space controller can make.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "aimpath/core/formats.hpp"
+#include "aimpath/link/setpoint.hpp"
 
 namespace aimpath::link {
 
-inline constexpr std::string_view kTimedFormat = "aimpath.timed/1";
-inline constexpr std::string_view kJointsFormat = "aimpath.joints/1";
+using aimpath::kJointsFormat;
+using aimpath::kTimedFormat;
+
+/// Relative slack on the TIMED speed checks: a slowed-down trajectory is resampled by
+/// cubic Hermite interpolation (motion::time_scale), whose chords may run a little off
+/// the sampled speed profile.
+inline constexpr double kSpeedMargin = 0.01;
+
+/// A JOINTS.json sample beyond its setpoint's t and q.
+struct JointsSample {
+  std::array<double, kMaxSetpointJoints> qd{}, qdd{};  // slots >= the joint count are 0
+  double position_error_m = 0.0;                     // the planner's IK errors (0 if absent)
+  double approach_error_deg = 0.0;
+  double roll_residual_deg = 0.0;
+};
+
+/// A document as read_document reads it.
+struct ReceivedDocument {
+  std::string format;                    // kTimedFormat or kJointsFormat
+  std::vector<std::string> joint_names;  // JOINTS only
+  /// One setpoint per sample, index = sample index, with t; TIMED: p, a, n as written;
+  /// JOINTS: joint_count and q (p, a, n are left 0: they are the arm's forward kinematics).
+  std::vector<Setpoint> setpoints;
+  /// JOINTS only: per sample, the rest of what it carries.
+  std::vector<JointsSample> joints;
+  /// TIMED only: the cruise "speed", and each sample's "speed" (else |v|, else 0), m/s.
+  double speed_mps = 0.0;
+  std::vector<double> sample_speeds;
+  double duration_s = 0.0;  // t of the last sample
+};
+
+/// Reads document (name stands for it in messages). Throws InputError naming name and the
+/// JSON path ("received document: samples[3].t: time not strictly increasing") for text
+/// that is not JSON, an unknown or missing "format", a malformed layout, and a JOINTS
+/// document of more than kMaxSetpointJoints joints (the setpoint stream's slots).
+ReceivedDocument read_document(std::span<const std::uint8_t> document, std::string_view name);
+
+/// The judgments of a TIMED document read by read_document (nothing for JOINTS): a and n
+/// unit vectors (as the motion stage's reader requires), and the speeds: every sample's
+/// speed and the chord speed |p[k+1] − p[k]| / (t[k+1] − t[k]) at most the cruise speed
+/// (+ kSpeedMargin). Throws InputError naming name and the sample ("doc: samples[20].speed:
+/// 0.06 m/s exceeds the trajectory's speed 0.05 m/s").
+void check_tool_motion(const ReceivedDocument& document, std::string_view name);
 
 struct DocumentSummary {
   std::string format;        // kTimedFormat or kJointsFormat
@@ -22,8 +75,8 @@ struct DocumentSummary {
   double duration_s = 0.0;   // t of the last sample
 };
 
-/// Throws InputError naming name and the JSON path ("traj.json: samples[3].t: not strictly
-/// increasing"), for text that is not JSON, an unknown or missing "format", or bad samples.
+/// What a sender needs to know before it uploads: read_document's summary (its layout
+/// checks, and its exceptions); the values are the receiving side's to judge.
 DocumentSummary inspect_document(std::span<const std::uint8_t> document, std::string_view name);
 
 }  // namespace aimpath::link

@@ -1,4 +1,4 @@
-// The receiving side's checks (link::check_trajectory): TIMED.json judged exactly like the
+// The receiving side's checks (link_checks::check_trajectory): TIMED.json judged exactly like the
 // motion stage's parser (same values, same verdict on seeded mutations) plus the speeds;
 // JOINTS.json judged by the arm stage's validation against the controller's own arm model,
 // with the setpoints' tool pose from forward kinematics.
@@ -12,11 +12,15 @@
 #include "aimpath/arm/kinematics.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/document.hpp"
-#include "aimpath/link/trajectory.hpp"
+#include "aimpath/link_checks/trajectory.hpp"
 #include "aimpath/motion/timed_io.hpp"
 
-namespace aimpath::link {
+namespace aimpath::link_checks {
 namespace {
+
+using link::kJointsFormat;
+using link::kTimedFormat;
+using link::Setpoint;
 
 std::span<const std::uint8_t> bytes(const std::string& s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
@@ -72,7 +76,7 @@ std::string refusal(const std::string& text, const TrajectoryChecks& checks = {}
   }
 }
 
-TEST(LinkTrajectory, TimedValuesAreBitIdenticalToTheMotionParser) {
+TEST(LinkChecks, TimedValuesAreBitIdenticalToTheMotionParser) {
   const std::string text = motion::timed_to_json(timed_pass(300));
   const motion::TimedTrajectory expected = motion::parse_timed_json(text, "doc");
   const ReceivedTrajectory got = check_trajectory(bytes(text), "doc");
@@ -93,7 +97,7 @@ TEST(LinkTrajectory, TimedValuesAreBitIdenticalToTheMotionParser) {
   EXPECT_EQ(got.duration_s, expected.duration());
 }
 
-TEST(LinkTrajectory, SeededMutationsGetTheMotionParsersVerdict) {
+TEST(LinkChecks, SeededMutationsGetTheMotionParsersVerdict) {
   // Printable ASCII edits (the DOM parser also rejects invalid UTF-8, which is not the
   // point here): the scanner accepts exactly what the motion parser accepts, except what
   // the speed checks refuse on top.
@@ -136,7 +140,7 @@ TEST(LinkTrajectory, SeededMutationsGetTheMotionParsersVerdict) {
   (void)speed_only;
 }
 
-TEST(LinkTrajectory, TimedSpeedsAboveTheCruiseSpeedAreRefused) {
+TEST(LinkChecks, TimedSpeedsAboveTheCruiseSpeedAreRefused) {
   motion::TimedTrajectory timed = timed_pass(50);
   timed.samples[20].speed = 0.06;  // the written speed: 20 % over the cruise 0.05 m/s
   std::string why = refusal(motion::timed_to_json(timed));
@@ -153,7 +157,7 @@ TEST(LinkTrajectory, TimedSpeedsAboveTheCruiseSpeedAreRefused) {
   EXPECT_NE(why.find("samples[10].t: time not strictly increasing"), std::string::npos) << why;
 }
 
-TEST(LinkTrajectory, JointsWithinTheLimitsGiveTheirJointsAndTheForwardKinematics) {
+TEST(LinkChecks, JointsWithinTheLimitsGiveTheirJointsAndTheForwardKinematics) {
   const arm::JointTrajectory jt = swing(120);
   const ReceivedTrajectory got = check_trajectory(bytes(joints_text(jt)), "doc");
   EXPECT_EQ(got.format, kJointsFormat);
@@ -174,7 +178,7 @@ TEST(LinkTrajectory, JointsWithinTheLimitsGiveTheirJointsAndTheForwardKinematics
   }
 }
 
-TEST(LinkTrajectory, JointsOutsideTheArmsLimitsAreRefusedWithTheReason) {
+TEST(LinkChecks, JointsOutsideTheArmsLimitsAreRefusedWithTheReason) {
   arm::JointTrajectory jt = swing(40);
   jt.samples[7].q[1] = 0.6;  // shoulder: upper limit 0.5236 rad
   std::string why = refusal(joints_text(jt));
@@ -202,7 +206,7 @@ TEST(LinkTrajectory, JointsOutsideTheArmsLimitsAreRefusedWithTheReason) {
   EXPECT_NE(why.find("from the current position"), std::string::npos) << why;
 }
 
-TEST(LinkTrajectory, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {
+TEST(LinkChecks, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {
   // The same document, a controller whose waist is limited to 0.05 rad/s.
   std::string urdf(arm::paper_arm_urdf());
   const std::string waist = "lower=\"-2.967\" upper=\"2.967\" velocity=\"1.0\"";
@@ -228,7 +232,7 @@ TEST(LinkTrajectory, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {
       << why;
 }
 
-TEST(LinkTrajectory, ArbitraryByteMutationsAreAcceptedOrRefusedNeverWorse) {
+TEST(LinkChecks, ArbitraryByteMutationsAreAcceptedOrRefusedNeverWorse) {
   // Any byte (also invalid UTF-8, NUL), on both kinds: the verdict is a value or an
   // InputError, never a crash, another exception or a read out of bounds (ASan).
   const std::string seeds[] = {motion::timed_to_json(timed_pass(6)), joints_text(swing(6))};
@@ -255,7 +259,7 @@ TEST(LinkTrajectory, ArbitraryByteMutationsAreAcceptedOrRefusedNeverWorse) {
   EXPECT_GT(refused, 2000);
 }
 
-TEST(LinkTrajectory, MalformedDocumentsNameTheFileAndThePlace) {
+TEST(LinkChecks, MalformedDocumentsNameTheFileAndThePlace) {
   EXPECT_NE(refusal("").find("doc: "), std::string::npos);
   EXPECT_NE(refusal("[1, 2]").find("doc: expected a JSON object"), std::string::npos);
   EXPECT_NE(refusal("{\"format\": \"aimpath.timed/1\"").find("doc: byte"), std::string::npos);
@@ -277,4 +281,4 @@ TEST(LinkTrajectory, MalformedDocumentsNameTheFileAndThePlace) {
 }
 
 }  // namespace
-}  // namespace aimpath::link
+}  // namespace aimpath::link_checks

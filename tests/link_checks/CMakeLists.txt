@@ -1,0 +1,3 @@
+aimpath_test(link_checks_tests
+  SOURCES trajectory_test.cpp
+  DEPS aimpath::link_checks aimpath::motion)
