@@ -11,4 +11,4 @@ aimpath_module(arm
     joints_io.cpp
     motion_plan.cpp
   DEPS aimpath::motion
-  PRIVATE_DEPS urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS aimpath::common urdfdom::urdfdom_model)

@@ -1,11 +1,11 @@
 #include "aimpath/arm/joints_io.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <sstream>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/formats.hpp"
+#include "common/json_reader.hpp"
 
 namespace aimpath::arm {
 namespace {
@@ -18,11 +18,9 @@ nlohmann::json vec(const Eigen::VectorXd& v) {
   return a;
 }
 
-nlohmann::json vec3(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
 nlohmann::json mount_json(const Iso3& X_VB) {
   const MountRecord m = mount_record(X_VB);
-  return {{"frame", "vehicle"}, {"xyz", vec3(m.xyz)}, {"rpy_deg", vec3(m.rpy_deg)}};
+  return {{"frame", "vehicle"}, {"xyz", jsonio::to_json(m.xyz)}, {"rpy_deg", jsonio::to_json(m.rpy_deg)}};
 }
 
 nlohmann::json joints_json(const ArmModel& model) {
@@ -96,7 +94,7 @@ std::string joints_to_json(const ArmModel& model, const Iso3& X_VB, const JointT
     max_a = std::max(max_a, s.approach_error);
     max_r = std::max(max_r, s.roll_residual);
   }
-  nlohmann::json doc = {{"format", "aimpath.joints/1"},
+  nlohmann::json doc = {{"format", std::string(kJointsFormat)},
                         {"arm", model.name},
                         {"mount", mount_json(X_VB)},
                         {"joints", joints_json(model)},

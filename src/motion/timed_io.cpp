@@ -4,12 +4,11 @@
 #include <sstream>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/formats.hpp"
 #include "common/json_reader.hpp"
 
 namespace aimpath::motion {
 namespace {
-
-constexpr double kUnitTolerance = 1e-6;
 
 void check_finite(const TimedTrajectory& timed) {
   for (std::size_t i = 0; i < timed.samples.size(); ++i) {
@@ -32,7 +31,7 @@ std::string timed_to_json(const TimedTrajectory& timed) {
                        {"speed", s.speed}});
   }
   // One sample per line: readable, and a file of 10⁵ samples stays a few MB.
-  nlohmann::json doc = {{"format", "aimpath.timed/1"},
+  nlohmann::json doc = {{"format", std::string(kTimedFormat)},
                         {"frame", "vehicle"},
                         {"speed", timed.timing.speed},
                         {"accel", timed.timing.accel},
@@ -61,7 +60,8 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
   const nlohmann::json doc = r.parse(text);
   if (!doc.is_object()) r.fail("", "expected a JSON object");
   const std::string format = r.string(r.member(doc, "format", ""), "format");
-  if (format != "aimpath.timed/1") r.fail("format", "expected \"aimpath.timed/1\", found \"" + format + "\"");
+  if (format != kTimedFormat)
+    r.fail("format", "expected \"" + std::string(kTimedFormat) + "\", found \"" + format + "\"");
   const std::string frame = r.string(r.member(doc, "frame", ""), "frame");
   if (frame != "vehicle") r.fail("frame", "expected \"vehicle\", found \"" + frame + "\"");
   TimedTrajectory out;
@@ -77,7 +77,7 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
         r.number(doc["max_approach_deviation_deg"], "max_approach_deviation_deg") * M_PI / 180.0;
   const nlohmann::json& samples = r.member(doc, "samples", "");
   if (!samples.is_array()) r.fail("samples", "expected an array");
-  if (samples.empty()) r.fail("samples", "no samples");
+  if (samples.empty()) r.fail("samples", std::string(jsonio::kNoSamples));
   out.samples.reserve(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const std::string w = "samples[" + std::to_string(i) + "]";
@@ -91,10 +91,10 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
     s.n = r.vec3(r.member(j, "n", w), w + ".n");
     s.o = j.contains("o") ? r.vec3(j["o"], w + ".o") : Vec3(s.a.cross(s.n));
     s.speed = j.contains("speed") ? r.number(j["speed"], w + ".speed") : s.v.norm();
-    if (std::abs(s.a.norm() - 1.0) > kUnitTolerance) r.fail(w + ".a", "expected a unit vector");
-    if (std::abs(s.n.norm() - 1.0) > kUnitTolerance) r.fail(w + ".n", "expected a unit vector");
+    if (!jsonio::is_unit_length(s.a.norm())) r.fail(w + ".a", std::string(jsonio::kNotUnit));
+    if (!jsonio::is_unit_length(s.n.norm())) r.fail(w + ".n", std::string(jsonio::kNotUnit));
     if (!out.samples.empty() && !(s.t > out.samples.back().t))
-      r.fail(w + ".t", "time not strictly increasing");
+      r.fail(w + ".t", std::string(jsonio::kNotIncreasing));
     out.samples.push_back(s);
   }
   return out;

@@ -52,24 +52,24 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, DvlJsonMalformed,
     ::testing::Values(
         BadCase{R"({"beams":[)", "dvl.json: byte "}, BadCase{"", "dvl.json: byte "},
-        BadCase{"[1,2]", "dvl.json: top level: expected an object, found array"},
-        BadCase{R"({"beam":[]})", "dvl.json: beams: missing"},
-        BadCase{R"({"beams":{}})", "dvl.json: beams: expected an array, found object"},
-        BadCase{R"({"beams":[3]})", "dvl.json: beams[0]: expected an object, found number"},
-        BadCase{R"({"beams":[{"direction":[0,0,-1],"range":1}]})", "dvl.json: beams[0].origin: missing"},
+        BadCase{"[1,2]", "dvl.json: expected an object, found an array of 2"},
+        BadCase{R"({"beam":[]})", "dvl.json: missing \"beams\""},
+        BadCase{R"({"beams":{}})", "dvl.json: beams: expected an array, found an object"},
+        BadCase{R"({"beams":[3]})", "dvl.json: beams[0]: expected an object, found a number"},
+        BadCase{R"({"beams":[{"direction":[0,0,-1],"range":1}]})", "dvl.json: beams[0]: missing \"origin\""},
         BadCase{R"({"beams":[{"origin":[0,0],"direction":[0,0,-1],"range":1}]})",
-                "dvl.json: beams[0].origin: expected 3 numbers, found 2"},
+                "dvl.json: beams[0].origin: expected 3 numbers, found an array of 2"},
         BadCase{R"({"beams":[{"origin":"up","direction":[0,0,-1],"range":1}]})",
-                "dvl.json: beams[0].origin: expected [x, y, z], found string"},
+                "dvl.json: beams[0].origin: expected 3 numbers, found a string"},
         BadCase{R"({"beams":[{"origin":[0,"a",0],"direction":[0,0,-1],"range":1}]})",
-                "dvl.json: beams[0].origin[1]: expected a number, found string"},
-        BadCase{R"({"beams":[{"origin":[0,0,0],"range":1}]})", "dvl.json: beams[0].direction: missing"},
+                "dvl.json: beams[0].origin[1]: expected a number, found a string"},
+        BadCase{R"({"beams":[{"origin":[0,0,0],"range":1}]})", "dvl.json: beams[0]: missing \"direction\""},
         BadCase{R"({"beams":[{"origin":[0,0,0],"direction":[0,0,0],"range":1}]})",
                 "dvl.json: beams[0].direction: zero vector"},
         BadCase{R"({"beams":[{"origin":[0,0,0],"direction":[0,0,-1],"range":1},
                              {"origin":[0,0,0],"direction":[0,0,-1],"range":1},
                              {"origin":[0,0,0],"direction":[0,0,-1]}]})",
-                "dvl.json: beams[2].range: missing"},
+                "dvl.json: beams[2]: missing \"range\""},
         BadCase{R"({"beams":[{"origin":[0,0,0],"direction":[0,0,-1],"range":null}]})",
                 "dvl.json: beams[0].range: expected a number, found null"},
         BadCase{R"({"beams":[{"origin":[0,0,0],"direction":[0,0,-1],"range":-2}]})",
@@ -85,7 +85,7 @@ TEST(DvlJson, ValidBeamAfterAMalformedOneStillNamesTheRightIndex) {
     parse_dvl_json(text, "survey/dvl.json");
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "survey/dvl.json: beams[2].range: expected a number, found string");
+    EXPECT_STREQ(e.what(), "survey/dvl.json: beams[2].range: expected a number, found a string");
   }
 }
 
@@ -101,7 +101,7 @@ TEST(DvlJson, ReadsAFileAndNamesItInErrors) {
     read_dvl_json(bad);
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), bad.string() + ": beams[0].range: missing");
+    EXPECT_EQ(std::string(e.what()), bad.string() + ": beams[0]: missing \"range\"");
   }
   EXPECT_THROW(read_dvl_json(dir / "missing.json"), IoError);
   std::filesystem::remove_all(dir);

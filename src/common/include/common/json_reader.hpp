@@ -94,11 +94,10 @@ class JsonReader {
 
   template <std::size_t N>
   std::array<double, N> numbers(const nlohmann::json& j, const std::string& where) const {
-    bool ok = j.is_array() && j.size() == N;
-    for (std::size_t i = 0; ok && i < N; ++i) ok = j[i].is_number();
-    if (!ok) fail(where, expected(numbers_text(N), kind_of(j)));
+    if (!j.is_array() || j.size() != N) fail(where, expected(numbers_text(N), kind_of(j)));
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
+      if (!j[i].is_number()) fail(element_path(where, i), expected("a number", kind_of(j[i])));
       out[i] = j[i].get<double>();
       if (!std::isfinite(out[i])) fail(where, "expected " + std::to_string(N) + " finite numbers");
     }
