@@ -7,9 +7,10 @@
 # configure-time error naming both.
 function(aimpath_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  list(JOIN AIMPATH_STAGES " " stages_text)
   list(FIND AIMPATH_STAGES ${name} own_index)
   if(own_index EQUAL -1)
-    message(FATAL_ERROR "aimpath_module(${name}): '${name}' is not in AIMPATH_STAGES (${AIMPATH_STAGES})")
+    message(FATAL_ERROR "aimpath_module(${name}): '${name}' is not in AIMPATH_STAGES (${stages_text})")
   endif()
   set(private_deps)
   foreach(dep IN LISTS M_DEPS M_PRIVATE_DEPS)
@@ -26,11 +27,11 @@ function(aimpath_module name)
     list(FIND AIMPATH_STAGES ${stage} dep_index)
     if(dep_index EQUAL -1)
       message(FATAL_ERROR "aimpath_module(${name}): links aimpath::${stage}, which is not a stage "
-                          "(AIMPATH_STAGES: ${AIMPATH_STAGES})")
+                          "(AIMPATH_STAGES: ${stages_text})")
     endif()
     if(NOT dep_index LESS own_index)
       message(FATAL_ERROR "aimpath_module(${name}): links aimpath::${stage}, but stage '${stage}' is not "
-                          "before '${name}' in AIMPATH_STAGES (${AIMPATH_STAGES}): a stage links only "
+                          "before '${name}' in AIMPATH_STAGES (${stages_text}): a stage links only "
                           "the stages before it")
     endif()
   endforeach()

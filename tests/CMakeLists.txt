@@ -1,5 +1,5 @@
 # One GoogleTest executable per stage, mirroring src/, and the command's end-to-end tests.
-foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
+foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps architecture)
   add_subdirectory(${stage})
 endforeach()
 
