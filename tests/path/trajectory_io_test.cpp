@@ -214,7 +214,7 @@ TEST(TrajectoryJson, BadVectorsAndArcLength) {
   EXPECT_THAT(input_error_message([&] { parse_trajectory_json(replace_first("a", "[0.5, 0, 0]"), "t.json"); }),
               HasSubstr("t.json: points[0].a: expected a unit vector"));
   EXPECT_THAT(input_error_message([&] { parse_trajectory_json(replace_first("p", "[1, \"x\", 3]"), "t.json"); }),
-              HasSubstr("t.json: points[0].p: expected 3 numbers"));
+              HasSubstr("t.json: points[0].p[1]: expected a number, found a string"));
   doc.trajectory.points[2].s = doc.trajectory.points[1].s - 0.1;
   EXPECT_THAT(input_error_message([&] { parse_trajectory_json(trajectory_to_json(doc), "t.json"); }),
               HasSubstr("t.json: points[2].s: arc length decreases"));
@@ -279,7 +279,7 @@ TEST(TargetsJson, MalformedFilesNameTheJsonPath) {
        "targets.json: rays[1].direction: expected 3 numbers, found an array of 2"},
       {R"({"rays":[{"origin":[0,0,0]}]})", "targets.json: rays[0]: missing \"direction\""},
       {R"({"rays":[{"origin":[0,"a",0],"direction":[0,0,-1]}]})",
-       "targets.json: rays[0].origin: expected 3 numbers"},
+       "targets.json: rays[0].origin[1]: expected a number, found a string"},
       {R"({"rays":[{"origin":[0,0,0],"direction":[0,0,0]}]})",
        "targets.json: rays[0].direction: is zero"},
       {R"({"rays":{}})", "targets.json: rays: expected an array, found an object"},
