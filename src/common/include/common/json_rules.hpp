@@ -17,7 +17,8 @@ namespace aimpath::jsonio {
 /// carry 17 significant digits, so this is the writer's arithmetic, not the text's.
 inline constexpr double kUnitTolerance = 1e-6;
 
-/// Deepest nesting a reader follows (hostile input cannot recurse without bound).
+/// Deepest nesting the link's scanner follows: it recurses, and hostile input must not
+/// make it recurse without bound (nlohmann's DOM parser keeps an explicit stack).
 inline constexpr int kMaxDepth = 64;
 
 inline bool is_unit_length(double norm) { return std::abs(norm - 1.0) <= kUnitTolerance; }
