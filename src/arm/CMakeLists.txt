@@ -12,4 +12,4 @@ aimpath_module(arm
     motion_plan.cpp
     time_optimal.cpp
   DEPS aimpath::motion
-  PRIVATE_DEPS urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS aimpath::common urdfdom::urdfdom_model)

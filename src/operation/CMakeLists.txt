@@ -6,5 +6,5 @@ aimpath_module(operation
     documents.cpp
     truth.cpp
     demo.cpp
-  DEPS aimpath::link aimpath::arm aimpath::scene
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  DEPS aimpath::io aimpath::link aimpath::arm aimpath::scene
+  PRIVATE_DEPS aimpath::common)

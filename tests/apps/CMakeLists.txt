@@ -17,7 +17,7 @@ add_dependencies(motion_cli_tests aimpath)
 # `aimpath send` and `aimpath listen` end to end on loopback.
 aimpath_test(link_cli_tests
   SOURCES link_cli_test.cpp
-  DEPS aimpath::link aimpath::motion)
+  DEPS aimpath::link aimpath::arm)
 target_compile_definitions(link_cli_tests PRIVATE AIMPATH_CLI="$<TARGET_FILE:aimpath>")
 add_dependencies(link_cli_tests aimpath)
 
@@ -31,4 +31,5 @@ set_tests_properties(Apps.GoldenOutputs PROPERTIES TIMEOUT 900)
 # The README's command section, run as written in the folder the demo writes.
 add_test(NAME Apps.ReadmeCommands
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.sh $<TARGET_FILE:aimpath> ${PROJECT_SOURCE_DIR}/README.md)
-set_tests_properties(Apps.ReadmeCommands PROPERTIES TIMEOUT 600)
+# Alone: its listener's 50 ms watchdog must not compete with another test for the CPU.
+set_tests_properties(Apps.ReadmeCommands PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
