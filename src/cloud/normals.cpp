@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -20,7 +19,9 @@
 #include <thread>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/default_init_allocator.hpp"
 #include "aimpath/core/huge_pages.hpp"
+#include "aimpath/core/parallel_for.hpp"
 
 namespace aimpath::cloud {
 namespace {
@@ -91,36 +92,17 @@ struct Fit {
   }
 };
 
-// Scratch per thread: the neighbourhood and its weights.
-// The offsets p_j − q are kept as three arrays (x, y, z): the fit's passes run over them
-// two neighbours at a time.
-// std::allocator, except that resize() leaves new doubles uninitialized: the gather below
-// sizes its arrays for every candidate and keeps only the near ones (no zeroing first).
-template <class T>
-struct UninitAllocator : std::allocator<T> {
-  UninitAllocator() = default;
-  template <class U>
-  UninitAllocator(const UninitAllocator<U>&) noexcept {}  // NOLINT: as std::allocator's
-  template <class U>
-  struct rebind {
-    using other = UninitAllocator<U>;
-  };
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;  // default-initialized: no value written
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-using Doubles = std::vector<double, UninitAllocator<double>>;
+// Scratch per thread: the neighbourhood and its weights. The offsets p_j − q are kept as
+// three arrays (x, y, z): the fit's passes run over them two neighbours at a time. The
+// gather sizes its arrays for every candidate and keeps only the near ones: a
+// DefaultInitVector does not zero them first.
+using Doubles = DefaultInitVector<double>;
 
 struct Work {
   std::vector<Neighbour> nbrs;
   Doubles x, y, z;  // p_j − q
   Doubles spatial;
-  std::vector<std::uint32_t, UninitAllocator<std::uint32_t>> slot;  // the gather's candidates
+  DefaultInitVector<std::uint32_t> slot;  // the gather's candidates
   std::vector<double> abs_residual;
 };
 
@@ -636,23 +618,11 @@ double median(std::vector<double> v) {
   return *mid;
 }
 
-// Runs body(i) for i in [0, n) on `threads` threads, in chunks. body must not throw.
+// Runs body(i) for i in [0, n) on `threads` threads (0 counts as 1), in chunks. body must
+// not throw.
 template <class Body>
 void parallel_for(std::size_t n, unsigned threads, const Body& body, std::size_t chunk = kChunk) {
-  threads = std::max(1u, std::min(threads, static_cast<unsigned>((n + chunk - 1) / chunk)));
-  std::atomic<std::size_t> next{0};
-  const auto worker = [&]() {
-    for (;;) {
-      const std::size_t begin = next.fetch_add(chunk);
-      if (begin >= n) return;
-      const std::size_t end = std::min(n, begin + chunk);
-      for (std::size_t i = begin; i < end; ++i) body(i);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  aimpath::parallel_for(n, std::max(1u, threads), chunk, body);
 }
 
 // Quadratic w = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v² in q's frame (n, e1, e2), fitted

@@ -1,3 +1,4 @@
 aimpath_module(core
-  SOURCES atomic_file.cpp huge_pages.cpp
-  DEPS Eigen3::Eigen)
+  SOURCES atomic_file.cpp huge_pages.cpp parallel_for.cpp
+  DEPS Eigen3::Eigen
+  PRIVATE_DEPS Threads::Threads)

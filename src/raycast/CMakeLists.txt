@@ -7,7 +7,7 @@ aimpath_module(raycast
     box_ray.hpp
     brute_force.cpp
     vertical_grid.cpp
-  DEPS aimpath::core Threads::Threads)
+  DEPS aimpath::core)
 # The BVH and the brute-force reference must round identically (bit-equal hits): no
 # contraction of a*b+c into an FMA in one place and not in another (the BVH's AVX2 leaf
 # test repeats the scalar test's operations lane by lane and relies on this too).

@@ -33,8 +33,6 @@
 #include <limits>
 #include <memory>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <utility>
 
 #if defined(__SSE2__)
@@ -46,6 +44,7 @@
 #include <immintrin.h>
 #endif
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/parallel_for.hpp"
 #include "box_ray.hpp"
 #include "float_round.hpp"
 #include "watertight.hpp"
@@ -186,7 +185,7 @@ struct Grower : Box {
 
 class Builder {
  public:
-  Builder(detail::HugeVector<PrimRef>& refs, detail::HugeVector<BinNode>& nodes,
+  Builder(DefaultInitVector<PrimRef>& refs, DefaultInitVector<BinNode>& nodes,
           int max_leaf, int bins)
       : refs_(refs), nodes_(nodes), max_leaf_(max_leaf), max_bins_(static_cast<std::uint32_t>(bins)) {}
 
@@ -429,8 +428,8 @@ class Builder {
     return std::clamp(b, 0, num_bins - 1);
   }
 
-  detail::HugeVector<PrimRef>& refs_;
-  detail::HugeVector<BinNode>& nodes_;
+  DefaultInitVector<PrimRef>& refs_;
+  DefaultInitVector<BinNode>& nodes_;
   int max_leaf_;
   std::uint32_t max_bins_;  // BvhOptions::sah_bins
   int max_depth_ = 0;
@@ -643,7 +642,7 @@ void nearest_isa(const Bvh::Node* nodes, const WideRay& w, const double* data,
 }
 
 template <class Leaf>
-void traverse(const detail::HugeVector<Bvh::Node>& nodes, const double* data,
+void traverse(const DefaultInitVector<Bvh::Node>& nodes, const double* data,
               const detail::PreparedRay& r, double* t_max, Leaf&& leaf) {
   if (nodes.empty()) return;
   WideRay w;
@@ -659,7 +658,7 @@ void traverse(const detail::HugeVector<Bvh::Node>& nodes, const double* data,
 // 2^24 nodes that 32-bit offsets reach.
 class Collapser {
  public:
-  Collapser(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide)
+  Collapser(const DefaultInitVector<BinNode>& bin, DefaultInitVector<Bvh::Node>* wide)
       : bin_(bin), wide_(*wide) {}
 
   int run() {
@@ -749,9 +748,9 @@ class Collapser {
     return index;
   }
 
-  const detail::HugeVector<BinNode>& bin_;
-  detail::HugeVector<Bvh::Node>& wide_;
-  detail::HugeVector<std::uint32_t> leaves_;
+  const DefaultInitVector<BinNode>& bin_;
+  DefaultInitVector<Bvh::Node>& wide_;
+  DefaultInitVector<std::uint32_t> leaves_;
   int max_depth_ = 0;
 };
 
@@ -812,7 +811,7 @@ class VertexSet16 {
   std::uint32_t n_ = 0;
 };
 
-int collapse(const detail::HugeVector<BinNode>& bin, detail::HugeVector<Bvh::Node>* wide) {
+int collapse(const DefaultInitVector<BinNode>& bin, DefaultInitVector<Bvh::Node>* wide) {
   const int depth = Collapser(bin, wide).run();
   if (wide->capacity() - wide->size() > wide->size() / 8) wide->shrink_to_fit();
   return depth;
@@ -832,7 +831,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
     throw InputError("mesh: " + std::to_string(mesh.faces.size()) +
                      " faces: at most 2^32 - 2 supported");
 
-  detail::HugeVector<PrimRef> refs;
+  DefaultInitVector<PrimRef> refs;
   refs.reserve(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Face& face = mesh.faces[f];
@@ -860,7 +859,7 @@ Bvh::Bvh(const TriangleMesh& mesh, BvhOptions options) {
   }
 
   {
-    detail::HugeVector<BinNode> bin_nodes;
+    DefaultInitVector<BinNode> bin_nodes;
     Builder(refs, bin_nodes, options.max_leaf_size, options.sah_bins).build();
     depth_ = collapse(bin_nodes, &nodes_);
   }
@@ -1000,50 +999,16 @@ void Bvh::first_hits(std::span<const Ray> rays, std::span<std::optional<Hit>> hi
   if (hits.size() != rays.size())
     throw InputError("Bvh::first_hits: hits.size() " + std::to_string(hits.size()) +
                      " != rays.size() " + std::to_string(rays.size()));
-  // Chunks of consecutive rays, handed out by an atomic counter: coherent rays share
-  // cache lines within a chunk, and a slow chunk never holds the other threads up. No
-  // hint: in the BVH it saves no traversal and costs a triangle test (bench_raycast).
+  // Chunks of consecutive rays: coherent rays share cache lines within a chunk. No hint:
+  // in the BVH it saves no traversal and costs a triangle test.
   constexpr std::size_t kChunk = 256;
-  const std::size_t num_chunks = (rays.size() + kChunk - 1) / kChunk;
-  std::atomic<std::size_t> next_chunk{0};
-  auto work = [&] {
-    for (;;) {
-      const std::size_t chunk = next_chunk.fetch_add(1, std::memory_order_relaxed);
-      if (chunk >= num_chunks) return;
-      const std::size_t end = std::min(rays.size(), (chunk + 1) * kChunk);
-      for (std::size_t i = chunk * kChunk; i < end; ++i) hits[i] = first_hit(rays[i]);
-    }
-  };
-  std::size_t workers =
-      threads > 0 ? static_cast<std::size_t>(threads)
-                  : std::max<std::size_t>(1, std::thread::hardware_concurrency());
-  workers = std::min(workers, std::max<std::size_t>(1, num_chunks));
-  std::vector<std::thread> pool;
-  pool.reserve(workers - 1);
-  try {
-    for (std::size_t k = 1; k < workers; ++k) pool.emplace_back(work);
-  } catch (const std::system_error&) {
-    // No more threads to be had: the chunks are shared out among those that started.
-  }
-  work();
-  for (std::thread& t : pool) t.join();
+  parallel_for(rays.size(), threads > 0 ? static_cast<unsigned>(threads) : 0u, kChunk,
+               [&](std::size_t i) { hits[i] = first_hit(rays[i]); });
 }
 
 std::size_t Bvh::num_triangles() const { return face_ids_.size(); }
 
 std::size_t Bvh::num_nodes() const { return nodes_.size(); }
-
-namespace {
-
-// Bytes a HugeVector holds from the heap: large blocks are whole 2 MiB pages.
-template <class T>
-std::size_t allocated_bytes(const detail::HugeVector<T>& v) {
-  constexpr std::size_t kHuge = detail::HugePageAllocator<T>::kHuge;
-  const std::size_t bytes = v.capacity() * sizeof(T);
-  return bytes < kHuge ? bytes : (bytes + kHuge - 1) / kHuge * kHuge;
-}
-
-}  // namespace
 
 std::size_t Bvh::memory_bytes() const {
   return allocated_bytes(nodes_) + allocated_bytes(leaf_data_) +

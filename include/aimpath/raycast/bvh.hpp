@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
+#include "aimpath/core/default_init_allocator.hpp"
 #include "aimpath/core/types.hpp"
-#include "aimpath/raycast/detail/huge_page_allocator.hpp"
 #include "aimpath/raycast/ray.hpp"
 
 namespace aimpath::raycast {
@@ -81,12 +81,12 @@ class Bvh {
   std::span<const std::uint32_t> leaf_faces(const Node& node, int c) const;
 
  private:
-  detail::HugeVector<Node> nodes_;
+  DefaultInitVector<Node> nodes_;
   // The leaves, each a header (first slot, count, local vertex indices) and its own
   // vertices in double: layout in bvh.cpp.
-  detail::HugeVector<double> leaf_data_;
-  detail::HugeVector<std::uint32_t> face_ids_;      // slot (leaf order) -> mesh.faces index
-  detail::HugeVector<std::uint32_t> leaf_of_face_;  // mesh.faces index -> its leaf's data
+  DefaultInitVector<double> leaf_data_;
+  DefaultInitVector<std::uint32_t> face_ids_;      // slot (leaf order) -> mesh.faces index
+  DefaultInitVector<std::uint32_t> leaf_of_face_;  // mesh.faces index -> its leaf's data
   int depth_ = 0;
 };
 
