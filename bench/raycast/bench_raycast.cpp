@@ -19,6 +19,7 @@
 #include "../common/timing.hpp"
 #include "aimpath/raycast/bvh.hpp"
 #include "aimpath/raycast/vertical_grid.hpp"
+#include "bvh_isa.hpp"  // src/raycast: which instruction set ran
 
 namespace {
 

@@ -1,10 +1,21 @@
 # raycast: BVH (binned SAH, 8-wide) and the watertight ray–triangle test (paper §4–5).
+# The headers here are private to the stage (not installed); tests and benchmarks that
+# look inside a tree add this directory to their include path.
 aimpath_module(raycast
   SOURCES
     bvh.cpp
+    bvh_builder.cpp
+    bvh_collapse.cpp
+    bvh_leaves.cpp
+    bvh_traverse.cpp
     bvh_traverse.inc
+    bvh_build.hpp
+    bvh_isa.hpp
+    bvh_leaf.hpp
+    bvh_node.hpp
     float_round.hpp
     box_ray.hpp
+    watertight.hpp
     brute_force.cpp
     vertical_grid.cpp
   DEPS aimpath::core)

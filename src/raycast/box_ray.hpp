@@ -1,4 +1,4 @@
-// The ray's data for the BVH's float box test (bvh.cpp, bvh_traverse.inc): the origin
+// The ray's data for the BVH's float box test (bvh_traverse.cpp, bvh_traverse.inc): the origin
 // moved past itself, the inverse direction with its slack. Private to src/raycast
 // (tested against its reference in box_ray_test.cpp).
 #pragma once

@@ -1,10 +1,10 @@
-// The wide BVH traversal, included by bvh.cpp twice: once for the baseline target (SSE
-// box test, or the plain C++ one), once under #pragma GCC target("avx2,fma") with
-// AIMPATH_BVH_AVX2 defined (one 8-lane box test). Private to src/raycast; needs BoxRay,
-// WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf, kStackSize,
-// kLeafGroupBytes, t_max_for_boxes from bvh.cpp.
-// A third time under target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq") with
-// AIMPATH_BVH_AVX512 defined too (the leaf's corners by permutes, without gathers).
+// The wide BVH traversal, included by bvh_traverse.cpp three times: once for the baseline
+// target (SSE box test, or the plain C++ one), once under #pragma GCC target("avx2,fma")
+// with AIMPATH_BVH_AVX2 defined (one 8-lane box test), once under
+// target("avx2,fma,avx512f,avx512vl,avx512bw,avx512dq") with AIMPATH_BVH_AVX512 defined
+// too (the leaf's corners by permutes, without gathers). Private to src/raycast; needs
+// BoxRay, WideRay, StackEntry, LeafView, Nearest, test_triangle, kBoxSlack, kInf,
+// kStackSize, kLeafGroupBytes, t_max_for_boxes from bvh_traverse.cpp and its headers.
 // (No #pragma once: included once per instruction set, each in its own namespace.)
 
 // maxps / minps of one lane: the second operand when either is NaN.
@@ -23,7 +23,7 @@ inline float minps(float a, float b) { return a < b ? a : b; }
 // _CMP_LE_OQ are false on NaN). kSimd false: plain C++ lane by lane (the reference for
 // the SIMD paths, and the path on targets without SSE).
 template <bool kNonNegative, bool kSimd>
-[[gnu::always_inline]] inline unsigned child_entries(const Bvh::Node& node, const WideRay& w,
+[[gnu::always_inline]] inline unsigned child_entries(const BvhNode& node, const WideRay& w,
                                                      float t_max_f, float* entry_out) {
   const BoxRay& r = w.r;
 #if defined(AIMPATH_BVH_AVX2)
@@ -87,7 +87,7 @@ template <bool kNonNegative, bool kSimd>
     near_row[a] = WideRay::row(w.rows.near_bytes[a]);
     far_row[a] = WideRay::row(w.rows.far_bytes[a]);
   }
-  for (int c = 0; c < Bvh::kWidth; ++c) {
+  for (int c = 0; c < kBvhWidth; ++c) {
     const float n0 = (node.bounds[near_row[0]][c] - r.org_near[0]) * r.inv_near[0];
     const float n1 = (node.bounds[near_row[1]][c] - r.org_near[1]) * r.inv_near[1];
     const float n2 = (node.bounds[near_row[2]][c] - r.org_near[2]) * r.inv_near[2];
@@ -128,7 +128,7 @@ template <bool kNonNegative, bool kSimd>
 // changed: a nearer hit is a coin toss, and a mispredict here stalls the next box test).
 // leaf_data: where leaf references point (Bvh::leaf_data_), for prefetching only.
 template <bool kNonNegative, bool kSimd, class Leaf>
-void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRay& w,
+void traverse_wide(const BvhNode* nodes, const double* leaf_data, const WideRay& w,
                    double* t_max, Leaf& leaf) {
   float t_max_f = t_max_for_boxes(*t_max, kNonNegative);
   StackEntry stack[kStackSize];
@@ -137,10 +137,10 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
   const char* const root = reinterpret_cast<const char*>(nodes);
   std::uint32_t current = 0;
   for (;;) {
-    const Bvh::Node& node = *reinterpret_cast<const Bvh::Node*>(root + current);
+    const BvhNode& node = *reinterpret_cast<const BvhNode*>(root + current);
     // child and count (line 3) with the bounds, not after them
     __builtin_prefetch(reinterpret_cast<const char*>(&node) + 192);
-    alignas(32) float entry[Bvh::kWidth];
+    alignas(32) float entry[kBvhWidth];
     unsigned mask = child_entries<kNonNegative, kSimd>(node, w, t_max_f, entry);
     if (mask != 0) {
       if ((mask & (mask - 1)) == 0) {  // one child: no sorting, no stack
@@ -233,8 +233,8 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
     // Corner j of the four triangles: each vertex loaded as a row of four doubles (x, y, z
     // and whatever follows it; Bvh pads the leaf data by a word), two rows to a 512-bit
     // register, and an axis picked out of the four rows by one two-source permute (lane l:
-    // element `axis` of row l). The same values as 36 scalar loads and their inserts (which
-    // were faster than 9 gathers on this EPYC, Zen 4), in 12 loads and 9 permutes.
+    // element `axis` of row l). The same values as 36 scalar loads and their inserts, or 9
+    // gathers (slow on Zen 4), in 12 loads and 9 permutes.
     auto o = [&](int j, int l) {
       std::uint16_t offset;
       std::memcpy(&offset, group + 8 * j + 2 * l, 2);
@@ -336,7 +336,7 @@ void traverse_wide(const Bvh::Node* nodes, const double* leaf_data, const WideRa
 
 // The nearest hit in the tree, into *best (its t bounds the search).
 template <bool kNonNegative, bool kSimd>
-void nearest_hit(const Bvh::Node* nodes, const WideRay& w, const double* data,
+void nearest_hit(const BvhNode* nodes, const WideRay& w, const double* data,
                  const std::uint32_t* ids, const detail::PreparedRay& r, Nearest* best) {
   auto leaf = [&](std::uint32_t ref, std::uint32_t count) {
     leaf_nearest(r, LeafView(data, ref, count), count, ids, best);

@@ -1,6 +1,6 @@
 // Rounding between double and float for the BVH's conservative float boxes: the next
 // float up or down, double -> float rounded down or up, and the ray origin's one step
-// past itself. Private to src/raycast (bvh.cpp; tested in float_round_test.cpp).
+// past itself. Private to src/raycast (the BVH; tested in float_round_test.cpp).
 #pragma once
 
 #include <bit>

@@ -13,6 +13,8 @@
 
 #include "aimpath/core/error.hpp"
 #include "aimpath/raycast/bvh.hpp"
+#include "bvh_isa.hpp"   // src/raycast: the instruction sets, forced in turn
+#include "bvh_node.hpp"  // src/raycast: the tree, looked into
 #include "test_meshes.hpp"
 
 namespace aimpath::raycast {
@@ -230,9 +232,9 @@ TEST(Bvh, LeavesOfSeveralCornerGroupsUnderEveryInstructionSet) {
     const Bvh field_bvh(field, BvhOptions{leaf_size, 12});
     if (leaf_size > 4) {  // not vacuous: some leaf has a second group
       int largest = 0;
-      for (const Bvh::Node& node : soup_bvh.nodes())
-        for (int c = 0; c < Bvh::kWidth; ++c)
-          if (node.child[c] != Bvh::kEmpty) largest = std::max<int>(largest, node.count[c]);
+      for (const BvhNode& node : BvhInternals::nodes(soup_bvh))
+        for (int c = 0; c < kBvhWidth; ++c)
+          if (node.child[c] != kEmptyChild) largest = std::max<int>(largest, node.count[c]);
       EXPECT_GT(largest, 4) << "leaf " << leaf_size;
     }
     for (const BvhIsa isa : {BvhIsa::kScalar, BvhIsa::kSse, BvhIsa::kAvx2, BvhIsa::kAvx512}) {
@@ -323,12 +325,12 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   const TriangleMesh mesh = random_soup(3000, 10.0, 0.5, 4);
   const BvhOptions options{4, 12};
   const Bvh bvh(mesh, options);
-  const auto nodes = bvh.nodes();
+  const auto nodes = BvhInternals::nodes(bvh);
   ASSERT_EQ(nodes.size(), bvh.num_nodes());
   std::vector<int> face_seen(mesh.faces.size(), 0), node_seen(nodes.size(), 0);
   std::size_t in_leaves = 0;
   // Child box c of n contains box (lo, hi) (lanes of another node, or a vertex).
-  auto contains = [](const Bvh::Node& n, int c, const double lo[3], const double hi[3]) {
+  auto contains = [](const BvhNode& n, int c, const double lo[3], const double hi[3]) {
     for (int a = 0; a < 3; ++a)
       if (lo[a] < n.bounds[a][c] || hi[a] > n.bounds[3 + a][c]) return false;
     return true;
@@ -341,17 +343,17 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   for (std::size_t step = 0; !todo.empty() && step < nodes.size(); ++step) {
     const std::uint32_t i = todo.back();
     todo.pop_back();
-    const Bvh::Node& n = nodes[i];
+    const BvhNode& n = nodes[i];
     int children = 0;
-    for (int c = 0; c < Bvh::kWidth; ++c) {
-      if (n.child[c] == Bvh::kEmpty) {
+    for (int c = 0; c < kBvhWidth; ++c) {
+      if (n.child[c] == kEmptyChild) {
         EXPECT_GT(n.bounds[0][c], n.bounds[3][c]) << "empty lane " << c << " of node " << i;
         continue;
       }
       ++children;
       if (n.count[c] > 0) {
         EXPECT_LE(n.count[c], 4u);
-        const auto leaf = bvh.leaf_faces(n, c);
+        const auto leaf = BvhInternals::leaf_faces(bvh, n, c);
         ASSERT_EQ(leaf.size(), n.count[c]);
         for (const std::uint32_t f : leaf) {
           ASSERT_LT(f, mesh.faces.size());
@@ -365,14 +367,14 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
         }
         continue;
       }
-      ASSERT_EQ(n.child[c] % sizeof(Bvh::Node), 0u) << "node " << i << " child " << c;
-      const std::size_t child = Bvh::inner_child(n, c);
+      ASSERT_EQ(n.child[c] % sizeof(BvhNode), 0u) << "node " << i << " child " << c;
+      const std::size_t child = BvhInternals::inner_child(n, c);
       ASSERT_GT(child, i);
       ASSERT_LT(child, nodes.size());
       ASSERT_EQ(node_seen[child]++, 0) << "node " << child << " reached twice";
-      const Bvh::Node& m = nodes[child];
-      for (int d = 0; d < Bvh::kWidth; ++d) {
-        if (m.child[d] == Bvh::kEmpty) continue;
+      const BvhNode& m = nodes[child];
+      for (int d = 0; d < kBvhWidth; ++d) {
+        if (m.child[d] == kEmptyChild) continue;
         const double lo[3] = {m.bounds[0][d], m.bounds[1][d], m.bounds[2][d]};
         const double hi[3] = {m.bounds[3][d], m.bounds[4][d], m.bounds[5][d]};
         EXPECT_TRUE(contains(n, c, lo, hi)) << "node " << i << " child " << c;
@@ -407,12 +409,13 @@ TEST(Bvh, BuildDoesNotDependOnWhatItsMemoryHeld) {
   ASSERT_EQ(first.num_nodes(), second.num_nodes());
   ASSERT_GT(first.num_nodes(), 1u);
   for (std::size_t i = 0; i < first.num_nodes(); ++i) {
-    const Bvh::Node& a = first.nodes()[i];
-    const Bvh::Node& b = second.nodes()[i];
+    const BvhNode& a = BvhInternals::nodes(first)[i];
+    const BvhNode& b = BvhInternals::nodes(second)[i];
     ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "node " << i;
-    for (int c = 0; c < Bvh::kWidth; ++c) {
-      if (a.count[c] == 0 || a.child[c] == Bvh::kEmpty) continue;
-      const auto fa = first.leaf_faces(a, c), fb = second.leaf_faces(b, c);
+    for (int c = 0; c < kBvhWidth; ++c) {
+      if (a.count[c] == 0 || a.child[c] == kEmptyChild) continue;
+      const auto fa = BvhInternals::leaf_faces(first, a, c);
+      const auto fb = BvhInternals::leaf_faces(second, b, c);
       ASSERT_TRUE(std::equal(fa.begin(), fa.end(), fb.begin(), fb.end())) << "node " << i;
     }
   }

@@ -2,7 +2,7 @@
 // 8-wide tree with SIMD box tests; each leaf holds its triangles' vertices inline) with a
 // watertight ray–triangle test in double (Woop, Benthin, Wald 2013): a ray through a
 // shared edge or vertex hits one of the adjacent triangles, never none. Built once,
-// immutable, shareable between threads.
+// immutable, shareable between threads. The tree's layout is private to src/raycast.
 #pragma once
 
 #include <array>
@@ -52,62 +52,26 @@ class Bvh {
   std::size_t num_nodes() const;
   /// Heap bytes held by the BVH (nodes, its copy of the triangles, the index maps).
   std::size_t memory_bytes() const;
-  /// Depth of the deepest leaf (root = 0); bounded by the build, see bvh.cpp.
+  /// Depth of the deepest leaf (root = 0); bounded by the build (src/raycast/bvh_node.hpp).
   int depth() const { return depth_; }
 
-  /// Children per node.
-  static constexpr int kWidth = 8;
-  /// An 8-wide node of 256 bytes (layout in bvh.cpp): the float boxes of up to eight
-  /// children, rounded outwards, as bounds[k][c] with k = lo x, y, z, hi x, y, z and c the
-  /// child. count[c] == 0: child[c] is an inner node, as its byte offset from the root
-  /// (its index in nodes() times sizeof(Node), see inner_child: the traversal then adds
-  /// it without a shift; the root is node 0, nodes depth-first, a child after its parent);
-  /// count[c] > 0: child[c] is a leaf of
-  /// count[c] triangles whose data start at child[c] (see leaf_faces); child[c] == kEmpty:
-  /// no child (its box is empty, lo = +inf, hi = -inf).
-  struct alignas(64) Node {
-    float bounds[6][kWidth];
-    std::uint32_t child[kWidth];
-    std::uint8_t count[kWidth];
-    std::uint32_t pad[6];
-  };
-  static constexpr std::uint32_t kEmpty = 0xffffffffu;
-  /// The nodes, root first, depth-first (for tests and tools that draw the tree).
-  std::span<const Node> nodes() const { return nodes_; }
-  /// The index in nodes() of inner child c of node (count[c] == 0, child[c] != kEmpty).
-  static std::size_t inner_child(const Node& node, int c) { return node.child[c] / sizeof(Node); }
-  /// The mesh.faces indices of the triangles of leaf child c of node, one of nodes(),
-  /// for tests and tools; only for a leaf child (node.count[c] > 0; else undefined).
-  std::span<const std::uint32_t> leaf_faces(const Node& node, int c) const;
+  ~Bvh();
+  Bvh(const Bvh&);
+  Bvh(Bvh&&) noexcept;
+  Bvh& operator=(const Bvh&);
+  Bvh& operator=(Bvh&&) noexcept;
 
  private:
-  DefaultInitVector<Node> nodes_;
-  // The leaves, each a header (first slot, count, local vertex indices) and its own
-  // vertices in double: layout in bvh.cpp.
+  friend struct BvhInternals;  // for tests and tools: src/raycast/bvh_node.hpp
+  struct Node;                 // an 8-wide node: src/raycast/bvh_node.hpp
+  DefaultInitVector<Node> nodes_;  // root first, depth-first
+  // The leaves, each a header (first slot, count, corners as offsets) and its own vertices
+  // in double: src/raycast/bvh_leaf.hpp.
   DefaultInitVector<double> leaf_data_;
   DefaultInitVector<std::uint32_t> face_ids_;      // slot (leaf order) -> mesh.faces index
   DefaultInitVector<std::uint32_t> leaf_of_face_;  // mesh.faces index -> its leaf's data
   int depth_ = 0;
 };
-
-namespace detail {
-
-/// The instruction set of the BVH's box test: plain C++, SSE (two 4-lane halves of a
-/// node, the x86-64 baseline), AVX2 (8 lanes at once) or AVX-512 (AVX-512F/VL/BW/DQ: the
-/// AVX2 box test, and the leaf's corners picked out of whole vertices by permutes, without
-/// gathers); the widest the CPU has is chosen at run time. All cull the same boxes and
-/// make the same double operations, so hits never depend on it.
-enum class BvhIsa { kScalar, kSse, kAvx2, kAvx512 };
-
-/// For tests and benchmarks: uses isa from now on in every Bvh (set it with no rays in
-/// flight). Returns false, changing nothing, when this CPU or build lacks it (AVX2 needs
-/// x86-64, GCC, and a CPU with AVX2 and FMA; AVX-512 these and AVX-512F/VL/BW/DQ).
-bool force_bvh_isa(BvhIsa isa);
-/// The box test in use, and the one chosen at start-up.
-BvhIsa bvh_isa();
-BvhIsa best_bvh_isa();
-
-}  // namespace detail
 
 /// The reference: the paper's linear scan over every triangle (Möller–Trumbore style
 /// semantics, but with the same watertight test), for tests and as the baseline in bench.
