@@ -8,5 +8,8 @@ aimpath_module(cloud
     spacing.cpp
     dvl_beams.cpp
     normals.cpp
+    normals_fit.hpp
+    normals_grid.hpp
+    normals_quadratic.hpp
   DEPS aimpath::io
   PRIVATE_DEPS Threads::Threads nanoflann::nanoflann nlohmann_json::nlohmann_json)

@@ -6,4 +6,7 @@ aimpath_test(cloud_tests
     spacing_test.cpp
     dvl_beams_test.cpp
     normals_test.cpp
+    normals_grid_test.cpp
   DEPS aimpath::cloud)
+# normals_grid_test looks into the stage (src/cloud/normals_grid.hpp).
+target_include_directories(cloud_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/cloud)
