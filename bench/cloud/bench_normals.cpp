@@ -1,5 +1,5 @@
-// Normal estimation speed (issue 7 target: 1M points <= 1 s on two cores), automatic radius
-// on the issue's scan: 1.2 cm spacing, 5 mm noise, 12 m × 12 m seabed.
+// Normal estimation speed (target: 1M points <= 1 s on two cores), automatic radius on a
+// good multibeam scan: 1.2 cm spacing, 5 mm noise, 12 m × 12 m seabed.
 //   build/<dir>/bench/cloud/bench_normals
 #include <benchmark/benchmark.h>
 

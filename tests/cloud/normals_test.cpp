@@ -1,5 +1,5 @@
 // Normals at the tool's scale against analytic surfaces sampled with seeded noise and
-// outliers (issue 7): a tilted plane, a sinusoidal seabed, a V-shaped edge.
+// outliers: a tilted plane, a sinusoidal seabed, a V-shaped edge.
 #include "aimpath/cloud/normals.hpp"
 
 #include <gmock/gmock.h>
@@ -21,10 +21,10 @@ namespace {
 using ::testing::HasSubstr;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// The issue's scan: a good multibeam, 1.2 cm between points, 5 mm range noise.
+// The scan the defaults are made for: a good multibeam, 1.2 cm between points, 5 mm range noise.
 constexpr double kSpacing = 0.012;
 constexpr double kSigma = 0.005;
-// The issue's goals for the approach axis at the default settings.
+// The goals for the approach axis at the default settings.
 constexpr double kMedianGoalDeg = 3.0;
 constexpr double kWorstGoalDeg = 10.0;
 
@@ -147,7 +147,7 @@ TEST(Normals, ExactPlaneGivesItsNormalOnTheSensorSide) {
 TEST(Normals, NoisyTiltedPlaneWithOutliersMeetsTheGoals) {
   const Sampled s = sample(tilted_plane(), 0.5, kSpacing, kSigma, 0.05, 2);  // 5 % outliers
   const PointNormals n = estimate_normals(s.cloud);
-  // the automatic radius: above the tool, near the issue's "about 5 cm" (measured 5.8 cm)
+  // the automatic radius: above the tool, near the expected "about 5 cm" (measured 5.8 cm)
   EXPECT_GE(n.radius, kDefaultToolRadius);
   EXPECT_LT(n.radius, 0.08);
   EXPECT_NEAR(n.choice.noise, kSigma, 0.15 * kSigma);  // the pilot's median, ±15 %
@@ -174,7 +174,7 @@ TEST(Normals, NoisySinusoidMeetsTheGoalsAndSmoothingHalvesThePositionError) {
   const PointNormals sm = estimate_normals(s.cloud, o);
   EXPECT_EQ(sm.smooth_radius, sm.radius);
   const Errors es = errors(s, sm, 0.5, n.radius);
-  EXPECT_LT(rms(es.position), 0.6 * kSigma);  // the issue's goal; measured 0.26 σ
+  EXPECT_LT(rms(es.position), 0.6 * kSigma);  // the goal; measured 0.26 σ
   EXPECT_LT(quantile(es.position, 1.0), 2.0 * kSigma);
   // the predicted position 1σ of the smoothed points matches (±30 %)
   std::vector<double> predicted;

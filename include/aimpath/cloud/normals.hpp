@@ -1,4 +1,4 @@
-// Surface normals of a point set at the tool's scale (issue 7): a robust, weighted plane
+// Surface normals of a point set at the tool's scale: a robust, weighted plane
 // fit (PCA) over a radius around every point, oriented to the sensor side, with the local
 // noise, the position and the approach-axis uncertainty that the fit implies, and an
 // optional local quadratic fit (moving least squares) that moves each point onto the

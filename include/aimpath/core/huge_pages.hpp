@@ -1,7 +1,6 @@
 // Transparent huge pages for large arrays written once (a mesh, its normals, sort keys).
-// On the VMs aimpath runs on, the first touch of a 4 KiB page costs ~10 µs: a 1M-point
-// mesh's 80 MB of output would spend more time in page faults than in being computed.
-// Backed by 2 MiB pages, the same memory faults 512 times less often.
+// Backed by 2 MiB pages, such memory faults 512 times less often than in 4 KiB pages,
+// which matters where a first touch is dear (virtual machines; docs/performance.md).
 #pragma once
 
 #include <cstddef>
