@@ -8,5 +8,8 @@ aimpath_module(cloud
     spacing.cpp
     dvl_beams.cpp
     normals.cpp
+    normals_fit.hpp
+    normals_grid.hpp
+    normals_quadratic.hpp
   DEPS aimpath::core
   PRIVATE_DEPS aimpath::common Threads::Threads nanoflann::nanoflann)

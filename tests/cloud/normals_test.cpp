@@ -21,7 +21,7 @@ namespace {
 using ::testing::HasSubstr;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// The scan: a good multibeam, 1.2 cm between points, 5 mm range noise.
+// The scan the defaults are made for: a good multibeam, 1.2 cm between points, 5 mm range noise.
 constexpr double kSpacing = 0.012;
 constexpr double kSigma = 0.005;
 // The goals for the approach axis at the default settings.

@@ -1,7 +1,6 @@
 // Transparent huge pages for large arrays written once (a mesh, its normals, sort keys).
-// Where first touching a 4 KiB page is dear (virtual machines; figures in
-// docs/performance.md), a large output can cost more in page faults than in being
-// computed. Backed by 2 MiB pages, the same memory faults 512 times less often.
+// Backed by 2 MiB pages, such memory faults 512 times less often than in 4 KiB pages,
+// which matters where a first touch is dear (virtual machines; docs/performance.md).
 #pragma once
 
 #include <cstddef>
