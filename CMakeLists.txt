@@ -11,6 +11,7 @@ option(AIMPATH_BUILD_TESTS "Build the unit tests" ON)
 option(AIMPATH_BUILD_BENCH "Build the benchmarks under bench/" ON)
 option(AIMPATH_NATIVE "Compile with -march=native (benchmarks only; not for the vehicle)" OFF)
 option(AIMPATH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AIMPATH_BUILD_SIM "Build the simulator library aimpath::sim (MuJoCo 2.2.2, libmujoco-dev)" ON)
 
 if(AIMPATH_NATIVE)
   add_compile_options(-march=native)
@@ -32,6 +33,20 @@ find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(urdfdom REQUIRED)  # arm models (liburdfdom-dev)
+if(AIMPATH_BUILD_SIM)
+  # Debian's libmujoco-dev ships a CMake config with the imported target mujoco::mujoco.
+  find_package(mujoco 2.2 REQUIRED)
+  # Debian 12's config also lists /usr/include/libqhull_r/ (of libqhull-dev), which no
+  # MuJoCo header includes: keep only the include directories that exist.
+  get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(_mujoco_existing)
+  foreach(_dir IN LISTS _mujoco_includes)
+    if(EXISTS "${_dir}")
+      list(APPEND _mujoco_existing "${_dir}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing}")
+endif()
 
 # Real scans recorded by real sensors (PCL's test data, BSD): tests/data/real.
 set(AIMPATH_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data/real" CACHE PATH "Real scans for reader tests")

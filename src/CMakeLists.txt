@@ -4,6 +4,10 @@ set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
 foreach(stage IN LISTS AIMPATH_STAGES)
   add_subdirectory(${stage})
 endforeach()
+# The simulator (the only target linking MuJoCo): a front end's library, not a stage.
+if(AIMPATH_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
 
 # aimpath::aimpath — every stage, for applications and find_package(aimpath) users.
 add_library(aimpath_all INTERFACE)

@@ -2,6 +2,9 @@
 foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
   add_subdirectory(${stage})
 endforeach()
+if(AIMPATH_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
 
 # find_package(aimpath) from an installed tree, by a project outside this one.
 add_test(NAME Install.FindPackageConsumer
