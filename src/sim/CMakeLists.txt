@@ -7,5 +7,8 @@ aimpath_module(sim
     current.cpp
     thrusters.cpp
     world.cpp
+    arm_control.cpp
+    station_keeping.cpp
+    closed_loop.cpp
   DEPS aimpath::arm mujoco::mujoco
   PRIVATE_DEPS urdfdom::urdfdom_model)

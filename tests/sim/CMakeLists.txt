@@ -3,4 +3,5 @@ aimpath_test(sim_tests
     hydrodynamics_test.cpp
     thrusters_test.cpp
     world_test.cpp
+    control_test.cpp
   DEPS aimpath::sim)

@@ -61,5 +61,90 @@ TEST(World, BadOptionsAreInputErrors) {
   EXPECT_THROW(w.step(c), InputError);
 }
 
+WorldOptions vehicle_only() {
+  WorldOptions o;
+  o.with_arm = false;
+  return o;
+}
+
+TEST(World, NeutralVehicleInStillWaterDoesNotDrift) {
+  // Ballast: buoyancy = weight and the centre of gravity under the centre of buoyancy, so
+  // with thrusters off in still water nothing moves. 5 s; any imbalance of 0.1 % of the
+  // weight (1.1 N) would give 1.1/(117+m_A)·5 s ≈ 30 mm/s.
+  World w(vehicle_only());
+  double max_speed = 0.0, max_rate = 0.0;
+  for (int i = 0; i < 2500; ++i) {
+    w.step();
+    max_speed = std::max(max_speed, w.nu_V().head<3>().norm());
+    max_rate = std::max(max_rate, w.nu_V().tail<3>().norm());
+  }
+  EXPECT_LT(max_speed, 1e-3);
+  EXPECT_LT(max_rate, 1e-3);
+  expect_no_warnings(w);
+}
+
+TEST(World, TerminalSurgeSpeedIsTheQuadraticDampingsRoot) {
+  // Constant thrust F in surge, thrusters at the centre of buoyancy's height (no pitch in
+  // the steady state): at terminal speed F = X_u u + X_|u|u u², so
+  // u = (−X_u + sqrt(X_u² + 4 X_|u|u F)) / (2 X_|u|u). The speed's time constant is
+  // (m + m_A)/(X_u + 2 X_|u|u u) ≈ 0.5 s; 15 s is ~30 of them, the pitch transient
+  // (restoring period ~6 s, damped) has died out by then.
+  World w(vehicle_only());
+  const HydroCoefficients& c = w.vehicle_hydro();
+  const double F = 100.0;
+  Vec6 tau = Vec6::Zero();
+  tau[0] = F;
+  Controls u;
+  u.arm_torque = Eigen::VectorXd(0);
+  u.thrust_command = w.allocator().allocate(tau).thrust;
+  for (int i = 0; i < 7500; ++i) w.step(u);
+  const double a = c.linear_damping[0], b = c.quadratic_damping[0];
+  const double terminal = (-a + std::sqrt(a * a + 4 * b * F)) / (2 * b);
+  const Vec6 nu = w.nu_V();
+  EXPECT_NEAR(nu[0] / terminal, 1.0, 1e-3) << "terminal " << terminal << " m/s";
+  EXPECT_LT(std::abs(nu[2]), 1e-3 * terminal);
+  expect_no_warnings(w);
+}
+
+TEST(World, HeaveDisturbanceDecaysAsTheModelSays) {
+  // Started at w0 in heave, thrusters off, neutral: (m + m_A,z) ẇ = −Z_w w − Z_|w|w |w| w,
+  // whose solution for w0 > 0 is w(t) = a w0 e^{−at/M} / (a + b w0 (1 − e^{−at/M})) with
+  // a = Z_w, b = Z_|w|w, M = m + m_A,z. The added mass is in it: without it the decay
+  // would be M/m ≈ 1.3× faster. 3 s; the implicit step's error is O(dt) ≈ 0.1 %.
+  World w(vehicle_only());
+  const HydroCoefficients& c = w.vehicle_hydro();
+  const double w0 = 0.5, a = c.linear_damping[2], b = c.quadratic_damping[2];
+  const double M = w.ballast().total_mass + c.added_mass[2];
+  Vec6 nu0 = Vec6::Zero();
+  nu0[2] = w0;
+  w.set_state(Iso3::Identity(), nu0, Eigen::VectorXd(0), Eigen::VectorXd(0));
+  for (int i = 1; i <= 1500; ++i) {
+    w.step();
+    if (i % 250 == 0) {
+      const double t = w.time();
+      const double e = std::exp(-a * t / M);
+      const double expected = a * w0 * e / (a + b * w0 * (1 - e));
+      EXPECT_NEAR(w.nu_V()[2] / expected, 1.0, 5e-3) << "t = " << t;
+    }
+  }
+  expect_no_warnings(w);
+}
+
+TEST(World, ThrustersRespondInFirstOrder) {
+  // A step command f_c: f(t) = f_c (1 − e^{−t/T}); after T, 63.2 %. MuJoCo's filter is
+  // integrated by Euler: (1 − dt/T)^{T/dt} = 0.3660 instead of e^{−1} = 0.3679.
+  World w(vehicle_only());
+  Controls u;
+  u.arm_torque = Eigen::VectorXd(0);
+  u.thrust_command = Eigen::VectorXd::Zero(8);
+  u.thrust_command[4] = 200.0;  // beyond the 80 N limit: clamped
+  u.thrust_command[0] = 40.0;
+  for (int i = 0; i < 50; ++i) w.step(u);  // 0.1 s = T
+  const double dt = 0.002, T = 0.1;
+  const double reached = 1.0 - std::pow(1.0 - dt / T, T / dt);
+  EXPECT_NEAR(w.thrust()[0], 40.0 * reached, 1e-9);
+  EXPECT_NEAR(w.thrust()[4], 80.0 * reached, 1e-9);
+}
+
 }  // namespace
 }  // namespace aimpath::sim
