@@ -3,5 +3,8 @@
 foreach(stage IN ITEMS io cloud surface raycast motion link)
   add_subdirectory(${stage})
 endforeach()
+if(AIMPATH_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
 # Side by side with Embree, Open3D, CGAL, PCL (issue 6); each peer only where it is installed.
 add_subdirectory(peers)

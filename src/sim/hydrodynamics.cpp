@@ -31,7 +31,7 @@ double lamb_coefficient(double first, double a, double b, double c) {
 }
 
 // Added moment of inertia about the axis normal to semi-axes p, q with Lamb coefficients
-// cp, cq (Lamb §373): (1/5)(p²-q²)²(cq-cp) / (2(p²-q²) + (p²+q²)(cp-cq)) per unit fluid mass.
+// cp, cq (Lamb 1932): (1/5)(p²-q²)²(cq-cp) / (2(p²-q²) + (p²+q²)(cp-cq)) per unit fluid mass.
 double rotational_factor(double p, double q, double cp, double cq) {
   const double p2 = p * p, q2 = q * q;
   if (std::abs(p2 - q2) <= 1e-12 * (p2 + q2)) return 0.0;  // a body of revolution about this axis

@@ -111,6 +111,7 @@ World::World(const WorldOptions& options)
   require(std::isfinite(options_.timestep) && options_.timestep > 0.0 && options_.timestep <= 0.05,
           "timestep must be in (0, 0.05] s");
   require(std::isfinite(options_.water_density) && options_.water_density > 0.0, "water density must be > 0");
+  require(std::isfinite(options_.joint_armature) && options_.joint_armature >= 0.0, "joint armature must be >= 0");
   require(options_.arm_hydro.diameter > 0.0 && options_.arm_hydro.drag_coefficient >= 0.0 &&
               options_.arm_hydro.strips >= 1,
           "arm hydro: diameter > 0, drag coefficient >= 0, strips >= 1");
@@ -220,7 +221,8 @@ World::World(const WorldOptions& options)
     x << indent << "<body name=\"" << b.name << "\" " << frame(X_parent) << ">\n";
     indent += "  ";
     x << indent << "<joint name=\"" << j.name << "\" type=\""
-      << (j.type == arm::ArmJoint::Type::kRevolute ? "hinge" : "slide") << "\" axis=\"" << vec(j.axis_J) << "\"";
+      << (j.type == arm::ArmJoint::Type::kRevolute ? "hinge" : "slide") << "\" axis=\"" << vec(j.axis_J)
+      << "\" armature=\"" << num(options_.joint_armature) << "\"";
     if (j.lower > -1e8 && j.upper < 1e8)
       x << " limited=\"true\" range=\"" << num(j.lower) << " " << num(j.upper) << "\"";
     x << "/>\n";
@@ -417,7 +419,7 @@ void World::hydrodynamic_forces(const mjData_* d, const Vec3& water_W, const Vec
     add(b, R, (Vec6() << R.transpose() * buoyancy_W, Vec3::Zero()).finished(), p + R * h.centre());
     if (h.length() > 0.0 && h.drag_coefficient > 0.0) {
       double v6[6];  // [ω; v] at the body origin, body frame
-      mj_objectVelocity(m, d, mjOBJ_BODY, b, v6, 1);
+      mj_objectVelocity(m, d, mjOBJ_XBODY, b, v6, 1);  // XBODY: the body frame (BODY is the inertial frame)
       Vec6 nu_r;
       nu_r.head<3>() = Vec3(v6[3], v6[4], v6[5]) - R.transpose() * water_W;
       nu_r.tail<3>() = Vec3(v6[0], v6[1], v6[2]);

@@ -1,5 +1,5 @@
 // Fossen's terms against closed forms: Lamb's coefficients of a sphere and of a prolate
-// spheroid (Fossen Eq. 6.100-6.103), the damping and restoring wrenches by hand, the
+// spheroid (as in Fossen 2011), the damping and restoring wrenches by hand, the
 // link drag against one strip's exact integral, and the seeded current.
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@ TEST(Hydrodynamics, SphereAddedMassIsHalfTheDisplacedMass) {
 }
 
 TEST(Hydrodynamics, ProlateSpheroidMatchesFossen) {
-  // Fossen (2011) Eq. 6.100-6.103: e = 1 − (b/a)², α0 = 2(1−e²)/e³ (½ ln((1+e)/(1−e)) − e),
+  // Fossen (2011), prolate spheroid: e = 1 − (b/a)², α0 = 2(1−e²)/e³ (½ ln((1+e)/(1−e)) − e),
   // β0 = 1/e² − (1−e²)/(2e³) ln((1+e)/(1−e)); X_u̇ = −α0/(2−α0) m, Y_v̇ = −β0/(2−β0) m,
   // M_q̇ = −(1/5)(b²−a²)²(α0−β0)/(2(b²−a²)+(b²+a²)(β0−α0)) m.
   const double a = 1.0, b = 0.25, rho = 1025.0;
@@ -85,7 +85,7 @@ TEST(Hydrodynamics, AddedMassCoriolisDoesNoWorkAndHasTheMunkMoment) {
   // Fossen Property 6.2: C_A skew-symmetric, so νᵀ C_A(ν) ν = 0.
   EXPECT_NEAR(nu.dot(added_mass_coriolis_wrench(c, nu)), 0.0, 1e-12);
   // Munk moment of a body moving at u along x and w along z: M = −(Z_ẇ − X_u̇) u w about y
-  // (Fossen §6.3: positive pitch-up for u, w > 0 in z-down; here v × a1 about y:
+  // (in z-down frames the sign flips with w; here v × a1 about y:
   // −(u·m_z·w − w·m_x·u) = −(m_z − m_x) u w).
   Vec6 uw = Vec6::Zero();
   uw[0] = 0.5;
@@ -94,7 +94,7 @@ TEST(Hydrodynamics, AddedMassCoriolisDoesNoWorkAndHasTheMunkMoment) {
 }
 
 TEST(Hydrodynamics, RestoringWrenchRightsARolledVehicle) {
-  // Fossen Eq. 4.6 for W = B and r_B − r_G = (0, 0, BG): roll moment −W·BG·sin φ.
+  // Fossen's g(η) for W = B and r_B − r_G = (0, 0, BG): roll moment −W·BG·sin φ.
   const double W = 1000.0, BG = 0.05, phi = 0.3;
   const Mat3 R = Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix();
   const Vec6 g = restoring_wrench(W, W, Vec3(0, 0, -BG), Vec3::Zero(), R);

@@ -146,5 +146,46 @@ TEST(World, ThrustersRespondInFirstOrder) {
   EXPECT_NEAR(w.thrust()[4], 80.0 * reached, 1e-9);
 }
 
+TEST(World, AddedMassFollowsTheVehiclesAxes) {
+  // The vehicle yawed 40° in the world, gliding along its own x at u0, thrusters off. The
+  // added mass is put into MuJoCo's mass matrix in world axes (R M_A Rᵀ): right, the surge
+  // decays as in heave's closed form with M = m + m_A,x, and no sway appears; were M_A
+  // applied in the world's axes, the body would see a mix of m_A,x and m_A,y and veer.
+  // G at B (BG = 0): every force passes through the origin, no pitch couples in.
+  WorldOptions o = vehicle_only();
+  o.vehicle.cg_below_cb = 0.0;
+  World w(o);
+  const HydroCoefficients& c = w.vehicle_hydro();
+  const double u0 = 0.6, a = c.linear_damping[0], b = c.quadratic_damping[0];
+  const double M = w.ballast().total_mass + c.added_mass[0];
+  Iso3 X = Iso3::Identity();
+  X.linear() = Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
+  Vec6 nu0 = Vec6::Zero();
+  nu0[0] = u0;
+  w.set_state(X, nu0, Eigen::VectorXd(0), Eigen::VectorXd(0));
+  for (int i = 0; i < 1000; ++i) w.step();
+  const double e = std::exp(-a * w.time() / M);
+  EXPECT_NEAR(w.nu_V()[0] / (a * u0 * e / (a + b * u0 * (1 - e))), 1.0, 5e-3);  // O(dt), as for heave
+  EXPECT_LT(std::abs(w.nu_V()[1]), 1e-9);
+  EXPECT_LT(w.nu_V().tail<3>().norm(), 1e-9);
+}
+
+TEST(World, LimpArmFallsInItsPlaneAndSettles) {
+  // Zero torques, thrusters off: the arm (trimmed at q = 0, stretched ahead) sinks under its
+  // net weight, swings and is damped by its drag. Everything is symmetric about the arm's
+  // vertical plane, so waist and wrist roll stay at 0 and the vehicle neither sways, rolls
+  // nor yaws; drag evaluated in a wrong frame (it once was: MuJoCo's mjOBJ_BODY velocity is
+  // the inertial frame's) breaks the symmetry and, on the light wrist, the integration.
+  World w;
+  for (int i = 0; i < 2000; ++i) w.step();
+  const Eigen::VectorXd q = w.q(), qd = w.qd();
+  EXPECT_LT(std::abs(q[0]), 1e-9);
+  EXPECT_LT(std::abs(q[3]), 1e-9);
+  const Vec6 nu = w.nu_V();
+  EXPECT_LT(std::abs(nu[1]) + std::abs(nu[3]) + std::abs(nu[5]), 1e-9);
+  EXPECT_LT(qd.norm(), 2.0);  // damped: no blow-up after 4 s
+  expect_no_warnings(w);
+}
+
 }  // namespace
 }  // namespace aimpath::sim

@@ -1,5 +1,5 @@
 // Hydrodynamics after Fossen (Handbook of Marine Craft Hydrodynamics and Motion Control,
-// 2011, the paper's [43]), §6-8: added mass M_A, linear and quadratic damping D(ν_r) in the
+// 2011, the paper's [43]): added mass M_A, linear and quadratic damping D(ν_r) in the
 // velocity relative to the water ν_r, and the restoring forces g(η). Pure functions on
 // body-frame 6-vectors, testable without MuJoCo. docs/simulator.md derives every number.
 // Frames: body frame b with x forward, y left, z up (REP-103, the design's vehicle frame V,
@@ -39,8 +39,8 @@ struct VehicleShape {
 };
 
 /// Added mass of a solid ellipsoid with semi-axes a (x), b (y), c (z) in a fluid of density
-/// rho, by Lamb's potential-flow coefficients α0, β0, γ0 (Lamb 1932 §373; Imlay 1961;
-/// the prolate-spheroid special case is Fossen Eq. 6.100-6.103). Precondition: a, b, c > 0.
+/// rho, by Lamb's potential-flow coefficients α0, β0, γ0 (Lamb 1932, ch. VI; Imlay 1961;
+/// the prolate-spheroid special case is in Fossen 2011). Precondition: a, b, c > 0.
 Vec6 ellipsoid_added_mass(double a, double b, double c, double rho = kWaterDensity);
 
 /// The vehicle's coefficients: quadratic damping ½ρ C_D A per face (strip integration for
@@ -50,16 +50,16 @@ Vec6 ellipsoid_added_mass(double a, double b, double c, double rho = kWaterDensi
 HydroCoefficients vehicle_coefficients(const VehicleShape& shape, double displaced_volume,
                                        double rho = kWaterDensity);
 
-/// Damping wrench −D(ν_r)ν_r = −(D_L + D_Q|ν_r|)ν_r, elementwise (Fossen Eq. 6.57-6.63,
-/// diagonal). nu_r: body-frame velocity relative to the water.
+/// Damping wrench −D(ν_r)ν_r = −(D_L + D_Q|ν_r|)ν_r, elementwise (Fossen's
+/// diagonal linear + quadratic model). nu_r: body-frame velocity relative to the water.
 Vec6 damping_wrench(const HydroCoefficients& c, const Vec6& nu_r);
 
-/// Added-mass Coriolis–centripetal wrench −C_A(ν_r)ν_r for a diagonal M_A (Fossen Eq.
-/// 6.43): with a = M_A ν_r = [a1; a2], C_A(ν)ν = [ω × a1; v × a1 + ω × a2]. Contains the
+/// Added-mass Coriolis–centripetal wrench −C_A(ν_r)ν_r for a diagonal M_A (Fossen's
+/// C_A for M_A = M_Aᵀ): with a = M_A ν_r = [a1; a2], C_A(ν)ν = [ω × a1; v × a1 + ω × a2]. Contains the
 /// Munk moment.
 Vec6 added_mass_coriolis_wrench(const HydroCoefficients& c, const Vec6& nu_r);
 
-/// Restoring wrench −g(η) in body coordinates (Fossen Eq. 4.6, in a z-up frame): weight W
+/// Restoring wrench −g(η) in body coordinates (Fossen's g(η) for a submerged body, in a z-up frame): weight W
 /// at the centre of gravity r_G and buoyancy B at the centre of buoyancy r_B (body frame,
 /// relative to the body origin), R_WB the body's orientation in a z-up world.
 Vec6 restoring_wrench(double weight, double buoyancy, const Vec3& r_G, const Vec3& r_B, const Mat3& R_WB);

@@ -47,6 +47,10 @@ struct WorldOptions {
   /// The arm pose the vehicle is ballasted for (neutral, level) and starts in; empty = 0.
   Eigen::VectorXd q_trim;
   ArmHydroParams arm_hydro;
+  /// kg·m² (kg for prismatic joints): the joint drives' reflected rotor inertia (MuJoCo's
+  /// armature), which a URDF does not carry (a 1e-6 kg·m² rotor behind a 100:1 gear gives
+  /// 0.01). 0: the URDF's dynamics exactly.
+  double joint_armature = 0.0;
   std::vector<Thruster> thrusters = default_thrusters();
   double timestep = 0.002;     // s: 500 Hz
   Iso3 X_WV = Iso3::Identity();  // initial vehicle pose
