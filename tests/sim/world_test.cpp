@@ -54,6 +54,21 @@ TEST(World, BadOptionsAreInputErrors) {
   o = WorldOptions{};
   o.q_trim = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(World{o}, InputError);
+  // A URDF the arm stage accepts but MuJoCo's compiler does not (principal moments that
+  // break the triangle inequality): MuJoCo's message in an InputError.
+  std::string urdf(arm::paper_arm_urdf());
+  const std::string link2 = "<inertia ixx=\"0.005\" iyy=\"0.0833\" izz=\"0.0833\"";
+  ASSERT_NE(urdf.find(link2), std::string::npos);
+  urdf.replace(urdf.find(link2), link2.size(), "<inertia ixx=\"0.005\" iyy=\"0.0833\" izz=\"0.5\"");
+  o = WorldOptions{};
+  o.arm_urdf = urdf;
+  try {
+    World bad(o);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("MuJoCo refuses the model"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+  }
   World w;
   Controls c;
   c.arm_torque = Eigen::VectorXd::Zero(2);

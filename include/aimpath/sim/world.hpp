@@ -76,6 +76,8 @@ class World {
  public:
   /// Builds and compiles the model. Throws InputError for options out of range or an arm
   /// URDF that arm::parse_urdf refuses, with MuJoCo's message if it refuses the model.
+  /// The first World sets MuJoCo's process-wide handlers: errors throw ProcessingError
+  /// (instead of printing and exiting), warnings are silent (counted in mjData::warning).
   explicit World(const WorldOptions& options = {});
   ~World();
   World(World&&) noexcept;
