@@ -5,6 +5,10 @@ add_subdirectory(common)  # private helpers of the stages, not a stage
 foreach(stage IN LISTS AIMPATH_STAGES)
   add_subdirectory(${stage})
 endforeach()
+# The simulator (the only target linking MuJoCo): a front end's library, not a stage.
+if(AIMPATH_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
 
 # aimpath::aimpath — every stage, for applications and find_package(aimpath) users.
 add_library(aimpath_all INTERFACE)
