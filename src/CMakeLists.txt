@@ -1,20 +1,23 @@
 # Pipeline stages in dependency order; a stage may link only the ones before it.
 set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link link_checks operation)
+set(_aimpath_core_stages ${AIMPATH_STAGES})
+# After every stage, each optional: the front ends' own libraries, the only targets that
+# link their heavy dependencies (sim: MuJoCo).
+if(AIMPATH_BUILD_SIM)
+  list(APPEND AIMPATH_STAGES sim)
+endif()
 set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
 add_subdirectory(common)  # private helpers of the stages, not a stage
 foreach(stage IN LISTS AIMPATH_STAGES)
   add_subdirectory(${stage})
 endforeach()
-# The simulator (the only target linking MuJoCo): a front end's library, not a stage.
-if(AIMPATH_BUILD_SIM)
-  add_subdirectory(sim)
-endif()
 
-# aimpath::aimpath — every stage, for applications and find_package(aimpath) users.
+# aimpath::aimpath — every stage but the optional front-end libraries, for applications
+# and find_package(aimpath) users (aimpath::sim is linked by name).
 add_library(aimpath_all INTERFACE)
 add_library(aimpath::aimpath ALIAS aimpath_all)
 set_target_properties(aimpath_all PROPERTIES EXPORT_NAME aimpath)
-list(TRANSFORM AIMPATH_STAGES PREPEND aimpath_ OUTPUT_VARIABLE _aimpath_libraries)
+list(TRANSFORM _aimpath_core_stages PREPEND aimpath_ OUTPUT_VARIABLE _aimpath_libraries)
 target_link_libraries(aimpath_all INTERFACE ${_aimpath_libraries})
 install(TARGETS aimpath_all EXPORT aimpathTargets)
 

@@ -2,9 +2,6 @@
 foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps architecture)
   add_subdirectory(${stage})
 endforeach()
-if(AIMPATH_BUILD_SIM)
-  add_subdirectory(sim)
-endif()
 
 # find_package(aimpath) from an installed tree, by a project outside this one whose
 # CMakeLists.txt is the README's (tests/install/check-install.sh).
