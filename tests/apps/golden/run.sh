@@ -55,9 +55,10 @@ step ik-flat ik timed_flat.json -o joints_flat.json
 step ik-mount ik timed_flat.json --mount "0.3 0 -0.9 180 0 0" -o joints_mount.json
 step plane plane demo/scan.ply
 step mesh mesh demo/scan.ply -o mesh_again.ply
+cp "$real/cube.ply" cube.ply  # named relative to the scratch folder in every message
 printf '{"rays":[{"origin":[0.5,0.5,1],"direction":[0,0,-1]}]}\n' > cube_ray.json
-step plan-cube plan --surface "$real/cube.ply" --targets cube_ray.json --mode transect -o cube.json
-step plan-cube-face plan --surface "$real/cube.ply" --targets cube_ray.json --mode transect --orientation face \
+step plan-cube plan --surface cube.ply --targets cube_ray.json --mode transect -o cube.json
+step plan-cube-face plan --surface cube.ply --targets cube_ray.json --mode transect --orientation face \
   -o cube_face.json
 step plan-missing plan --surface missing.ply --targets cube_ray.json -o never.json
 step plan-no-template plan --surface demo/mesh.ply --targets demo/targets_template.json --mode template -o never.json
