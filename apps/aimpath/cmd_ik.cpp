@@ -1,7 +1,9 @@
 // aimpath ik: the timed tool trajectory (TIMED.json) turned into joint motion for the arm
 // (IK per sample, continuous branch), validated before anything is written: every sample
 // reachable, q, q̇, q̈ within limits, finite, time increasing, the first sample at --current.
-// --slow-down lowers the speed until the velocity and acceleration limits hold.
+// --slow-down times the path anew under the joints' velocity and acceleration limits: the
+// tool at the requested speed wherever the arm allows, slower only where it must, and the
+// report names those stretches and the limit that holds each.
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,7 +72,8 @@ Command make_ik_command(CLI::App& parent) {
       ->capture_default_str()
       ->check(positive_finite());
   app->add_flag("--slow-down", args->slow_down,
-                "Lower the speed until the joint velocity and acceleration limits hold");
+                "Time the path under the joint velocity and acceleration limits: the requested speed "
+                "wherever the arm allows, slower only where it must; stderr says where and which limit");
   app->add_option("-o,--output", args->output_path, "JOINTS.json to write")->required();
   app->add_option("--csv", args->csv_path, "Also write the joint samples as CSV (MATLAB/Simulink)");
   return Command{app, [args]() -> int { return run_ik(*args); }};

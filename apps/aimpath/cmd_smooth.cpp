@@ -57,7 +57,7 @@ Command make_smooth_command(CLI::App& parent) {
       ->required()
       ->check(positive_finite());
   app->add_option("--accel", args->accel,
-                  "Acceleration limit, m/s^2 (tangential at start/stop, centripetal in curves)")
+                  "Limit on the magnitude of the tool's acceleration, m/s^2 (tangential and centripetal together)")
       ->capture_default_str()
       ->check(positive_finite());
   app->add_option("--rate", args->rate, "Controller sample rate, Hz")

@@ -35,6 +35,23 @@ TimedSample sample_at(const SmoothPath& path, double u, double s, double t, doub
   return out;
 }
 
+// The largest x1 = v² at the far end of a step of length ds from x0 = v² (curvatures k0,
+// k1 at its ends) with one tangential acceleration a = (x1 − x0) / (2 ds) >= 0 such that
+// a² + (x κ)² <= A² at both ends; x0 itself when none is (the other pass slows it). On a
+// straight step (κ = 0) this is x0 + 2 A ds, the trapezoid.
+double next_v2(double x0, double k0, double k1, double ds, double A) {
+  const double n0 = x0 * k0;
+  if (n0 >= A) return x0;
+  double a = std::sqrt(A * A - n0 * n0);
+  // (1 + d²k1²) a² + 2 x0 k1² d a + x0² k1² − A² <= 0, d = 2 ds: the larger root.
+  const double d = 2.0 * ds, c2 = k1 * k1;
+  const double q = 1.0 + d * d * c2;
+  const double disc = A * A * q - x0 * x0 * c2;
+  if (disc <= 0.0) return x0;
+  a = std::min(a, (std::sqrt(disc) - x0 * c2 * d) / q);
+  return x0 + d * std::max(0.0, a);
+}
+
 }  // namespace
 
 TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) {
@@ -58,7 +75,7 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
   const std::size_t M = std::max<std::size_t>(2, static_cast<std::size_t>(count));
 
   // Table of u, s, speed limit.
-  std::vector<double> uu(M + 1), ss(M + 1), vv(M + 1);
+  std::vector<double> uu(M + 1), ss(M + 1), vv(M + 1), kk(M + 1);
   Vec3 prev = Vec3::Zero();
   for (std::size_t j = 0; j <= M; ++j) {
     const double u = U * double(j) / double(M);
@@ -70,16 +87,18 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
     prev = p;
     const double d1n = d1.norm();
     const double kappa = d1n > 1e-12 ? d1.cross(d2).norm() / (d1n * d1n * d1n) : 0.0;
+    kk[j] = kappa;
     vv[j] = kappa > 0.0 ? std::min(V, std::sqrt(A / kappa)) : V;
   }
-  // Forward and backward passes: v² changes by at most 2·A·Δs (constant acceleration
-  // within a table step), starting and ending at rest.
+  // Forward and backward passes, starting and ending at rest, with constant tangential
+  // acceleration within a table step: v² grows (forward) or falls (backward) by the most
+  // that keeps |p̈|² = a_t² + (v²κ)² <= A² at both ends of the step.
   vv[0] = 0.0;
   vv[M] = 0.0;
   for (std::size_t j = 1; j <= M; ++j)
-    vv[j] = std::min(vv[j], std::sqrt(vv[j - 1] * vv[j - 1] + 2.0 * A * (ss[j] - ss[j - 1])));
+    vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j - 1] * vv[j - 1], kk[j - 1], kk[j], ss[j] - ss[j - 1], A)));
   for (std::size_t j = M; j-- > 0;)
-    vv[j] = std::min(vv[j], std::sqrt(vv[j + 1] * vv[j + 1] + 2.0 * A * (ss[j + 1] - ss[j])));
+    vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j + 1] * vv[j + 1], kk[j + 1], kk[j], ss[j + 1] - ss[j], A)));
   std::vector<double> tt(M + 1, 0.0);
   for (std::size_t j = 1; j <= M; ++j) {
     const double ds = ss[j] - ss[j - 1];

@@ -449,7 +449,7 @@ std::string run_demo(const DemoOptions& args) {
                 << " mm/s";
       if (m["slow_down_factor"].get<double>() < 1.0)
         report << " (slowed to " << fixed(100.0 * m["slow_down_factor"].get<double>(), 0)
-                  << " % for the joint limits)";
+                  << " % overall, where the joint limits ask)";
       report << " -> joints_" << plan["name"].get<std::string>() << ".json\n";
     } else {
       report << "; NOT valid, nothing for the controller: " << m["problem"].get<std::string>() << "\n";

@@ -1,6 +1,7 @@
 #include "aimpath/operation/operation.hpp"
 
 #include <cstdio>
+#include <iomanip>
 #include <sstream>
 #include <utility>
 
@@ -80,7 +81,72 @@ path::TrajectoryDocument plan_document(const path::PlanRequest& request, const p
   return document;
 }
 
-std::vector<std::string> ik_summary(const Joints& j, bool slowed_down) {
+// A TIMED.json file's path rebuilt for the time-optimal timing: its samples (position,
+// approach, travel direction, at least kRebuildSpacing apart along the arc length, and the
+// last) fitted by a spline within kRebuildTolerance, far inside the smoothing tolerance
+// the file was made with. The samples lie on a smooth spline already, so this stays on it.
+constexpr double kRebuildSpacing = 1e-3;    // m
+constexpr double kRebuildTolerance = 1e-4;  // m
+// Rounds of the time-optimal timing, each with the joint limits lowered by what the last
+// one's samples exceeded them by.
+constexpr int kTimingRounds = 4;
+// The largest limit_ratio taken for sampling between stations (a few percent over the
+// limits, as arm::TimeOptimalOptions::joint_margin says); more is a path the arm cannot
+// follow there, which validation reports.
+constexpr double kSamplingExcess = 1.05;
+
+motion::SmoothPath rebuilt_path(const motion::TimedTrajectory& timed, const std::string& source) {
+  path::Trajectory trajectory;
+  const auto& in = timed.samples;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const bool last = i + 1 == in.size();
+    if (!trajectory.points.empty() && !last && in[i].s - trajectory.points.back().s < kRebuildSpacing) continue;
+    if (last && !trajectory.points.empty() && in[i].s - trajectory.points.back().s < 0.5 * kRebuildSpacing &&
+        trajectory.points.size() > 1)
+      trajectory.points.pop_back();
+    path::TrajectoryPoint pt;
+    pt.p = in[i].p;
+    pt.a = in[i].a;
+    pt.n = in[i].n;
+    pt.o = in[i].o;
+    pt.s = in[i].s;
+    trajectory.points.push_back(pt);
+  }
+  motion::SmoothOptions options;
+  options.tolerance = kRebuildTolerance;
+  try {
+    return motion::smooth_path(trajectory, options);
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+}
+
+// The lines that say where the time-optimal timing slows the tool below the requested
+// speed, and which limit holds it there.
+std::vector<std::string> slow_down_summary(const Joints& j, double requested_duration,
+                                           const std::optional<motion::SmoothPath>& rebuilt,
+                                           const std::string& source, double joint_margin) {
+  const arm::TimeOptimalReport& r = *j.time_optimal;
+  std::ostringstream head;
+  head.precision(3);
+  head << std::fixed << "slow-down: time-optimal under the joint limits, " << r.duration << " s (" << requested_duration
+       << " s at the requested speed: x " << j.slow_down_factor << " overall); at " << r.speed << " m/s on "
+       << std::setprecision(0) << 100.0 * r.at_speed_fraction << " % of the path, slower on " << r.slow.size()
+       << " stretches";
+  if (joint_margin != arm::TimeOptimalOptions{}.joint_margin)
+    head << std::setprecision(1) << "; joint limits used at " << 100.0 * (1.0 - joint_margin)
+         << " % (their 100 Hz samples exceeded them at " << 100.0 * (1.0 - arm::TimeOptimalOptions{}.joint_margin)
+         << " %)";
+  if (rebuilt)
+    head << std::setprecision(3) << "; the path rebuilt from " << source << "'s samples (within "
+         << rebuilt->max_deviation * 1e3 << " mm)";
+  std::vector<std::string> lines = {head.str()};
+  std::istringstream stretches(r.summary());
+  for (std::string line; std::getline(stretches, line);) lines.push_back("slow: " + line);
+  return lines;
+}
+
+std::vector<std::string> ik_summary(const Joints& j) {
   double max_p = 0, max_a = 0, max_r = 0;
   for (const auto& s : j.joints.samples) {
     max_p = std::max(max_p, s.position_error);
@@ -93,13 +159,7 @@ std::vector<std::string> ik_summary(const Joints& j, bool slowed_down) {
       << (j.model->dof() >= 6 ? "full pose" : "position + approach") << "), " << j.joints.samples.size()
       << " samples, " << j.timed.duration() << " s; tool error max " << max_p * 1e3 << " mm, approach max "
       << max_a * 180 / M_PI << " deg, roll residual max " << max_r * 180 / M_PI << " deg";
-  std::vector<std::string> lines = {out.str()};
-  if (!slowed_down) return lines;
-  std::ostringstream slow;
-  slow.precision(3);
-  slow << std::fixed << "slow-down: speed x " << j.slow_down_factor << " (" << j.timed.timing.speed << " m/s)";
-  lines.push_back(slow.str());
-  return lines;
+  return {out.str()};
 }
 
 }  // namespace
@@ -695,13 +755,54 @@ Result Operation::solve_step(StepScope& step) {
   }
   if (!timed) return status_result(Status::kNotReady, "no timed path: smooth the plan first");
   joints->X_VB = setup.X_VB;
-  step.phase(setup.slow_down ? "solving the joints, slowing down to the limits" : "solving the joints", 0.5);
+  std::vector<std::string> slow_lines;
+  double joint_margin = arm::TimeOptimalOptions{}.joint_margin;
   if (setup.slow_down) {
-    arm::SlowDownResult slowed = arm::slow_down(*joints->model, setup.X_VB, timed->timed, setup.solve);
-    joints->timed = std::move(slowed.timed);
-    joints->joints = std::move(slowed.joints);
-    joints->slow_down_factor = slowed.factor;
+    // Time-optimal along the smoothed path: at the timed path's speed, acceleration and
+    // rate wherever the joints allow, slower only where they do not.
+    std::optional<motion::SmoothPath> rebuilt;
+    if (!timed->smoothed) {
+      step.phase("rebuilding the path from its samples", 0.2);
+      rebuilt = rebuilt_path(timed->timed, timed->source);
+    }
+    step.phase("timing to the joint limits", 0.3);
+    arm::TimeOptimalOptions options;
+    options.speed = timed->timed.timing.speed;
+    options.accel = timed->timed.timing.accel;
+    options.rate = timed->timed.timing.rate;
+    options.solve = setup.solve;
+    // The joint limits hold at the stations; between them, in the 100 Hz samples, they
+    // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from
+    // a file). Then the limits are lowered by the excess and the path timed again; a
+    // larger excess, or stations IK cannot solve, are left to validation.
+    arm::TimeOptimalResult optimal;
+    for (int round = 1;; ++round) {
+      optimal = arm::time_optimal(rebuilt ? *rebuilt : *timed->smoothed, *joints->model, setup.X_VB, options);
+      const std::optional<arm::ValidationIssue> issue =
+          arm::find_violation(*joints->model, optimal.joints, setup.validation);
+      const bool over = issue && (issue->kind == arm::ValidationIssue::Kind::kVelocity ||
+                                  issue->kind == arm::ValidationIssue::Kind::kAcceleration);
+      if (!over || round == kTimingRounds || optimal.report.unreachable_stations > 0) break;
+      const double ratio = arm::limit_ratio(*joints->model, optimal.joints);
+      if (ratio > kSamplingExcess) break;  // not the samples between stations: validation says what
+      options.joint_margin = 1.0 - (1.0 - options.joint_margin) * 0.99 / std::max(1.0, ratio * ratio);
+    }
+    joint_margin = options.joint_margin;
+    joints->timed = std::move(optimal.timed);
+    if (rebuilt) {
+      // Against the planned path: the file's smoothing plus the rebuilt spline's (bounds add).
+      joints->timed.tolerance = timed->timed.tolerance;
+      joints->timed.max_deviation = timed->timed.max_deviation + rebuilt->max_deviation;
+      joints->timed.max_approach_deviation = timed->timed.max_approach_deviation + rebuilt->max_approach_deviation;
+    }
+    joints->joints = std::move(optimal.joints);
+    joints->time_optimal = std::move(optimal.report);
+    const double requested = timed->timed.duration();
+    const double actual = joints->timed.duration();
+    joints->slow_down_factor = actual > requested ? requested / actual : 1.0;
+    slow_lines = slow_down_summary(*joints, requested, rebuilt, timed->source, joint_margin);
   } else {
+    step.phase("solving the joints", 0.5);
     joints->timed = timed->timed;
     joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, timed->timed, setup.solve);
   }
@@ -711,7 +812,8 @@ Result Operation::solve_step(StepScope& step) {
   if (joints->issue) {
     out = status_result(Status::kFailed, joints->issue->message());
   } else {
-    out.details = ik_summary(*joints, setup.slow_down);
+    out.details = ik_summary(*joints);
+    out.details.insert(out.details.end(), slow_lines.begin(), slow_lines.end());
     out.details.push_back("valid: every sample reachable, joints within position, velocity and acceleration limits");
   }
   std::lock_guard lock(state_->mutex);

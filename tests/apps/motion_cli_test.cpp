@@ -131,7 +131,8 @@ TEST_F(MotionCliTest, IkRefusesWhatTheArmCannotDoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(path("j.json")));
   const Outcome slowed = run({"ik", path("fast.json"), "--slow-down", "-o", path("j.json")});
   ASSERT_EQ(slowed.exit_code, 0) << slowed.err;
-  EXPECT_NE(slowed.err.find("slow-down: speed x "), std::string::npos);
+  EXPECT_NE(slowed.err.find("slow-down: time-optimal under the joint limits, "), std::string::npos) << slowed.err;
+  EXPECT_NE(slowed.err.find("\nslow: "), std::string::npos) << slowed.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(path("j.json")));
   EXPECT_LT(j["slow_down_factor"].get<double>(), 1.0);
 

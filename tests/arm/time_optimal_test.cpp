@@ -337,7 +337,8 @@ TEST(TimeOptimalTest, ToolAccelerationMagnitudeWithinTheLimitInACorner) {
   for (const SlowStretch& st : r.report.slow)
     corner = corner || (st.s_begin > 0.1 && st.s_end < r.report.length - 0.1 && st.limit.kind == TimingLimit::Kind::kToolAccel);
   EXPECT_TRUE(corner) << r.report.summary();
-  // motion::time_path bounds the tangential and the centripetal parts each on its own.
+  // motion::time_path bounds the magnitude too, on its 1 mm table (its samples' differences
+  // within a few percent of the limit).
   motion::TimingOptions to;
   to.speed = o.speed;
   to.accel = o.accel;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "aimpath/core/error.hpp"
@@ -274,6 +275,37 @@ TEST(TimingTest, CircleRespectsCurvatureLimit) {
   EXPECT_LT(vmax, std::sqrt(0.5 * 0.1) * 1.02);
   EXPECT_GT(vmax, std::sqrt(0.5 * 0.1) * 0.95);
   EXPECT_NEAR(t.length, 2 * M_PI * 0.1, 2e-3);
+}
+
+TEST(TimingTest, AccelerationMagnitudeWithinTheLimitInCorners) {
+  // A zigzag of right-angle and sharper corners, smoothed (2 mm): the tool speeds up out
+  // of each corner while its centripetal acceleration is still high.
+  const std::vector<Vec3> p = {Vec3(0, 0, -1.5), Vec3(0.2, 0, -1.5), Vec3(0.2, 0.2, -1.5), Vec3(0.35, 0.05, -1.5),
+                               Vec3(0.5, 0.2, -1.5), Vec3(0.5, 0.0, -1.5)};
+  const SmoothPath s = smooth_path(polyline(p));
+  TimingOptions o;
+  o.speed = 0.1;
+  o.accel = 0.1;
+  const TimedTrajectory t = time_path(s, o);
+  expect_limits(t, s, o);
+  // |p̈| by central differences of the sampled positions (10 ms). The bound holds exactly
+  // on the 1 mm table the profile is built on; between its entries the curvature of the
+  // 2 mm corners changes, and the samples' positions (u interpolated linearly in s within
+  // an entry) carry ~1e-8 m of error that a 10 ms second difference amplifies by 4/h²:
+  // up to 4 % seen. Bounding each part on its own lets the vector reach √2 × the limit.
+  constexpr double kFiniteDifference = 0.05;
+  double a_max = 0.0;
+  for (std::size_t i = 1; i + 1 < t.samples.size(); ++i) {
+    const TimedSample& a = t.samples[i - 1];
+    const TimedSample& b = t.samples[i];
+    const TimedSample& c = t.samples[i + 1];
+    const double h1 = b.t - a.t, h2 = c.t - b.t;
+    const Vec3 acc = 2.0 * ((c.p - b.p) / h2 - (b.p - a.p) / h1) / (h1 + h2);
+    EXPECT_LE(acc.norm(), o.accel * (1 + kFiniteDifference)) << i << " at s = " << b.s;
+    a_max = std::max(a_max, acc.norm());
+  }
+  EXPECT_GT(a_max, 0.9 * o.accel);  // it does press on the limit
+  std::printf("corners: |p''| max %.4f m/s^2 for a limit of %.4f\n", a_max, o.accel);
 }
 
 TEST(TimingTest, TimeScaleSlowsDownAndKeepsThePath) {

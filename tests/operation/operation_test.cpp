@@ -8,12 +8,16 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "../link/controller_thread.hpp"
 #include "aimpath/arm/joints_io.hpp"
+#include "aimpath/arm/validation.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/motion/smooth.hpp"
 #include "aimpath/operation/documents.hpp"
@@ -358,6 +362,67 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   EXPECT_EQ(refused.message.rfind("sample 0 (t = 0.000 s): ", 0), 0u) << refused.message;
   ASSERT_TRUE(op.joints());
   EXPECT_FALSE(op.joints()->valid());
+}
+
+TEST(Operation, SlowDownIsTimeOptimalAndSaysWhereAndWhy) {
+  // The pass far too fast for the arm's joints (1.5 m/s): slowed where they ask.
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 1.5;
+  motion.timing.accel = 4.0;
+  op.set_motion_options(motion);
+  ArmSetup setup;
+  setup.slow_down = true;
+  op.set_arm(setup);
+  ASSERT_TRUE(op.plan().ok());
+  const Result solved = op.smooth_and_solve();
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  const auto joints = op.joints();
+  ASSERT_TRUE(joints && joints->valid() && joints->time_optimal);
+  const arm::TimeOptimalReport& report = *joints->time_optimal;
+  EXPECT_NEAR(joints->timed.timing.speed, 1.5, 1e-12);  // the requested speed, not a lowered one
+  EXPECT_NEAR(report.duration, joints->timed.duration(), 1e-9);
+  EXPECT_NEAR(joints->slow_down_factor, op.timed()->timed.duration() / joints->timed.duration(), 1e-12);
+  EXPECT_LT(joints->slow_down_factor, 1.0);
+  // The report's lines: the head, one "slow: " line per stretch, a joint named among them.
+  std::size_t slow_lines = 0;
+  bool head = false, joint = false;
+  for (const std::string& line : solved.details) {
+    head = head || line.rfind("slow-down: time-optimal under the joint limits, ", 0) == 0;
+    if (line.rfind("slow: ", 0) != 0) continue;
+    ++slow_lines;
+    joint = joint || line.find("joint '") != std::string::npos;
+  }
+  EXPECT_TRUE(head);
+  EXPECT_EQ(slow_lines, report.slow.size());
+  EXPECT_TRUE(joint) << report.summary();
+  // No slower than the uniform slow-down of the same timed path.
+  const arm::SlowDownResult uniform =
+      arm::slow_down(*op.arm_model(), setup.X_VB, op.timed()->timed, setup.solve);
+  EXPECT_LE(joints->timed.duration(), uniform.timed.duration() * (1 + 1e-3));
+
+  // The same path from its TIMED.json (no SmoothPath): rebuilt from the samples, timed
+  // alike. 1 %: the rebuilt spline is within 0.1 mm of the first, its stations differ.
+  const std::string file = (std::filesystem::temp_directory_path() / "operation_slow_down_timed.json").string();
+  {
+    std::ofstream out(file);
+    out << timed_json(op.timed()->timed);
+  }
+  Operation from_file;
+  from_file.set_arm(setup);
+  ASSERT_TRUE(from_file.load_timed(file).ok());
+  const Result again = from_file.solve();
+  std::filesystem::remove(file);
+  ASSERT_TRUE(again.ok()) << again.message;
+  ASSERT_TRUE(from_file.joints() && from_file.joints()->time_optimal);
+  EXPECT_NEAR(from_file.joints()->timed.duration(), joints->timed.duration(), 0.01 * joints->timed.duration());
+  bool rebuilt = false;
+  for (const std::string& line : again.details) rebuilt = rebuilt || line.find("the path rebuilt from ") != std::string::npos;
+  EXPECT_TRUE(rebuilt);
+  std::printf("slow-down: time-optimal %.3f s (x %.3f overall), uniform %.3f s (x %.3f); from TIMED.json %.3f s\n%s",
+              joints->timed.duration(), joints->slow_down_factor, uniform.timed.duration(), uniform.factor,
+              from_file.joints()->timed.duration(), report.summary().c_str());
 }
 
 TEST(Operation, UploadsOnlyAValidCurrentMotionAndNeverExecutesAStaleOne) {

@@ -1,6 +1,7 @@
 // Timing of the smoothed path (paper §6: program signals for the drives): constant tool
-// speed along the path, acceleration limited at the start, at the stop and in curves
-// (trapezoidal speed profile with a curvature speed limit), sampled at the controller rate.
+// speed along the path, the magnitude of the tool's acceleration vector limited at the
+// start, at the stop and in curves (a trapezoidal speed profile on straight stretches,
+// slower where tangential and centripetal acceleration meet), sampled at the controller rate.
 #pragma once
 
 #include <cstddef>
@@ -13,8 +14,8 @@ namespace aimpath::motion {
 
 struct TimingOptions {
   double speed = 0.05;  // m/s, the cruise tool speed
-  double accel = 0.1;   // m/s², bound on the tangential acceleration |dv/dt| and on the
-                        // centripetal acceleration v²κ (each)
+  double accel = 0.1;   // m/s², bound on the magnitude of the tool's acceleration vector
+                        // |p̈| = sqrt((dv/dt)² + (v²κ)²), tangential and centripetal together
   double rate = 100.0;  // Hz, the controller's sample rate
 };
 
@@ -44,8 +45,9 @@ struct TimedTrajectory {
 
 /// Times the path. Samples at t_k = k / rate, plus a last sample at the end time T when T
 /// is not on the grid (then the last step is shorter than 1/rate). Speed starts and ends at
-/// 0, never exceeds options.speed, changes by at most accel·Δt between samples, and v²κ <=
-/// accel (κ the spline's curvature). A single-point path gives one sample at t = 0.
+/// 0, never exceeds options.speed, and (dv/dt)² + (v²κ)² <= accel² (κ the spline's
+/// curvature) on a 1 mm arc-length table, dv/dt constant between its entries; a straight
+/// path is the exact trapezoid. A single-point path gives one sample at t = 0.
 /// Throws InputError if speed, accel or rate is not finite and > 0; ProcessingError if the
 /// path would need more than 10⁷ samples.
 TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options);

@@ -31,6 +31,7 @@
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/arm/joint_trajectory.hpp"
 #include "aimpath/arm/reach.hpp"
+#include "aimpath/arm/time_optimal.hpp"
 #include "aimpath/arm/validation.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/link/document.hpp"
@@ -125,7 +126,9 @@ struct ArmSetup {
   Iso3 X_VB = arm::default_mount();            // arm base B in the vehicle frame V
   arm::SolveOptions solve;                     // q_current: where the arm is now
   arm::ValidationOptions validation;
-  bool slow_down = false;  // lower the speed until the joint limits hold
+  // Time the path under the joint limits (arm::time_optimal): the tool at the requested
+  // speed wherever the arm allows, slower only where it must. Else the timing as given.
+  bool slow_down = false;
 };
 
 // ---- What the operation derives (immutable once published) ------------------------
@@ -154,7 +157,7 @@ struct Plan {
 struct Timed {
   std::string source;                          // the TIMED.json file when given
   std::optional<motion::SmoothPath> smoothed;  // unset when given as TIMED.json
-  motion::TimedTrajectory timed;               // after the slow-down, if any
+  motion::TimedTrajectory timed;               // at the requested speed (solve() may slow it)
 };
 
 /// Which planned points the arm reaches from its mount.
@@ -168,9 +171,12 @@ struct Reach {
 struct Joints {
   std::shared_ptr<const arm::ArmModel> model;
   Iso3 X_VB = Iso3::Identity();
-  motion::TimedTrajectory timed;  // as solved (after the slow-down)
+  motion::TimedTrajectory timed;  // as solved (time-optimal with ArmSetup::slow_down)
   arm::JointTrajectory joints;
+  // The timed path's duration over the one solved (1 when not slower): how much slower the
+  // tool is overall. Where and why it is slower: time_optimal.
   double slow_down_factor = 1.0;
+  std::optional<arm::TimeOptimalReport> time_optimal;  // with ArmSetup::slow_down
   std::optional<arm::ValidationIssue> issue;  // nullopt: VALID, the arm can do it
   bool valid() const { return !issue.has_value(); }
 };
@@ -244,14 +250,18 @@ class Operation {
   /// Which planned points the arm reaches from its mount (arm::check_reach). kNotReady
   /// without a plan. details: "reach: K of N planned points reachable by ARM ...".
   Result reach();
-  /// The joint motion for the timed path (IK per sample; with slow_down, the speed lowered
-  /// until the limits hold), then validated (arm::find_violation). A motion that is not
-  /// valid is published (a console shows its first failing sample) and returned as
-  /// kFailed with the issue's message. kNotReady without a timed path.
-  /// details: "ik: ...", ["slow-down: ...",] "valid: ...".
+  /// The joint motion for the timed path (IK per sample), then validated
+  /// (arm::find_violation). With ArmSetup::slow_down the path is timed anew by
+  /// arm::time_optimal at the timed path's speed, acceleration and rate: slower only where
+  /// the joint limits ask. It times the SmoothPath smooth() made; a path from a TIMED.json
+  /// file has none, so its samples (1 mm apart) are fitted again within 0.1 mm and that is
+  /// timed. A motion that is not valid is published (a console shows its first failing
+  /// sample) and returned as kFailed with the issue's message. kNotReady without a timed
+  /// path. details: "ik: ...", ["slow-down: ...", "slow: <stretch>" per slow stretch,]
+  /// "valid: ...".
   Result solve();
   /// smooth() then solve() in one step, as §6 does for a planned path; with
-  /// ArmSetup::slow_down the speed is lowered where the limits ask.
+  /// ArmSetup::slow_down the tool slows only where the limits ask.
   Result smooth_and_solve();
 
   // ---- The controller ----
