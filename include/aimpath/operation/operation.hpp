@@ -255,7 +255,9 @@ class Operation {
   /// arm::time_optimal at the timed path's speed, acceleration and rate: slower only where
   /// the joint limits ask. It times the SmoothPath smooth() made; a path from a TIMED.json
   /// file has none, so its samples (1 mm apart) are fitted again within 0.1 mm and that is
-  /// timed. A motion that is not valid is published (a console shows its first failing
+  /// timed. Where its 100 Hz samples exceed a joint limit by up to 5 % (between the
+  /// timing's stations), it is timed again with the limits lowered by that excess (at most
+  /// 4 rounds). A motion that is not valid is published (a console shows its first failing
   /// sample) and returned as kFailed with the message. kNotReady without a timed
   /// path. details: "ik: ...", ["slow-down: ...", "slow: <stretch>" per slow stretch,]
   /// "valid: ...".
