@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(AIMPATH_BUILD_TESTS "Build the unit tests" ON)
 option(AIMPATH_BUILD_BENCH "Build the benchmarks under bench/" ON)
 option(AIMPATH_NATIVE "Compile with -march=native (benchmarks only; not for the vehicle)" OFF)
+option(AIMPATH_BUILD_GUI "Build the operator console (GLFW, Dear ImGui, OpenGL 3.3 core)" ON)
 option(AIMPATH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(AIMPATH_NATIVE)
@@ -40,6 +41,9 @@ set(AIMPATH_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data/real" CACHE PATH "Re
 #   core -> io -> cloud -> surface -> raycast -> path -> motion -> arm -> link;
 #   scene (synthetic scans) -> core
 add_subdirectory(src)
+if(AIMPATH_BUILD_GUI)
+  add_subdirectory(src/gui)  # after the stages: it drives the operation stage
+endif()
 add_subdirectory(apps)
 
 if(AIMPATH_BUILD_TESTS)

@@ -2,6 +2,9 @@
 foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps)
   add_subdirectory(${stage})
 endforeach()
+if(AIMPATH_BUILD_GUI)
+  add_subdirectory(gui)
+endif()
 
 # find_package(aimpath) from an installed tree, by a project outside this one whose
 # CMakeLists.txt is the README's (tests/install/check-install.sh).
