@@ -1,0 +1,484 @@
+#include "aimpath/gui/console_model.hpp"
+
+#include <cmath>
+#include <exception>
+#include <utility>
+
+#include "aimpath/path/planner.hpp"
+#include "aimpath/path/template_curve.hpp"
+
+namespace aimpath::gui {
+namespace {
+
+std::optional<path::Orientation> orientation_from(const std::string& text) {
+  if (text == "surface") return path::Orientation::kSurface;
+  if (text == "face") return path::Orientation::kFace;
+  if (text == "smooth") return path::Orientation::kSmooth;
+  return std::nullopt;
+}
+
+operation::Result failed(operation::Status status, std::string message) {
+  operation::Result r;
+  r.status = status;
+  r.message = std::move(message);
+  return r;
+}
+
+std::string first_line(const std::string& name, const operation::Result& r) {
+  std::string line = name + ": " + operation::to_string(r.status);
+  if (!r.message.empty()) line += ": " + r.message;
+  else if (!r.details.empty()) line += ": " + r.details.front();
+  return line;
+}
+
+}  // namespace
+
+ConsoleModel::ConsoleModel() : worker_([this] { worker_loop(); }) {}
+
+ConsoleModel::~ConsoleModel() {
+  op_.cancel();
+  {
+    std::lock_guard lock(mutex_);
+    quit_ = true;
+    jobs_.clear();
+  }
+  cv_.notify_all();
+  worker_.join();
+  for (std::thread& t : stoppers_) t.join();
+}
+
+void ConsoleModel::worker_loop() {
+  for (;;) {
+    std::pair<std::string, std::function<operation::Result()>> job;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [this] { return quit_ || !jobs_.empty(); });
+      if (quit_) return;
+      job = std::move(jobs_.front());
+      jobs_.pop_front();
+      running_job_ = true;
+    }
+    operation::Result result;
+    try {
+      result = job.second();
+    } catch (const std::exception& e) {
+      result = failed(operation::Status::kFailed, e.what());
+    }
+    record(job.first, result);
+    {
+      std::lock_guard lock(mutex_);
+      running_job_ = false;
+    }
+    cv_.notify_all();
+  }
+}
+
+void ConsoleModel::post(std::string name, std::function<operation::Result()> job) {
+  {
+    std::lock_guard lock(mutex_);
+    jobs_.emplace_back(std::move(name), std::move(job));
+  }
+  cv_.notify_all();
+}
+
+void ConsoleModel::record(const std::string& name, const operation::Result& result) {
+  std::lock_guard lock(mutex_);
+  last_ = {name, result};
+  results_[name] = result;
+  log_.push_back(first_line(name, result));
+}
+
+void ConsoleModel::wait_idle() {
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [this] { return !running_job_ && jobs_.empty(); });
+}
+
+bool ConsoleModel::busy() const {
+  std::lock_guard lock(mutex_);
+  return running_job_ || !jobs_.empty();
+}
+
+operation::Progress ConsoleModel::progress() const { return op_.progress(); }
+
+void ConsoleModel::cancel() { op_.cancel(); }
+
+// ---- Camera ----
+
+void ConsoleModel::set_camera_position(const Vec3& p_V) {
+  std::lock_guard lock(mutex_);
+  camera_V_ = p_V;
+}
+
+Vec3 ConsoleModel::camera_position() const {
+  std::lock_guard lock(mutex_);
+  return camera_V_;
+}
+
+void ConsoleModel::set_pan_tilt(double pan_deg, double tilt_deg) {
+  std::lock_guard lock(mutex_);
+  double pan = std::remainder(pan_deg, 360.0);
+  if (pan <= -180.0) pan += 360.0;
+  pan_deg_ = pan;
+  tilt_deg_ = std::clamp(tilt_deg, -90.0, 90.0);
+}
+
+void ConsoleModel::nudge_pan_tilt(double dpan_deg, double dtilt_deg) {
+  double pan, tilt;
+  {
+    std::lock_guard lock(mutex_);
+    pan = pan_deg_ + dpan_deg;
+    tilt = tilt_deg_ + dtilt_deg;
+  }
+  set_pan_tilt(pan, tilt);
+}
+
+double ConsoleModel::pan_deg() const {
+  std::lock_guard lock(mutex_);
+  return pan_deg_;
+}
+
+double ConsoleModel::tilt_deg() const {
+  std::lock_guard lock(mutex_);
+  return tilt_deg_;
+}
+
+std::optional<Vec3> ConsoleModel::aim_point() const {
+  std::shared_ptr<const SceneMesh> scene;
+  path::Indication axis;
+  {
+    std::lock_guard lock(mutex_);
+    scene = scene_;
+    axis = path::indication_from_pan_tilt_deg(camera_V_, pan_deg_, tilt_deg_);
+  }
+  if (!scene || !scene->bvh) return std::nullopt;
+  const std::optional<raycast::Hit> hit = scene->bvh->first_hit({axis.origin_V, axis.direction_V});
+  if (!hit) return std::nullopt;
+  return hit->point;
+}
+
+// ---- Scan ----
+
+void ConsoleModel::make_scene_from(const TriangleMesh& mesh) {
+  auto scene = std::make_shared<SceneMesh>();
+  scene->mesh.vertices = mesh.vertices;
+  scene->mesh.faces = mesh.faces;
+  scene->bvh = std::make_unique<raycast::Bvh>(scene->mesh);
+  for (const Vec3& v : scene->mesh.vertices) scene->bounds.extend(v);
+  std::lock_guard lock(mutex_);
+  scene_ = std::move(scene);
+  // The list's points are those of the rays on the new mesh.
+  for (TargetRow& row : targets_) {
+    const auto hit = scene_->bvh->first_hit({row.indication.origin_V, row.indication.direction_V});
+    row.point_V = hit ? std::optional<Vec3>(hit->point) : std::nullopt;
+  }
+}
+
+void ConsoleModel::load(const std::string& path) {
+  {
+    std::lock_guard lock(mutex_);
+    check_failed_ = false;
+  }
+  post("load", [this, path] {
+    operation::Result r = op_.load_scan(path);
+    if (!r.ok()) return r;
+    const std::shared_ptr<const operation::Scan> scan = op_.scan();
+    if (scan && scan->mesh) {
+      make_scene_from(*scan->mesh);
+      r.details.push_back(path + ": " + std::to_string(scan->mesh->num_faces()) + " triangles");
+    } else if (scan && scan->cloud) {
+      std::lock_guard lock(mutex_);
+      scene_.reset();
+      r.details.push_back(path + ": " + std::to_string(scan->cloud->size()) + " points (meshed by plan)");
+    }
+    return r;
+  });
+}
+
+std::shared_ptr<const SceneMesh> ConsoleModel::scene() const {
+  std::lock_guard lock(mutex_);
+  return scene_;
+}
+
+// ---- Targets ----
+
+bool ConsoleModel::set_target() {
+  if (busy()) return false;
+  TargetRow row;
+  std::shared_ptr<const SceneMesh> scene;
+  {
+    std::lock_guard lock(mutex_);
+    row.pan_deg = pan_deg_;
+    row.tilt_deg = tilt_deg_;
+    row.indication = path::indication_from_pan_tilt_deg(camera_V_, pan_deg_, tilt_deg_);
+    scene = scene_;
+  }
+  if (scene && scene->bvh) {
+    const auto hit = scene->bvh->first_hit({row.indication.origin_V, row.indication.direction_V});
+    if (hit) row.point_V = hit->point;
+  }
+  op_.add_indication(row.indication);
+  std::lock_guard lock(mutex_);
+  targets_.push_back(row);
+  check_failed_ = false;
+  return true;
+}
+
+bool ConsoleModel::undo() {
+  if (busy()) return false;
+  if (!op_.undo_indication()) return false;
+  std::lock_guard lock(mutex_);
+  if (!targets_.empty()) targets_.pop_back();
+  check_failed_ = false;
+  return true;
+}
+
+void ConsoleModel::clear() {
+  if (busy()) return;
+  op_.clear_indications();
+  std::lock_guard lock(mutex_);
+  targets_.clear();
+  check_failed_ = false;
+}
+
+std::vector<TargetRow> ConsoleModel::targets() const {
+  std::vector<TargetRow> rows;
+  {
+    std::lock_guard lock(mutex_);
+    rows = targets_;
+  }
+  // After a plan the list shows the planner's A_i (on the surface the mode used).
+  const std::shared_ptr<const operation::Plan> plan = op_.plan_result();
+  if (plan && plan->result && plan->result->trajectory.targets.size() == rows.size())
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i].point_V = plan->result->trajectory.targets[i];
+  return rows;
+}
+
+// ---- Plan ----
+
+std::string ConsoleModel::set_form(const PlanForm& form) {
+  const std::optional<path::PlanMode> mode = path::plan_mode_from_string(form.mode);
+  if (!mode) return "mode '" + form.mode + "': expected auto, flat, transect or template";
+  const std::optional<path::Orientation> orientation = orientation_from(form.orientation);
+  if (!orientation) return "orientation '" + form.orientation + "': expected surface, face or smooth";
+  if (!(form.step >= 0.0) || !std::isfinite(form.step)) return "step: expected a number >= 0";
+  if (!(form.standoff >= 0.0) || !std::isfinite(form.standoff)) return "standoff: expected a number >= 0";
+  if (!(form.speed > 0.0) || !std::isfinite(form.speed)) return "speed: expected a number > 0";
+  operation::PlanOptions options;
+  options.mode = *mode;
+  options.step = form.step;
+  options.standoff = form.standoff;
+  options.orientation = *orientation;
+  options.bridge_gaps = form.bridge_gaps;
+  if (*mode == path::PlanMode::kTemplate) {
+    if (form.template_expression.empty()) return "template mode needs a template expression";
+    try {
+      path::validate_template_expression(form.template_expression);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    options.template_curve = path::TemplateCurve::from_expression(form.template_expression);
+  }
+  if (busy()) return "a step is running";
+  op_.set_plan_options(options);
+  operation::MotionOptions motion = op_.motion_options();
+  if (motion.timing.speed != form.speed) {
+    motion.timing.speed = form.speed;
+    op_.set_motion_options(motion);
+  }
+  std::lock_guard lock(mutex_);
+  form_ = form;
+  check_failed_ = false;
+  return {};
+}
+
+PlanForm ConsoleModel::form() const {
+  std::lock_guard lock(mutex_);
+  return form_;
+}
+
+bool ConsoleModel::can_set_target() const { return !busy(); }
+
+bool ConsoleModel::can_plan() const {
+  return !busy() && op_.scan() != nullptr && !op_.indications().empty();
+}
+
+bool ConsoleModel::can_check() const { return !busy() && op_.plan_result() != nullptr; }
+
+bool ConsoleModel::plan() {
+  if (!can_plan()) return false;
+  {
+    std::lock_guard lock(mutex_);
+    check_failed_ = false;
+  }
+  post("plan", [this] {
+    operation::Result r = op_.plan();
+    const std::shared_ptr<const operation::SurfaceModel> surface = op_.surface();
+    const std::shared_ptr<const operation::Scan> scan = op_.scan();
+    const bool have_scene = this->scene() != nullptr;
+    if (r.ok() && !have_scene && surface && surface->mesh && scan && scan->cloud)
+      make_scene_from(surface->mesh->mesh);
+    return r;
+  });
+  return true;
+}
+
+bool ConsoleModel::check() {
+  if (!can_check()) return false;
+  post("check", [this] {
+    operation::Result reach = op_.reach();
+    operation::Result solved = op_.smooth_and_solve();
+    if (!reach.ok() && solved.ok()) solved.warnings.push_back(reach.message);
+    if (reach.ok()) solved.details.insert(solved.details.begin(), reach.details.begin(), reach.details.end());
+    std::lock_guard lock(mutex_);
+    check_failed_ = !op_.joints();
+    check_message_ = solved.message;
+    if (solved.ok())
+      for (const std::string& line : solved.details)
+        if (line.rfind("valid:", 0) == 0) check_message_ = line;
+    return solved;
+  });
+  return true;
+}
+
+Validation ConsoleModel::validation() const {
+  const std::shared_ptr<const operation::Joints> joints = op_.joints();
+  if (joints) return joints->valid() ? Validation::kValid : Validation::kNotValid;
+  std::lock_guard lock(mutex_);
+  return check_failed_ ? Validation::kNotValid : Validation::kNotChecked;
+}
+
+std::string ConsoleModel::validation_text() const {
+  const std::shared_ptr<const operation::Joints> joints = op_.joints();
+  std::string message;
+  {
+    std::lock_guard lock(mutex_);
+    message = check_message_;
+  }
+  switch (validation()) {
+    case Validation::kValid: return "VALID: " + message;
+    case Validation::kNotValid:
+      return "NOT VALID: " + (joints && joints->issue ? joints->issue->message() : message);
+    case Validation::kNotChecked: break;
+  }
+  return "not checked";
+}
+
+// ---- Controller ----
+
+std::string ConsoleModel::connect(const std::string& host_port) {
+  if (busy()) return "a step is running";
+  try {
+    const link::Endpoint to = link::parse_endpoint(host_port);
+    auto socket = std::make_unique<link::UdpSocket>();
+    auto stop_socket = std::make_unique<link::UdpSocket>();
+    auto client = std::make_unique<link::ControllerClient>(*socket, to);
+    auto stop_client = std::make_unique<link::ControllerClient>(*stop_socket, to);
+    std::lock_guard lock(mutex_);
+    socket_ = std::move(socket);
+    stop_socket_ = std::move(stop_socket);
+    client_ = std::move(client);
+    stop_client_ = std::move(stop_client);
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+bool ConsoleModel::connected() const {
+  std::lock_guard lock(mutex_);
+  return client_ != nullptr;
+}
+
+std::string ConsoleModel::controller_name() const {
+  std::lock_guard lock(mutex_);
+  return client_ ? client_->controller().to_string() : std::string();
+}
+
+bool ConsoleModel::can_execute() const {
+  if (validation() != Validation::kValid || busy()) return false;
+  std::lock_guard lock(mutex_);
+  return client_ != nullptr && !confirming_;
+}
+
+bool ConsoleModel::request_execute() {
+  if (!can_execute()) return false;
+  std::lock_guard lock(mutex_);
+  confirming_ = true;
+  return true;
+}
+
+bool ConsoleModel::awaiting_confirmation() const {
+  std::lock_guard lock(mutex_);
+  return confirming_;
+}
+
+void ConsoleModel::cancel_execute() {
+  std::lock_guard lock(mutex_);
+  confirming_ = false;
+}
+
+bool ConsoleModel::confirm_execute() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!confirming_) return false;
+    confirming_ = false;
+  }
+  if (!can_execute()) return false;
+  post("execute", [this] {
+    link::ControllerClient* client;
+    {
+      std::lock_guard lock(mutex_);
+      client = client_.get();
+    }
+    operation::Result up = op_.upload(*client);
+    if (!up.ok()) return up;
+    operation::Result run = op_.execute(*client, {}, [this](const link::StatusPayload& s) {
+      std::lock_guard lock(mutex_);
+      status_ = s;
+    });
+    run.details.insert(run.details.begin(), up.details.begin(), up.details.end());
+    return run;
+  });
+  return true;
+}
+
+void ConsoleModel::stop() {
+  op_.cancel();
+  std::lock_guard lock(mutex_);
+  confirming_ = false;
+  log_.push_back("STOP");
+  if (!stop_client_) return;
+  link::ControllerClient* client = stop_client_.get();
+  stoppers_.emplace_back([this, client] {
+    operation::Result r = op_.stop(*client);
+    std::lock_guard lock(mutex_);
+    log_.push_back(first_line("stop", r));
+  });
+}
+
+std::optional<link::StatusPayload> ConsoleModel::controller_status() const {
+  const std::shared_ptr<const operation::Upload> upload = op_.upload_state();
+  std::lock_guard lock(mutex_);
+  if (status_) return status_;
+  if (upload && upload->status) return upload->status;
+  return std::nullopt;
+}
+
+std::pair<std::string, operation::Result> ConsoleModel::last_result() const {
+  std::lock_guard lock(mutex_);
+  return last_;
+}
+
+std::optional<operation::Result> ConsoleModel::result_of(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  const auto it = results_.find(name);
+  if (it == results_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<std::string> ConsoleModel::log() const {
+  std::lock_guard lock(mutex_);
+  return log_;
+}
+
+}  // namespace aimpath::gui

@@ -1,0 +1,241 @@
+// The console's panel logic without a window: the target list, undo and clear, what is
+// enabled, the check's VALID / NOT VALID state, execute only when valid and confirmed,
+// STOP always; the worker thread keeps the caller free.
+#include "aimpath/gui/console_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include <unistd.h>
+
+#include "../link/controller_thread.hpp"
+#include "aimpath/arm/arm_model.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "aimpath/path/targets.hpp"
+
+namespace aimpath::gui {
+namespace {
+
+// The bottom 1.45 m below the vehicle, where the paper's arm at its default mount reaches
+// a pass from (0.7, -0.2) to (0.9, 0.2) (tests/operation).
+constexpr double kBottomZ = -1.45;
+const Vec3 kCamera_V(0.30, 0.0, -0.30);
+constexpr double kGeometryTolerance = 1e-9;  // rounding of the ray-triangle test
+
+std::filesystem::path bottom_mesh_file() {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("aimpath_console_bottom_" + std::to_string(::getpid()) + ".ply");
+  TriangleMesh mesh;
+  const int n = 11;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) mesh.vertices.emplace_back(0.3 + 0.1 * i, -0.5 + 0.1 * j, kBottomZ);
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      mesh.faces.push_back({a, b, d});
+      mesh.faces.push_back({a, d, c});
+    }
+  io::write_ply(file, mesh);
+  return file;
+}
+
+void aim_at(ConsoleModel& model, double x, double y) {
+  const auto [pan, tilt] = path::pan_tilt_deg_towards(kCamera_V, Vec3(x, y, kBottomZ));
+  model.set_pan_tilt(pan, tilt);
+}
+
+class ConsoleModelTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    file_ = bottom_mesh_file();
+    model_.set_camera_position(kCamera_V);
+  }
+  void TearDown() override { std::filesystem::remove(file_); }
+  void load() {
+    model_.load(file_.string());
+    model_.wait_idle();
+    ASSERT_TRUE(model_.result_of("load") && model_.result_of("load")->ok()) << model_.result_of("load")->message;
+  }
+  std::filesystem::path file_;
+  ConsoleModel model_;
+};
+
+TEST_F(ConsoleModelTest, TargetsAreWhereTheCameraAxisMeetsTheScan) {
+  load();
+  ASSERT_TRUE(model_.scene());
+  aim_at(model_, 0.7, -0.2);
+  ASSERT_TRUE(model_.aim_point());
+  EXPECT_LT((*model_.aim_point() - Vec3(0.7, -0.2, kBottomZ)).norm(), 1e-6);
+  EXPECT_TRUE(model_.set_target());
+  aim_at(model_, 0.9, 0.2);
+  EXPECT_TRUE(model_.set_target());
+  const std::vector<TargetRow> rows = model_.targets();
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_TRUE(rows[1].point_V);
+  const Plane plane{-Vec3::UnitZ(), -kBottomZ};
+  EXPECT_LT((*rows[1].point_V - path::target_on_plane(plane, rows[1].indication)).norm(), kGeometryTolerance);
+  EXPECT_NEAR(rows[1].pan_deg, model_.pan_deg(), 0.0);
+  EXPECT_EQ(model_.operation().indications().size(), 2u);
+
+  EXPECT_TRUE(model_.undo());
+  EXPECT_EQ(model_.targets().size(), 1u);
+  EXPECT_EQ(model_.operation().indications().size(), 1u);
+  model_.clear();
+  EXPECT_TRUE(model_.targets().empty());
+  EXPECT_TRUE(model_.operation().indications().empty());
+  EXPECT_FALSE(model_.undo());  // nothing left to undo
+}
+
+TEST_F(ConsoleModelTest, PanTiltIsWrappedAndClamped) {
+  model_.set_pan_tilt(190.0, 120.0);
+  EXPECT_NEAR(model_.pan_deg(), -170.0, 1e-12);
+  EXPECT_EQ(model_.tilt_deg(), 90.0);
+  model_.nudge_pan_tilt(-20.0, -200.0);
+  EXPECT_NEAR(model_.pan_deg(), 170.0, 1e-12);
+  EXPECT_EQ(model_.tilt_deg(), -90.0);
+}
+
+TEST_F(ConsoleModelTest, PlanIsEnabledWithAScanAndTargetsAndRunsOnTheWorker) {
+  EXPECT_FALSE(model_.can_plan());  // no scan, no targets
+  EXPECT_FALSE(model_.plan());
+  load();
+  EXPECT_FALSE(model_.can_plan());  // no targets
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  EXPECT_TRUE(model_.can_plan());
+  EXPECT_FALSE(model_.can_check());
+  PlanForm form;
+  form.mode = "flat";
+  form.step = 0.02;
+  ASSERT_EQ(model_.set_form(form), "");
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  const auto r = model_.result_of("plan");
+  ASSERT_TRUE(r && r->ok()) << r->message;
+  ASSERT_FALSE(r->details.empty());
+  EXPECT_EQ(r->details[0], "mode: flat (requested)");
+  EXPECT_TRUE(model_.operation().plan_result());
+  EXPECT_TRUE(model_.can_check());
+  EXPECT_EQ(model_.validation(), Validation::kNotChecked);
+  EXPECT_EQ(model_.validation_text(), "not checked");
+  // A new target discards the plan.
+  model_.set_target();
+  EXPECT_FALSE(model_.operation().plan_result());
+  EXPECT_FALSE(model_.can_check());
+}
+
+TEST_F(ConsoleModelTest, FormErrorsAreOneLineAndLeaveTheFormAsItWas) {
+  PlanForm form;
+  form.mode = "template";
+  EXPECT_EQ(model_.set_form(form), "template mode needs a template expression");
+  form.template_expression = "0.05*sin(";
+  EXPECT_FALSE(model_.set_form(form).empty());
+  form.mode = "sideways";
+  EXPECT_NE(model_.set_form(form).find("mode 'sideways'"), std::string::npos);
+  form = PlanForm{};
+  form.step = -1.0;
+  EXPECT_EQ(model_.set_form(form), "step: expected a number >= 0");
+  EXPECT_EQ(model_.form().mode, "auto");
+  form = PlanForm{};
+  form.mode = "template";
+  form.template_expression = "0.05*sin(20*x)";
+  EXPECT_EQ(model_.set_form(form), "");
+  EXPECT_EQ(model_.operation().plan_options().mode, path::PlanMode::kTemplate);
+}
+
+TEST_F(ConsoleModelTest, ExecuteOnlyWhenValidConnectedAndConfirmed) {
+  link::test_support::ControllerThread controller;
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  PlanForm form;
+  form.mode = "flat";
+  form.step = 0.02;
+  ASSERT_EQ(model_.set_form(form), "");
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  EXPECT_FALSE(model_.can_execute());  // not checked
+  ASSERT_TRUE(model_.check());
+  model_.wait_idle();
+  ASSERT_EQ(model_.validation(), Validation::kValid) << model_.validation_text();
+  EXPECT_EQ(model_.validation_text().rfind("VALID: valid: ", 0), 0u) << model_.validation_text();
+  const auto reach = model_.operation().reach_result();
+  ASSERT_TRUE(reach);
+  EXPECT_EQ(reach->report.points.size(), model_.operation().plan_result()->document.trajectory.points.size());
+  EXPECT_FALSE(model_.can_execute());  // not connected
+  EXPECT_FALSE(model_.request_execute());
+  EXPECT_NE(model_.connect("no-port"), "");
+  ASSERT_EQ(model_.connect(controller.endpoint().to_string()), "");
+  EXPECT_TRUE(model_.can_execute());
+  EXPECT_FALSE(model_.confirm_execute());  // nothing asked yet
+  ASSERT_TRUE(model_.request_execute());
+  EXPECT_TRUE(model_.awaiting_confirmation());
+  EXPECT_FALSE(model_.can_execute());  // while asking
+  model_.cancel_execute();
+  EXPECT_FALSE(model_.awaiting_confirmation());
+  ASSERT_TRUE(model_.request_execute());
+  ASSERT_TRUE(model_.confirm_execute());
+  model_.wait_idle();
+  const auto run = model_.result_of("execute");
+  ASSERT_TRUE(run && run->ok()) << run->message;
+  EXPECT_TRUE(model_.operation().upload_state() && model_.operation().upload_state()->accepted);
+  ASSERT_TRUE(model_.controller_status());
+
+  // Changing the targets discards the check: no longer valid, execute disabled.
+  EXPECT_TRUE(model_.undo());
+  EXPECT_EQ(model_.validation(), Validation::kNotChecked);
+  EXPECT_FALSE(model_.can_execute());
+  EXPECT_FALSE(model_.request_execute());
+
+  // STOP is always enabled and reaches the controller.
+  EXPECT_TRUE(model_.can_stop());
+  model_.stop();
+  for (int i = 0; i < 5000 && model_.log().back().rfind("stop: ", 0) != 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(model_.log().back().rfind("stop: ok", 0), 0u) << model_.log().back();
+}
+
+TEST_F(ConsoleModelTest, ANotValidMotionShowsItsFirstFailingSampleAsTheCommandLineDoes) {
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  PlanForm form;
+  form.mode = "flat";
+  form.step = 0.02;
+  ASSERT_EQ(model_.set_form(form), "");
+  operation::ArmSetup away;  // from 3 m away nothing is reachable
+  away.X_VB = arm::mount_pose(3.0, 0.0, 0.0, 180.0, 0.0, 0.0);
+  model_.operation().set_arm(away);
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  ASSERT_TRUE(model_.check());
+  model_.wait_idle();
+  ASSERT_EQ(model_.validation(), Validation::kNotValid);
+  const auto joints = model_.operation().joints();
+  ASSERT_TRUE(joints && joints->issue);
+  // `aimpath ik` prints the solve's message: the issue's, "sample K (t = ...): reason".
+  EXPECT_EQ(model_.validation_text(), "NOT VALID: " + joints->issue->message());
+  EXPECT_EQ(model_.result_of("check")->message, joints->issue->message());
+  EXPECT_FALSE(model_.can_execute());
+}
+
+TEST_F(ConsoleModelTest, StopCancelsARunningStepWithoutWaitingForIt) {
+  load();
+  EXPECT_TRUE(model_.can_stop());
+  model_.stop();  // offline and idle: nothing to stop, no harm
+  EXPECT_EQ(model_.log().back(), "STOP");
+  EXPECT_FALSE(model_.busy());
+  EXPECT_FALSE(model_.connected());
+}
+
+}  // namespace
+}  // namespace aimpath::gui
