@@ -19,7 +19,15 @@
   X(ik)                     \
   X(send)                   \
   X(listen)                 \
-  X(demo)
+  X(demo)                   \
+  AIMPATH_GUI_COMMANDS(X)
+
+// The console exists only in a build with AIMPATH_BUILD_GUI.
+#ifdef AIMPATH_HAS_CONSOLE
+#define AIMPATH_GUI_COMMANDS(X) X(console)
+#else
+#define AIMPATH_GUI_COMMANDS(X)
+#endif
 
 namespace aimpath::cli {
 #define AIMPATH_DECLARE_COMMAND(name) Command make_##name##_command(CLI::App& parent);

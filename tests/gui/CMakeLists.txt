@@ -1,0 +1,17 @@
+# The console: its logic without a window (gui_tests), and end to end in a real window
+# under Xvfb with Mesa's software renderer (Gui.ConsoleScreenshot).
+aimpath_test(gui_tests
+  SOURCES console_model_test.cpp camera_view_test.cpp view_math_test.cpp script_test.cpp
+  DEPS aimpath::gui_core aimpath::io aimpath::link)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AIMPATH_STB REQUIRED IMPORTED_TARGET stb)
+add_executable(screenshot_check screenshot_check.cpp)
+target_link_libraries(screenshot_check PRIVATE aimpath::gui_core PkgConfig::AIMPATH_STB nlohmann_json::nlohmann_json)
+
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_test(NAME Gui.ConsoleScreenshot
+         COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24"
+                 ${CMAKE_CURRENT_SOURCE_DIR}/console_screenshot.sh $<TARGET_FILE:aimpath>
+                 $<TARGET_FILE:screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/console-screenshot)
+set_tests_properties(Gui.ConsoleScreenshot PROPERTIES TIMEOUT 600)
