@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -147,8 +148,22 @@ class Console {
   char connect_text_[128] = {};
   char template_text_[256] = {};
 
-  std::vector<double> frame_ms_;
+  bool resynced_ = false;  // this frame rebuilt the mesh, the cloud or the camera picture
+  std::vector<double> frame_ms_, frame_cpu_ms_;
 };
+
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
+std::string percentiles(std::vector<double> ms) {
+  std::sort(ms.begin(), ms.end());
+  const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / double(ms.size());
+  return "mean " + fixed(mean, 1) + " ms, median " + fixed(ms[ms.size() / 2], 1) + " ms, p95 " +
+         fixed(ms[ms.size() * 95 / 100], 1) + " ms, max " + fixed(ms.back(), 1) + " ms";
+}
 
 void Console::set_preset(ViewPreset preset) {
   Eigen::AlignedBox3d bounds;
@@ -281,6 +296,7 @@ void Console::sync_scene() {
   if (scene != shown_scene_) {
     shown_scene_ = scene;
     bounds_changed = true;
+    resynced_ = true;
     if (scene) {
       scan_faces_ = scene->mesh.num_faces();
       const TriangleMesh lod = display_lod(scene->mesh, options_.max_display_faces);
@@ -294,6 +310,7 @@ void Console::sync_scene() {
   if (scan != shown_scan_) {
     shown_scan_ = scan;
     bounds_changed = true;
+    resynced_ = true;
     std::vector<ColouredVertex> points;
     if (scan && scan->cloud) {
       Eigen::AlignedBox3d box;
@@ -429,6 +446,7 @@ void Console::sync_video() {
   video_pose_ = pose;
   video_scene_ = shown_scene_.get();
   video_valid_ = true;
+  resynced_ = true;
   CameraImage image;
   if (shown_scene_ && shown_scene_->bvh) {
     image = render_camera(*shown_scene_->bvh, shown_scene_->mesh, pose, video_intrinsics_,
@@ -769,6 +787,10 @@ void Console::write_view_json(const std::filesystem::path& png) const {
 }
 
 int Console::run() {
+  if (!options_.connect.empty()) {
+    const std::string error = model_.connect(options_.connect);
+    if (!error.empty()) throw InputError("console: --connect " + options_.connect + ": " + error);
+  }
   GlfwSession glfw;
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -785,20 +807,30 @@ int Console::run() {
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(window_, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
+  // GL objects and ImGui go before the window and GLFW, also when something throws.
+  struct Teardown {
+    Console& c;
+    ~Teardown() {
+      if (c.video_texture_) glDeleteTextures(1, &c.video_texture_);
+      c.renderer_.reset();
+      ImGui_ImplOpenGL3_Shutdown();
+      ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+      glfwDestroyWindow(c.window_);
+    }
+  } teardown{*this};
   renderer_ = std::make_unique<Renderer>();
 
   std::snprintf(load_path_, sizeof load_path_, "%s", options_.surface.c_str());
   std::snprintf(connect_text_, sizeof connect_text_, "%s", options_.connect.empty() ? "127.0.0.1:47000" : options_.connect.c_str());
-  if (!options_.connect.empty()) {
-    const std::string error = model_.connect(options_.connect);
-    if (!error.empty()) throw InputError("console: --connect " + options_.connect + ": " + error);
-  }
   if (!options_.surface.empty()) model_.load(options_.surface);
   form_ = model_.form();
 
   bool done = false;
   while (!done && !glfwWindowShouldClose(window_)) {
     const Clock::time_point start = Clock::now();
+    const double cpu_start = process_cpu_ms();
+    resynced_ = false;
     glfwPollEvents();
     step_script();
     sync_scene();
@@ -824,6 +856,7 @@ int Console::run() {
     glClearColor(0.08f, 0.08f, 0.1f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     matrices_ = view_matrices(view_, double(view_w_) / view_h_, scene_radius_);
+    if (options_.frame_stats) renderer_->invalidate();  // measure drawing, as while orbiting
     renderer_->draw(matrices_, view_x_, fb_h - (view_y_ + view_h_), view_w_, view_h_, wireframe_);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
@@ -841,27 +874,23 @@ int Console::run() {
       if (quit_after_screenshot_) done = true;
     }
     glfwSwapBuffers(window_);
-    if (!model_.busy()) frame_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    if (!model_.busy() && !resynced_) {
+      frame_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      frame_cpu_ms_.push_back(process_cpu_ms() - cpu_start);
+    }
   }
 
   if (options_.frame_stats && !frame_ms_.empty()) {
-    std::vector<double> sorted = frame_ms_;
-    std::sort(sorted.begin(), sorted.end());
-    const double mean = std::accumulate(sorted.begin(), sorted.end(), 0.0) / sorted.size();
-    report("frame time: " + std::to_string(sorted.size()) + " idle frames at " + std::to_string(options_.width) +
-           "x" + std::to_string(options_.height) + ", mean " + fixed(mean, 1) + " ms, median " +
-           fixed(sorted[sorted.size() / 2], 1) + " ms, p95 " + fixed(sorted[sorted.size() * 95 / 100], 1) +
-           " ms, max " + fixed(sorted.back(), 1) + " ms; mesh " + std::to_string(scan_faces_) +
-           " triangles, drawn " + std::to_string(renderer_->mesh_triangles()) + " (renderer: " +
-           reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + ")");
+    // Frames in which nothing ran and nothing was rebuilt: the cost of drawing itself.
+    // Wall time depends on what else the machine runs; CPU time is this process's (all
+    // its threads, llvmpipe's included).
+    report("frame time: " + std::to_string(frame_ms_.size()) + " drawing frames at " +
+           std::to_string(options_.width) + "x" + std::to_string(options_.height) + ", wall " +
+           percentiles(frame_ms_) + "; CPU " + percentiles(frame_cpu_ms_) + "; mesh " +
+           std::to_string(scan_faces_) + " triangles, drawn " + std::to_string(renderer_->mesh_triangles()) +
+           " (renderer: " + reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + ")");
   }
   model_.cancel();
-  if (video_texture_) glDeleteTextures(1, &video_texture_);
-  renderer_.reset();
-  ImGui_ImplOpenGL3_Shutdown();
-  ImGui_ImplGlfw_Shutdown();
-  ImGui::DestroyContext();
-  glfwDestroyWindow(window_);
   return script_failures_ > 0 ? 5 : 0;
 }
 

@@ -129,6 +129,11 @@ Renderer::Renderer() {
 }
 
 Renderer::~Renderer() {
+  if (fbo_) {
+    glDeleteFramebuffers(1, &fbo_);
+    glDeleteRenderbuffers(1, &colour_rb_);
+    glDeleteRenderbuffers(1, &depth_rb_);
+  }
   const int n = static_cast<int>(Layer::kCount);
   glDeleteBuffers(n, layer_vbo_);
   glDeleteVertexArrays(n, layer_vao_);
@@ -162,6 +167,7 @@ void Renderer::set_mesh(const TriangleMesh& mesh, double z_min, double z_max) {
                mesh.faces.data(), GL_STATIC_DRAW);
   glBindVertexArray(0);
   mesh_indices_ = 3 * mesh.faces.size();
+  dirty_ = true;
 }
 
 void Renderer::set_layer(Layer layer, const std::vector<ColouredVertex>& vertices) {
@@ -171,17 +177,57 @@ void Renderer::set_layer(Layer layer, const std::vector<ColouredVertex>& vertice
                vertices.data(), GL_DYNAMIC_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   layer_count_[l] = vertices.size();
+  dirty_ = true;
 }
 
-void Renderer::set_point_size(Layer layer, float pixels) { point_size_[static_cast<int>(layer)] = pixels; }
+void Renderer::set_point_size(Layer layer, float pixels) {
+  if (point_size_[static_cast<int>(layer)] != pixels) dirty_ = true;
+  point_size_[static_cast<int>(layer)] = pixels;
+}
 
-void Renderer::draw(const ViewMatrices& m, int x, int y, int width, int height, bool wireframe) {
-  glViewport(x, y, width, height);
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(x, y, width, height);
+bool Renderer::draw(const ViewMatrices& m, int x, int y, int width, int height, bool wireframe) {
+  if (!fbo_ || width != fbo_width_ || height != fbo_height_) {
+    if (!fbo_) {
+      glGenFramebuffers(1, &fbo_);
+      glGenRenderbuffers(1, &colour_rb_);
+      glGenRenderbuffers(1, &depth_rb_);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, colour_rb_);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    glBindRenderbuffer(GL_RENDERBUFFER, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_rb_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb_);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw ProcessingError("console: the 3D view's offscreen framebuffer is incomplete");
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    fbo_width_ = width;
+    fbo_height_ = height;
+    dirty_ = true;
+  }
+  const Mat4 vp = m.projection * m.view;
+  const bool redraw = dirty_ || vp != drawn_vp_ || wireframe != drawn_wireframe_;
+  if (redraw) {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    render(m, width, height, wireframe);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    dirty_ = false;
+    drawn_vp_ = vp;
+    drawn_wireframe_ = wireframe;
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  glBlitFramebuffer(0, 0, width, height, x, y, x + width, y + height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return redraw;
+}
+
+void Renderer::render(const ViewMatrices& m, int width, int height, bool wireframe) {
+  glViewport(0, 0, width, height);
   glClearColor(kWaterRgb[0] / 255.0f, kWaterRgb[1] / 255.0f, kWaterRgb[2] / 255.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glDisable(GL_SCISSOR_TEST);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);

@@ -39,17 +39,29 @@ class Renderer {
   void set_point_size(Layer layer, float pixels);
 
   /// Draws into the viewport (x, y from the window's bottom-left, GL convention) with m.
-  void draw(const ViewMatrices& m, int x, int y, int width, int height, bool wireframe);
+  /// The picture is kept in an offscreen framebuffer and drawn anew only when the
+  /// matrices, the size, the wireframe flag or any data changed (or after invalidate());
+  /// otherwise the kept picture is copied. Returns true when it was drawn anew.
+  bool draw(const ViewMatrices& m, int x, int y, int width, int height, bool wireframe);
+  /// Makes the next draw() draw anew.
+  void invalidate() { dirty_ = true; }
 
   std::size_t mesh_triangles() const { return mesh_indices_ / 3; }
 
  private:
+  void render(const ViewMatrices& m, int width, int height, bool wireframe);
+
   unsigned mesh_program_ = 0, flat_program_ = 0;
   unsigned mesh_vao_ = 0, mesh_vbo_ = 0, mesh_ebo_ = 0;
   std::size_t mesh_indices_ = 0;
   unsigned layer_vao_[static_cast<int>(Layer::kCount)] = {};
   unsigned layer_vbo_[static_cast<int>(Layer::kCount)] = {};
   std::size_t layer_count_[static_cast<int>(Layer::kCount)] = {};
+  unsigned fbo_ = 0, colour_rb_ = 0, depth_rb_ = 0;
+  int fbo_width_ = 0, fbo_height_ = 0;
+  bool dirty_ = true;
+  Mat4 drawn_vp_ = Mat4::Zero();
+  bool drawn_wireframe_ = false;
   float point_size_[static_cast<int>(Layer::kCount)] = {3.0f, 1.0f, 1.0f, 5.0f, 1.0f, 14.0f};
 };
 
