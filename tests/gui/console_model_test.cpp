@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -228,7 +229,35 @@ TEST_F(ConsoleModelTest, ANotValidMotionShowsItsFirstFailingSampleAsTheCommandLi
   EXPECT_FALSE(model_.can_execute());
 }
 
-TEST_F(ConsoleModelTest, StopCancelsARunningStepWithoutWaitingForIt) {
+TEST_F(ConsoleModelTest, APlanRunsOnTheWorkerWithProgressAndCanBeCancelled) {
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  std::atomic<int> phases{0};
+  std::atomic<bool> off_caller{false};
+  const std::thread::id caller = std::this_thread::get_id();
+  model_.operation().set_progress_listener([&](const operation::Progress& p) {
+    ++phases;
+    off_caller = std::this_thread::get_id() != caller;
+    if (p.running) model_.cancel();
+  });
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  model_.operation().set_progress_listener({});
+  EXPECT_GT(phases.load(), 0);
+  EXPECT_TRUE(off_caller.load());
+  ASSERT_TRUE(model_.result_of("plan"));
+  EXPECT_EQ(model_.result_of("plan")->status, operation::Status::kCancelled);
+  EXPECT_FALSE(model_.operation().plan_result());  // nothing published
+  EXPECT_FALSE(model_.busy());
+  ASSERT_TRUE(model_.plan());  // the next one starts afresh
+  model_.wait_idle();
+  EXPECT_TRUE(model_.result_of("plan")->ok()) << model_.result_of("plan")->message;
+}
+
+TEST_F(ConsoleModelTest, StopIsAlwaysEnabledAndHarmlessOffline) {
   load();
   EXPECT_TRUE(model_.can_stop());
   model_.stop();  // offline and idle: nothing to stop, no harm
