@@ -17,6 +17,8 @@ target_link_libraries(aimpath_gui_core PUBLIC aimpath::operation Threads::Thread
 
 add_library(aimpath_gui STATIC
   console.cpp
+  console_scene.cpp
+  console_panels.cpp
   renderer.cpp
   screenshot.cpp)
 add_library(aimpath::gui ALIAS aimpath_gui)

@@ -3,6 +3,10 @@
 aimpath_module(operation
   SOURCES
     operation.cpp
+    operation_plan.cpp
+    operation_motion.cpp
+    operation_link.cpp
+    state.hpp
     documents.cpp
     truth.cpp
     demo.cpp

@@ -1,0 +1,186 @@
+// The console: what the 3D view and the camera show.
+#include "console_window.hpp"
+
+namespace aimpath::gui::detail {
+
+// ---- What the 3D view and the camera show ----
+
+void Console::sync_scene() {
+  const std::shared_ptr<const SceneMesh> scene = model_.scene();
+  const std::shared_ptr<const operation::Scan> scan = model_.operation().scan();
+  const std::shared_ptr<const operation::SurfaceModel> surface = model_.operation().surface();
+  bool bounds_changed = false;
+  if (scene != shown_scene_) {
+    shown_scene_ = scene;
+    bounds_changed = true;
+    resynced_ = true;
+    if (scene) {
+      scan_faces_ = scene->mesh.num_faces();
+      const TriangleMesh lod = display_lod(scene->mesh, options_.max_display_faces);
+      renderer_->set_mesh(lod, scene->bounds.min().z(), scene->bounds.max().z());
+    } else {
+      renderer_->set_mesh(TriangleMesh{}, 0.0, 1.0);
+      scan_faces_ = 0;
+    }
+    video_valid_ = false;
+  }
+  if (scan != shown_scan_) {
+    shown_scan_ = scan;
+    bounds_changed = true;
+    resynced_ = true;
+    std::vector<ColouredVertex> points;
+    if (scan && scan->cloud) {
+      Eigen::AlignedBox3d box;
+      for (const Vec3& p : scan->cloud->points)
+        if (p.allFinite()) box.extend(p);
+      const std::size_t stride = std::max<std::size_t>(1, scan->cloud->size() / 300000);
+      for (std::size_t i = 0; i < scan->cloud->size(); i += stride) {
+        const Vec3& p = scan->cloud->points[i];
+        if (!p.allFinite()) continue;
+        const Vec3f c = height_colour(p.z(), box.min().z(), box.max().z());
+        const float rgb[3] = {c.x(), c.y(), c.z()};
+        points.push_back(vertex(p, rgb));
+      }
+    }
+    renderer_->set_layer(Layer::kCloud, points);
+    renderer_->set_point_size(Layer::kCloud, 2.0f);
+  }
+  if (surface != shown_surface_) {
+    shown_surface_ = surface;
+    std::vector<ColouredVertex> lines;
+    Eigen::AlignedBox3d box;
+    if (shown_scene_) box = shown_scene_->bounds;
+    else if (scan && scan->cloud)
+      for (const Vec3& p : scan->cloud->points)
+        if (p.allFinite()) box.extend(p);
+    if (surface && surface->plane_fit && !box.isEmpty() && std::abs(surface->plane_fit->plane.m.z()) > 1e-3) {
+      const Plane& plane = surface->plane_fit->plane;
+      auto on_plane = [&](double x, double y) {
+        return Vec3(x, y, (plane.d - plane.m.x() * x - plane.m.y() * y) / plane.m.z());
+      };
+      const int n = 10;
+      for (int i = 0; i <= n; ++i) {
+        const double fx = box.min().x() + (box.max().x() - box.min().x()) * i / n;
+        const double fy = box.min().y() + (box.max().y() - box.min().y()) * i / n;
+        lines.push_back(vertex(on_plane(fx, box.min().y()), kPlaneRgb));
+        lines.push_back(vertex(on_plane(fx, box.max().y()), kPlaneRgb));
+        lines.push_back(vertex(on_plane(box.min().x(), fy), kPlaneRgb));
+        lines.push_back(vertex(on_plane(box.max().x(), fy), kPlaneRgb));
+      }
+    }
+    renderer_->set_layer(Layer::kSceneLines, lines);
+  }
+  if (bounds_changed) {
+    Eigen::AlignedBox3d bounds;
+    if (shown_scene_) bounds = shown_scene_->bounds;
+    else if (scan && scan->cloud)
+      for (const Vec3& p : scan->cloud->points)
+        if (p.allFinite()) bounds.extend(p);
+    if (!bounds.isEmpty()) {
+      bounds.extend(model_.camera_position());
+      scene_radius_ = std::max(0.5 * bounds.diagonal().norm(), 0.05);
+      if (!view_set_) {
+        view_ = preset_view(ViewPreset::kTop, bounds, model_.camera_position(), 0, 0);
+        view_.pitch_deg = 50.0;
+        view_.yaw_deg = 20.0;
+        view_set_ = true;
+      }
+    }
+  }
+}
+
+void Console::sync_overlays() {
+  const std::shared_ptr<const operation::Plan> plan = model_.operation().plan_result();
+  const std::shared_ptr<const operation::Reach> reach = model_.operation().reach_result();
+  std::vector<Vec3> targets;
+  for (const TargetRow& row : model_.targets())
+    if (row.point_V) targets.push_back(*row.point_V);
+  const Vec3 aim(model_.pan_deg(), model_.tilt_deg(), 0.0);
+  const Vec3 camera = model_.camera_position();
+  const bool aim_changed = aim != shown_aim_ || video_pose_.position_V != camera;
+  if (plan == shown_plan_ && reach == shown_reach_ && targets == shown_targets_ && !aim_changed &&
+      video_valid_)
+    return;
+  shown_plan_ = plan;
+  shown_reach_ = reach;
+  shown_targets_ = targets;
+  shown_aim_ = aim;
+  aim_point_ = model_.aim_point();
+
+  std::vector<ColouredVertex> lines, frames, points, target_points;
+  // The camera and its optical axis to where it meets the scene (or 3 m).
+  const Vec3 axis_end = aim_point_ ? *aim_point_ : camera + 3.0 * path::pan_tilt_direction_deg(aim.x(), aim.y());
+  lines.push_back(vertex(camera, kAxisRgb));
+  lines.push_back(vertex(axis_end, kAxisRgb));
+  points.push_back(vertex(camera, kAxisRgb));
+  if (plan && !plan->document.trajectory.points.empty()) {
+    const auto& pts = plan->document.trajectory.points;
+    const double dash = 0.01;  // metres on, metres off: a bridge over a gap in the surface
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const Vec3 a = pts[i].p, b = pts[i + 1].p;
+      if (pts[i].bridge || pts[i + 1].bridge) {
+        const double length = (b - a).norm();
+        for (double s = 0.0; s < length; s += 2.0 * dash) {
+          lines.push_back(vertex(a + (b - a) * (s / length), kPathRgb));
+          lines.push_back(vertex(a + (b - a) * (std::min(s + dash, length) / length), kPathRgb));
+        }
+      } else {
+        lines.push_back(vertex(a, kPathRgb));
+        lines.push_back(vertex(b, kPathRgb));
+      }
+    }
+    // The tool frame (n red, o green, a blue) at about 25 places along the path.
+    const double length = 0.03 * scene_radius_;
+    const std::size_t every = std::max<std::size_t>(1, pts.size() / 25);
+    const float red[3] = {1, 0.2f, 0.2f}, green[3] = {0.2f, 1, 0.2f}, blue[3] = {0.3f, 0.5f, 1};
+    for (std::size_t i = 0; i < pts.size(); i += every) {
+      const Vec3& p = pts[i].p;
+      for (const auto& [axis, colour] : {std::pair{pts[i].n, red}, std::pair{pts[i].o, green},
+                                          std::pair{pts[i].a, blue}}) {
+        frames.push_back(vertex(p, colour));
+        frames.push_back(vertex(p + length * axis, colour));
+      }
+    }
+    const bool have_reach = reach && reach->report.points.size() == pts.size();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const float* c = !have_reach ? kUncheckedRgb : reach->report.points[i].reachable ? kReachableRgb : kUnreachableRgb;
+      points.push_back(vertex(pts[i].p, c));
+    }
+  }
+  for (const Vec3& t : targets) target_points.push_back(vertex(t, kTargetRgb));
+  renderer_->set_layer(Layer::kFrames, frames);
+  renderer_->set_layer(Layer::kOverlayLines, lines);
+  renderer_->set_layer(Layer::kOverlayPoints, points);
+  renderer_->set_layer(Layer::kTargets, target_points);
+  renderer_->set_point_size(Layer::kOverlayPoints, 4.0f);
+  renderer_->set_point_size(Layer::kTargets, 14.0f);
+  if (aim_changed) video_valid_ = false;
+}
+
+void Console::sync_video() {
+  const CameraPose pose{model_.camera_position(), model_.pan_deg(), model_.tilt_deg()};
+  if (video_valid_ && video_scene_ == shown_scene_.get()) return;
+  video_pose_ = pose;
+  video_scene_ = shown_scene_.get();
+  video_valid_ = true;
+  resynced_ = true;
+  CameraImage image;
+  if (shown_scene_ && shown_scene_->bvh) {
+    image = render_camera(*shown_scene_->bvh, shown_scene_->mesh, pose, video_intrinsics_,
+                          shown_scene_->bounds.min().z(), shown_scene_->bounds.max().z(), 0);
+  } else {
+    image.width = kVideoWidth;
+    image.height = kVideoHeight;
+    image.rgb.resize(3 * kVideoWidth * kVideoHeight);
+    for (std::size_t i = 0; i < image.rgb.size(); i += 3) std::copy(kWaterRgb, kWaterRgb + 3, &image.rgb[i]);
+  }
+  if (!video_texture_) glGenTextures(1, &video_texture_);
+  glBindTexture(GL_TEXTURE_2D, video_texture_);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, image.width, image.height, 0, GL_RGB, GL_UNSIGNED_BYTE, image.rgb.data());
+  glBindTexture(GL_TEXTURE_2D, 0);
+}
+
+}  // namespace aimpath::gui::detail

@@ -1,0 +1,161 @@
+// The console window, shared by its files (console.cpp: the frame loop, input, the
+// script and the view; console_scene.cpp: what the 3D view and the camera show;
+// console_panels.cpp: the panels). Internal: not installed.
+#pragma once
+
+#include "aimpath/gui/console.hpp"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/gl.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "aimpath/core/atomic_file.hpp"
+#include "aimpath/core/error.hpp"
+#include "aimpath/gui/camera_view.hpp"
+#include "aimpath/gui/console_model.hpp"
+#include "aimpath/gui/mesh_lod.hpp"
+#include "aimpath/gui/script.hpp"
+#include "aimpath/gui/view_math.hpp"
+#include "aimpath/link/wire.hpp"
+#include "aimpath/operation/documents.hpp"
+#include "renderer.hpp"
+#include "screenshot.hpp"
+
+namespace aimpath::gui::detail {
+
+
+using Clock = std::chrono::steady_clock;
+
+// Layout of the window, pixels.
+inline constexpr float kPanelWidth = 400.0f;
+inline constexpr int kVideoWidth = 320, kVideoHeight = 240;
+inline constexpr float kVideoWindowWidth = kVideoWidth + 16.0f, kVideoWindowHeight = kVideoHeight + 60.0f;
+
+// Colours of the 3D view (0..1); the targets' is what the screenshot test looks for.
+inline constexpr float kTargetRgb[3] = {1.0f, 0.0f, 1.0f};
+inline constexpr float kPathRgb[3] = {1.0f, 0.55f, 0.0f};
+inline constexpr float kAxisRgb[3] = {0.0f, 0.9f, 0.9f};
+inline constexpr float kReachableRgb[3] = {0.1f, 0.9f, 0.2f};
+inline constexpr float kUnreachableRgb[3] = {0.95f, 0.1f, 0.1f};
+inline constexpr float kUncheckedRgb[3] = {0.95f, 0.95f, 0.95f};
+inline constexpr float kPlaneRgb[3] = {0.55f, 0.6f, 0.75f};
+
+inline ColouredVertex vertex(const Vec3& p, const float* c) {
+  return {{float(p.x()), float(p.y()), float(p.z())}, {c[0], c[1], c[2]}};
+}
+
+inline ImU32 imgui_colour(const float* c) { return IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255); }
+
+inline std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+inline nlohmann::json matrix_json(const Mat4& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) a.push_back(m(r, c));
+  return a;
+}
+
+struct GlfwSession {
+  GlfwSession() {
+    if (!glfwInit()) throw ProcessingError("console: cannot start GLFW (is DISPLAY set?)");
+  }
+  ~GlfwSession() { glfwTerminate(); }
+};
+
+class Console {
+ public:
+  Console(const ConsoleOptions& options, std::optional<Script> script)
+      : options_(options), script_(std::move(script)) {}
+
+  int run();
+
+ private:
+  void report(const std::string& line) const {
+    if (options_.report) options_.report(line);
+  }
+  void script_failed(const ScriptAction& a, const std::string& what) {
+    report(script_->source + ":" + std::to_string(a.line) + ": " + a.verb + ": " + what);
+    ++script_failures_;
+  }
+  void step_script();
+  void play(const ScriptAction& a);
+  void apply_form(const ScriptAction& a, PlanForm form);
+  void sync_scene();
+  void sync_overlays();
+  void sync_video();
+  void draw_panels();
+  void draw_video_window();
+  void draw_stop_window();
+  void handle_input();
+  void write_view_json(const std::filesystem::path& png) const;
+  void set_preset(ViewPreset preset);
+
+  ConsoleOptions options_;
+  std::optional<Script> script_;
+  std::size_t next_action_ = 0;
+  std::optional<ScriptAction> awaiting_;  // a step started by the script, judged when done
+  Clock::time_point wait_until_{};
+  int script_failures_ = 0;
+  std::string pending_screenshot_;
+  int screenshot_countdown_ = 0;
+  bool quit_after_screenshot_ = false;
+
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<Renderer> renderer_;
+  ConsoleModel model_;
+  OrbitView view_;
+  bool view_set_ = false;
+  bool wireframe_ = false;
+  ViewMatrices matrices_;
+  int view_x_ = 0, view_y_ = 0, view_w_ = 1, view_h_ = 1;  // the 3D view, from the top-left
+  double scene_radius_ = 1.0;
+
+  std::shared_ptr<const SceneMesh> shown_scene_;
+  std::shared_ptr<const operation::Scan> shown_scan_;
+  std::shared_ptr<const operation::SurfaceModel> shown_surface_;
+  std::shared_ptr<const operation::Plan> shown_plan_;
+  std::shared_ptr<const operation::Reach> shown_reach_;
+  std::vector<Vec3> shown_targets_;
+  Vec3 shown_aim_ = Vec3::Constant(std::nan(""));
+  std::optional<Vec3> aim_point_;
+  std::size_t scan_faces_ = 0;
+
+  unsigned video_texture_ = 0;
+  CameraIntrinsics video_intrinsics_{kVideoWidth, kVideoHeight, 60.0};
+  CameraPose video_pose_;
+  const SceneMesh* video_scene_ = nullptr;
+  bool video_valid_ = false;
+
+  PlanForm form_;
+  std::string form_error_;
+  char load_path_[512] = {};
+  char connect_text_[128] = {};
+  char template_text_[256] = {};
+
+  bool resynced_ = false;  // this frame rebuilt the mesh, the cloud or the camera picture
+  std::vector<double> frame_ms_, frame_cpu_ms_;
+};
+
+
+}  // namespace aimpath::gui::detail

@@ -1,0 +1,319 @@
+// Operation's smoothing, timing, reach and joint motion: smooth, load_timed, set_arm,
+// reach, solve, smooth_and_solve and the steps they share.
+#include "aimpath/operation/operation.hpp"
+
+#include <sstream>
+#include <utility>
+
+#include "state.hpp"
+
+#include <iomanip>
+
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/motion/timed_io.hpp"
+#include "aimpath/operation/documents.hpp"
+
+namespace aimpath::operation {
+
+using detail::Cancelled;
+using detail::guarded;
+using detail::status_result;
+
+namespace {
+
+// A TIMED.json file's path rebuilt for the time-optimal timing: its samples (position,
+// approach, travel direction, at least kRebuildSpacing apart along the arc length, and the
+// last) fitted by a spline within kRebuildTolerance, far inside the smoothing tolerance
+// the file was made with. The samples lie on a smooth spline already, so this stays on it.
+constexpr double kRebuildSpacing = 1e-3;    // m
+constexpr double kRebuildTolerance = 1e-4;  // m
+// Rounds of the time-optimal timing, each with the joint limits lowered by what the last
+// one's samples exceeded them by.
+constexpr int kTimingRounds = 4;
+// The largest limit_ratio taken for sampling between stations (a few percent over the
+// limits, as arm::TimeOptimalOptions::joint_margin says); more is a path the arm cannot
+// follow there, which validation reports.
+constexpr double kSamplingExcess = 1.05;
+
+motion::SmoothPath rebuilt_path(const motion::TimedTrajectory& timed, const std::string& source) {
+  path::Trajectory trajectory;
+  const auto& in = timed.samples;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const bool last = i + 1 == in.size();
+    if (!trajectory.points.empty() && !last && in[i].s - trajectory.points.back().s < kRebuildSpacing) continue;
+    if (last && !trajectory.points.empty() && in[i].s - trajectory.points.back().s < 0.5 * kRebuildSpacing &&
+        trajectory.points.size() > 1)
+      trajectory.points.pop_back();
+    path::TrajectoryPoint pt;
+    pt.p = in[i].p;
+    pt.a = in[i].a;
+    pt.n = in[i].n;
+    pt.o = in[i].o;
+    pt.s = in[i].s;
+    trajectory.points.push_back(pt);
+  }
+  motion::SmoothOptions options;
+  options.tolerance = kRebuildTolerance;
+  try {
+    return motion::smooth_path(trajectory, options);
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+}
+
+// The lines that say where the time-optimal timing slows the tool below the requested
+// speed, and which limit holds it there.
+std::vector<std::string> slow_down_summary(const Joints& j, double requested_duration,
+                                           const std::optional<motion::SmoothPath>& rebuilt,
+                                           const std::string& source, double joint_margin) {
+  const arm::TimeOptimalReport& r = *j.time_optimal;
+  std::ostringstream head;
+  head.precision(3);
+  head << std::fixed << "slow-down: time-optimal under the joint limits, " << r.duration << " s (" << requested_duration
+       << " s at the requested speed: x " << j.slow_down_factor << " overall); at " << r.speed << " m/s on "
+       << std::setprecision(0) << 100.0 * r.at_speed_fraction << " % of the path, slower on " << r.slow.size()
+       << " stretches";
+  if (joint_margin != arm::TimeOptimalOptions{}.joint_margin)
+    head << std::setprecision(1) << "; joint limits used at " << 100.0 * (1.0 - joint_margin)
+         << " % (their 100 Hz samples exceeded them at " << 100.0 * (1.0 - arm::TimeOptimalOptions{}.joint_margin)
+         << " %)";
+  if (rebuilt)
+    head << std::setprecision(3) << "; the path rebuilt from " << source << "'s samples (within "
+         << rebuilt->max_deviation * 1e3 << " mm)";
+  std::vector<std::string> lines = {head.str()};
+  std::istringstream stretches(r.summary());
+  for (std::string line; std::getline(stretches, line);) lines.push_back("slow: " + line);
+  return lines;
+}
+
+std::vector<std::string> ik_summary(const Joints& j) {
+  double max_p = 0, max_a = 0, max_r = 0;
+  for (const auto& s : j.joints.samples) {
+    max_p = std::max(max_p, s.position_error);
+    max_a = std::max(max_a, s.approach_error);
+    max_r = std::max(max_r, s.roll_residual);
+  }
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed << "ik: arm " << j.model->name << " (" << j.model->dof() << " joints, task "
+      << (j.model->dof() >= 6 ? "full pose" : "position + approach") << "), " << j.joints.samples.size()
+      << " samples, " << j.timed.duration() << " s; tool error max " << max_p * 1e3 << " mm, approach max "
+      << max_a * 180 / M_PI << " deg, roll residual max " << max_r * 180 / M_PI << " deg";
+  return {out.str()};
+}
+
+}  // namespace
+
+// ---- Smoothing and timing ----
+
+void Operation::set_motion_options(const MotionOptions& options) {
+  std::lock_guard lock(state_->mutex);
+  state_->motion_options = options;
+  state_->drop_timed();
+}
+
+Result Operation::smooth() {
+  StepScope step(*this, "smooth");
+  return guarded([&]() -> Result { return smooth_step(step); });
+}
+
+Result Operation::load_timed(const std::string& path) {
+  return guarded([&]() -> Result {
+    auto timed = std::make_shared<Timed>();
+    timed->source = path;
+    timed->timed = motion::read_timed_json(path);
+    std::lock_guard lock(state_->mutex);
+    state_->drop_timed();
+    state_->timed = std::move(timed);
+    return Result{};
+  });
+}
+
+// ---- The arm ----
+
+void Operation::set_arm(ArmSetup setup) {
+  auto model = setup.model ? setup.model : std::make_shared<const arm::ArmModel>(arm::paper_arm());
+  std::lock_guard lock(state_->mutex);
+  state_->arm = std::move(setup);
+  state_->arm_model = std::move(model);
+  state_->drop_reach();
+  state_->drop_joints();
+}
+
+Result Operation::reach() {
+  StepScope step(*this, "reach");
+  return guarded([&]() -> Result {
+    std::shared_ptr<const Plan> plan;
+    auto reach = std::make_shared<Reach>();
+    std::uint64_t epoch = 0;
+    {
+      std::lock_guard lock(state_->mutex);
+      plan = state_->plan;
+      reach->model = state_->arm_model;
+      reach->X_VB = state_->arm.X_VB;
+      epoch = state_->reach_epoch;
+    }
+    if (!plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    step.phase("solving every planned point", 0.0);
+    reach->report = arm::check_reach(*reach->model, reach->X_VB, plan->document.trajectory);
+    const arm::ReachReport& report = reach->report;
+    std::ostringstream summary;
+    summary.precision(1);
+    summary << std::fixed << "reach: " << report.reachable << " of " << report.points.size()
+            << " planned points reachable by " << reach->model->name;
+    if (report.reachable < report.points.size()) {
+      summary << "; first unreachable: point " << report.first_unreachable << ", largest miss "
+              << report.max_miss * 1e3 << " mm";
+    }
+    Result out;
+    out.details.push_back(summary.str());
+    std::lock_guard lock(state_->mutex);
+    if (state_->reach_epoch != epoch) return status_result(Status::kStale, "an input changed while checking reach");
+    state_->reach = std::move(reach);
+    return out;
+  });
+}
+
+Result Operation::solve() {
+  StepScope step(*this, "solve");
+  return guarded([&]() -> Result { return solve_step(step); });
+}
+
+Result Operation::smooth_and_solve() {
+  StepScope step(*this, "smooth and solve");
+  return guarded([&]() -> Result {
+    Result smoothed = smooth_step(step);
+    if (!smoothed.ok()) return smoothed;
+    Result solved = solve_step(step);
+    solved.details.insert(solved.details.begin(), smoothed.details.begin(), smoothed.details.end());
+    return solved;
+  });
+}
+
+// ---- Steps shared by the public ones ----
+
+Result Operation::smooth_step(StepScope& step) {
+  std::shared_ptr<const Plan> plan;
+  MotionOptions options;
+  std::uint64_t epoch = 0;
+  {
+    std::lock_guard lock(state_->mutex);
+    plan = state_->plan;
+    options = state_->motion_options;
+    epoch = state_->timed_epoch;
+  }
+  if (!plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+  step.phase("smoothing the path", 0.0);
+  auto timed = std::make_shared<Timed>();
+  try {
+    timed->smoothed = motion::smooth_path(plan->document.trajectory, options.smooth);
+  } catch (const InputError& e) {
+    if (plan->source.empty()) throw;
+    throw InputError(plan->source + ": " + e.what());
+  }
+  step.phase("timing the path", 0.3);
+  timed->timed = motion::time_path(*timed->smoothed, options.timing);
+  const motion::TimedTrajectory& t = timed->timed;
+  std::ostringstream summary;
+  summary.precision(3);
+  summary << std::fixed << "smooth: " << plan->document.trajectory.points.size() << " points ("
+          << timed->smoothed->duplicates_removed << " duplicates merged), length " << t.length
+          << " m, deviation max " << t.max_deviation * 1e3 << " mm (tolerance " << options.smooth.tolerance * 1e3
+          << " mm), approach smoothed by max " << t.max_approach_deviation * 180.0 / M_PI << " deg";
+  std::ostringstream timing;
+  timing.precision(3);
+  timing << std::fixed << "timing: " << t.samples.size() << " samples at " << options.timing.rate
+         << " Hz, duration " << t.duration() << " s, speed " << options.timing.speed << " m/s, accel "
+         << options.timing.accel << " m/s^2";
+  Result out;
+  out.details = {summary.str(), timing.str()};
+  std::lock_guard lock(state_->mutex);
+  if (state_->timed_epoch != epoch) return status_result(Status::kStale, "an input changed while smoothing");
+  state_->drop_timed();
+  state_->timed = std::move(timed);
+  return out;
+}
+
+Result Operation::solve_step(StepScope& step) {
+  std::shared_ptr<const Timed> timed;
+  ArmSetup setup;
+  auto joints = std::make_shared<Joints>();
+  std::uint64_t epoch = 0;
+  {
+    std::lock_guard lock(state_->mutex);
+    timed = state_->timed;
+    setup = state_->arm;
+    joints->model = state_->arm_model;
+    epoch = state_->joints_epoch;
+  }
+  if (!timed) return status_result(Status::kNotReady, "no timed path: smooth the plan first");
+  joints->X_VB = setup.X_VB;
+  std::vector<std::string> slow_lines;
+  double joint_margin = arm::TimeOptimalOptions{}.joint_margin;
+  if (setup.slow_down) {
+    // Time-optimal along the smoothed path: at the timed path's speed, acceleration and
+    // rate wherever the joints allow, slower only where they do not.
+    std::optional<motion::SmoothPath> rebuilt;
+    if (!timed->smoothed) {
+      step.phase("rebuilding the path from its samples", 0.2);
+      rebuilt = rebuilt_path(timed->timed, timed->source);
+    }
+    step.phase("timing to the joint limits", 0.3);
+    arm::TimeOptimalOptions options;
+    options.speed = timed->timed.timing.speed;
+    options.accel = timed->timed.timing.accel;
+    options.rate = timed->timed.timing.rate;
+    options.solve = setup.solve;
+    // The joint limits hold at the stations; between them, in the 100 Hz samples, they
+    // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from
+    // a file). Then the limits are lowered by the excess and the path timed again; a
+    // larger excess, or stations IK cannot solve, are left to validation.
+    arm::TimeOptimalResult optimal;
+    for (int round = 1;; ++round) {
+      optimal = arm::time_optimal(rebuilt ? *rebuilt : *timed->smoothed, *joints->model, setup.X_VB, options);
+      const std::optional<arm::ValidationIssue> issue =
+          arm::find_violation(*joints->model, optimal.joints, setup.validation);
+      const bool over = issue && (issue->kind == arm::ValidationIssue::Kind::kVelocity ||
+                                  issue->kind == arm::ValidationIssue::Kind::kAcceleration);
+      if (!over || round == kTimingRounds || optimal.report.unreachable_stations > 0) break;
+      const double ratio = arm::limit_ratio(*joints->model, optimal.joints);
+      if (ratio > kSamplingExcess) break;  // not the samples between stations: validation says what
+      options.joint_margin = 1.0 - (1.0 - options.joint_margin) * 0.99 / std::max(1.0, ratio * ratio);
+    }
+    joint_margin = options.joint_margin;
+    joints->timed = std::move(optimal.timed);
+    if (rebuilt) {
+      // Against the planned path: the file's smoothing plus the rebuilt spline's (bounds add).
+      joints->timed.tolerance = timed->timed.tolerance;
+      joints->timed.max_deviation = timed->timed.max_deviation + rebuilt->max_deviation;
+      joints->timed.max_approach_deviation = timed->timed.max_approach_deviation + rebuilt->max_approach_deviation;
+    }
+    joints->joints = std::move(optimal.joints);
+    joints->time_optimal = std::move(optimal.report);
+    const double requested = timed->timed.duration();
+    const double actual = joints->timed.duration();
+    joints->slow_down_factor = actual > requested ? requested / actual : 1.0;
+    slow_lines = slow_down_summary(*joints, requested, rebuilt, timed->source, joint_margin);
+  } else {
+    step.phase("solving the joints", 0.5);
+    joints->timed = timed->timed;
+    joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, timed->timed, setup.solve);
+  }
+  step.phase("validating", 0.95);
+  joints->issue = arm::find_violation(*joints->model, joints->joints, setup.validation);
+  Result out;
+  if (joints->issue) {
+    out = status_result(Status::kFailed, joints->issue->message());
+  } else {
+    out.details = ik_summary(*joints);
+    out.details.insert(out.details.end(), slow_lines.begin(), slow_lines.end());
+    out.details.push_back("valid: every sample reachable, joints within position, velocity and acceleration limits");
+  }
+  std::lock_guard lock(state_->mutex);
+  if (state_->joints_epoch != epoch) return status_result(Status::kStale, "an input changed while solving");
+  state_->drop_joints();
+  state_->joints = std::move(joints);
+  return out;
+}
+
+}  // namespace aimpath::operation

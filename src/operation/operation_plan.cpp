@@ -1,0 +1,195 @@
+// Operation::plan and load_trajectory: the surface model completed as the mode needs it,
+// then targets and tool path (path::plan).
+#include "aimpath/operation/operation.hpp"
+
+#include <sstream>
+#include <utility>
+
+#include "state.hpp"
+
+#include "aimpath/io/cloud_io.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "aimpath/operation/documents.hpp"
+
+namespace aimpath::operation {
+
+using detail::Cancelled;
+using detail::guarded;
+using detail::status_result;
+
+namespace {
+
+PointCloud cloud_of(const std::vector<Vec3>& points) {
+  PointCloud cloud;
+  cloud.points = points;
+  cloud.width = points.size();
+  return cloud;
+}
+
+// The planner's recommended preparation for the orientation, with the user's overrides.
+path::MeshSurfaceOptions mesh_options(const SurfaceOptions& options, path::Orientation orientation) {
+  path::MeshSurfaceOptions out = path::mesh_surface_options_for(orientation);
+  out.normals.radius = options.normal_radius;
+  out.normals.min_radius = options.tool_radius;
+  if (options.smooth_radius) out.normals.smooth_radius = *options.smooth_radius;
+  out.estimate_normals = out.estimate_normals || out.normals.smooth_radius != 0.0;
+  return out;
+}
+
+path::TrajectoryDocument plan_document(const path::PlanRequest& request, const path::PlanResult& result,
+                                       const std::string& surface_file, std::vector<std::string> warnings) {
+  path::TrajectoryDocument document;
+  document.trajectory = result.trajectory;
+  if (result.on_mesh) {
+    document.surface.kind = path::SurfaceRecord::Kind::kMesh;
+    document.surface.file = surface_file;
+    document.surface.vertices = request.mesh->mesh.num_vertices();
+    document.surface.faces = request.mesh->mesh.num_faces();
+  } else {
+    document.surface.kind = path::SurfaceRecord::Kind::kPlane;
+    document.surface.plane = request.plane_fit->plane;
+  }
+  document.standoff = request.standoff;
+  document.orientation = request.orientation;
+  document.quality = result.quality;
+  document.warnings = std::move(warnings);
+  return document;
+}
+
+}  // namespace
+
+// ---- The plan ----
+
+void Operation::set_plan_options(const PlanOptions& options) {
+  std::lock_guard lock(state_->mutex);
+  state_->plan_options = options;
+  state_->drop_plan();
+}
+
+Result Operation::plan() {
+  StepScope step(*this, "plan");
+  return guarded([&]() -> Result {
+    std::shared_ptr<const Scan> scan;
+    std::shared_ptr<const SurfaceModel> surface;
+    std::optional<path::Orientation> prepared_for;
+    SurfaceOptions surface_options;
+    PlanOptions options;
+    std::vector<path::Indication> indications;
+    std::uint64_t surface_epoch = 0, plan_epoch = 0;
+    {
+      std::lock_guard lock(state_->mutex);
+      plan_epoch = state_->plan_epoch;
+      scan = state_->scan;
+      surface = state_->surface;
+      prepared_for = state_->mesh_prepared_for;
+      surface_options = state_->surface_options;
+      options = state_->plan_options;
+      indications = state_->indications;
+      surface_epoch = state_->surface_epoch;
+    }
+    if (!scan && !surface) return status_result(Status::kNotReady, "no scan: load a scan or give a surface first");
+    if (indications.empty())
+      return status_result(Status::kNotReady, "no targets: indicate at least one with the camera");
+
+    // What the mode needs of the surface model, made from the scan where it is missing.
+    SurfaceModel model = surface ? *surface : SurfaceModel{};
+    bool completed = false;
+    if (scan) {
+      model.source = scan->source;
+      const bool is_mesh = scan->mesh.has_value();
+      const path::PlanMode mode = options.mode;
+      // A mesh's flat verdict comes from a plane fitted to its vertices; a template on a
+      // mesh needs none.
+      const bool wants_plane = mode != path::PlanMode::kTransect && !(is_mesh && mode == path::PlanMode::kTemplate);
+      if (wants_plane && !model.plane_fit) {
+        step.phase("fitting the plane", 0.05);
+        model.plane_fit = surface::fit_plane(is_mesh ? cloud_of(scan->mesh->vertices) : *scan->cloud,
+                                             surface_options.plane_fit);
+        completed = true;
+      }
+      const bool wants_mesh = is_mesh || mode == path::PlanMode::kTransect || mode == path::PlanMode::kTemplate ||
+                              (mode == path::PlanMode::kAuto && !model.plane_fit->flat);
+      if (wants_mesh && (!model.mesh || prepared_for != options.orientation)) {
+        TriangleMesh raw;
+        if (is_mesh) {
+          raw = *scan->mesh;
+        } else {
+          step.phase("meshing the scan", 0.15);
+          surface::MeshResult meshed = surface::build_mesh(*scan->cloud, surface_options.mesher, scan->source);
+          model.meshing = meshed.stats;
+          raw = std::move(meshed.mesh);
+        }
+        step.phase("preparing the surface (weld, BVH, normals)", 0.35);
+        model.mesh = path::make_mesh_surface(std::move(raw), mesh_options(surface_options, options.orientation));
+        model.warnings.clear();
+        if (model.mesh->faces_dropped > 0)
+          model.warnings.push_back(scan->source + ": " + std::to_string(model.mesh->faces_dropped) +
+                                   " degenerate faces dropped");
+        prepared_for = options.orientation;
+        completed = true;
+      }
+    }
+    if (completed) {
+      // The completed model is published even if planning fails: it is the same surface,
+      // with more of it prepared, and a console shows it.
+      auto shared = std::make_shared<const SurfaceModel>(model);
+      std::lock_guard lock(state_->mutex);
+      if (state_->surface_epoch != surface_epoch) return status_result(Status::kStale, "the scan changed while planning");
+      state_->surface = shared;
+      state_->mesh_prepared_for = prepared_for;
+    }
+    step.phase("planning the path", 0.9);
+
+    path::PlanRequest request;
+    request.mode = options.mode;
+    request.indications = std::move(indications);
+    request.plane_fit = model.plane_fit;
+    request.mesh = model.mesh;
+    request.flat_rms = surface_options.plane_fit.flat_rms;
+    request.flat_inlier_fraction = surface_options.plane_fit.flat_inlier_fraction;
+    request.step = options.step;
+    request.orientation = options.orientation;
+    request.standoff = options.standoff;
+    request.bridge_gaps = options.bridge_gaps;
+    request.template_curve = options.template_curve;
+    request.template_length = options.template_length;
+    request.skip_off_surface = options.skip_off_surface;
+    path::PlanResult result = path::plan(request);
+
+    auto plan = std::make_shared<Plan>();
+    if (scan) plan->warnings = scan->warnings;
+    plan->warnings.insert(plan->warnings.end(), model.warnings.begin(), model.warnings.end());
+    plan->warnings.insert(plan->warnings.end(), result.warnings.begin(), result.warnings.end());
+    plan->document = plan_document(request, result, model.source, plan->warnings);
+    Result out;
+    out.warnings = plan->warnings;
+    out.details.push_back("mode: " + path::to_string(result.mode) + " (" + result.reason + ")");
+    out.details.push_back(quality_summary(result));
+    if (result.quality.has_accuracy) out.details.push_back(accuracy_summary(request, result));
+    plan->request = std::move(request);
+    plan->result = std::move(result);
+
+    std::lock_guard lock(state_->mutex);
+    if (state_->plan_epoch != plan_epoch) return status_result(Status::kStale, "an input changed while planning");
+    state_->drop_plan();
+    state_->plan = std::move(plan);
+    return out;
+  });
+}
+
+Result Operation::load_trajectory(const std::string& path) {
+  return guarded([&]() -> Result {
+    auto plan = std::make_shared<Plan>();
+    plan->source = path;
+    plan->document = path::read_trajectory_json(path);
+    if (plan->document.trajectory.points.empty())
+      throw InputError(path + ": points: the trajectory has no points");
+    plan->warnings = plan->document.warnings;
+    std::lock_guard lock(state_->mutex);
+    state_->drop_plan();
+    state_->plan = std::move(plan);
+    return Result{};
+  });
+}
+
+}  // namespace aimpath::operation
