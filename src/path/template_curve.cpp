@@ -184,11 +184,13 @@ std::vector<Vec2> sample_template(const TemplateCurve& curve, double length, dou
   }
   ExpressionEvaluator f(curve.expression);
   // x_j = j·g rather than accumulating (Eq. 14 as a recurrence): same values, no drift.
-  // A regular sample within a millionth of a step of the end is replaced by the end.
-  std::vector<double> xs;
-  for (std::size_t j = 0;; ++j) {
+  // A regular sample less than half a step before the end is replaced by the end, so
+  // consecutive samples are between half a step and one and a half steps apart (a length
+  // a hair over whole steps would otherwise leave a near-duplicate last point).
+  std::vector<double> xs{0.0};
+  for (std::size_t j = 1;; ++j) {
     const double x = static_cast<double>(j) * step;
-    if (x >= length - 1e-6 * step) break;
+    if (x > length - 0.5 * step) break;
     xs.push_back(x);
   }
   xs.push_back(length);

@@ -145,7 +145,7 @@ TEST(Planner, TemplateOnTheMeshWithStandoffScoresZeroDistance) {
   ASSERT_EQ(targets.size(), 2u);
   const double length = (targets[1] - targets[0]).norm();
   EXPECT_EQ(result.trajectory.points.size(),
-            static_cast<std::size_t>(std::ceil(length / kDefaultTemplateStep)) + 1);
+            static_cast<std::size_t>(std::lround(length / kDefaultTemplateStep)) + 1);
 }
 
 TEST(Planner, TemplateSkipsOffSurfacePointsWithAWarning) {

@@ -44,7 +44,7 @@ TEST(TemplateSample, StepsFromZeroAndEndsExactlyAtLength) {
   const double length = 1.234;
   const double step = 0.1;
   const auto b = sample_template(curve, length, step);
-  ASSERT_EQ(b.size(), 14u);  // 0, 0.1, …, 1.2, then 1.234
+  ASSERT_EQ(b.size(), 13u);  // 0, 0.1, …, 1.1, then 1.234 (1.2 is less than half a step before it)
   for (std::size_t j = 0; j + 1 < b.size(); ++j) {
     EXPECT_DOUBLE_EQ(b[j].x(), static_cast<double>(j) * step);
     EXPECT_DOUBLE_EQ(b[j].y(), 0.05 * std::sin(20.0 * b[j].x()));
@@ -58,6 +58,37 @@ TEST(TemplateSample, LengthAMultipleOfStepIsNotDuplicated) {
   ASSERT_EQ(b.size(), 11u);
   EXPECT_EQ(b.back().x(), 1.0);
   EXPECT_LT(b[9].x(), 0.95);
+}
+
+TEST(TemplateSample, LengthAHairOverWholeStepsLeavesNoNearDuplicate) {
+  // 0.60008 m at 0.01 m: the regular sample 0.60 would sit 0.08 mm before the end
+  for (const double length : {0.60008, 0.60007, 0.60009, 1.0 + 1e-5, 0.3049}) {
+    const double step = 0.01;
+    const auto b = sample_template(TemplateCurve::from_expression("0"), length, step);
+    ASSERT_GE(b.size(), 2u);
+    EXPECT_EQ(b.front().x(), 0.0);
+    EXPECT_EQ(b.back().x(), length);
+    for (std::size_t j = 1; j < b.size(); ++j) {
+      EXPECT_GE(b[j].x() - b[j - 1].x(), 0.5 * step) << "length " << length << ", sample " << j;
+      EXPECT_LE(b[j].x() - b[j - 1].x(), 1.5 * step) << "length " << length << ", sample " << j;
+    }
+  }
+}
+
+TEST(TemplatePlan, OnAPlaneConsecutivePointsAreAtLeastHalfAStepApart) {
+  const Plane plane{Vec3(0.0, 0.0, -1.0), 2.0};  // z = -2
+  const std::vector<Vec3> targets{Vec3(0.0, 0.0, -2.0), Vec3(0.30008, 0.0, -2.0),
+                                  Vec3(0.30008, 0.40009, -2.0)};
+  TemplateOptions options;
+  options.step = 0.01;
+  // a straight template: each segment ends on its target
+  const auto plan = plan_template(plane, targets, TemplateCurve::from_expression("0"), options);
+  const auto& pts = plan.trajectory.points;
+  ASSERT_GE(pts.size(), 3u);
+  for (std::size_t j = 1; j < pts.size(); ++j) {
+    EXPECT_GE((pts[j].p - pts[j - 1].p).norm(), 0.5 * options.step) << "point " << j;
+  }
+  EXPECT_LT((pts.back().p - targets.back()).norm(), 1e-9);
 }
 
 TEST(TemplateSample, StepLongerThanLengthGivesTheTwoEnds) {
@@ -298,7 +329,8 @@ TEST(TemplatePlan, TiltedPlaneAsPlaneAndAsMeshEqualsClosedForm) {
   const TemplatePlan on_plane = plan_template(plane, targets, curve, options);
   const TemplatePlan on_mesh = plan_template(mesh, targets, curve, options);
   const double length = (a2 - a1).norm();
-  const std::size_t expected_points = static_cast<std::size_t>(std::ceil(length / 0.01)) + 1;
+  // 0, g, 2g, … and the end, which replaces a regular sample less than g/2 before it
+  const std::size_t expected_points = static_cast<std::size_t>(std::lround(length / 0.01)) + 1;
   ASSERT_EQ(on_plane.trajectory.points.size(), expected_points);
   ASSERT_EQ(on_mesh.trajectory.points.size(), expected_points);
   EXPECT_TRUE(on_mesh.skipped.empty());
@@ -306,7 +338,7 @@ TEST(TemplatePlan, TiltedPlaneAsPlaneAndAsMeshEqualsClosedForm) {
   EXPECT_EQ(on_mesh.trajectory.targets, targets);
   double s = 0.0;
   for (std::size_t j = 0; j < expected_points; ++j) {
-    const double x = std::min(static_cast<double>(j) * 0.01, length);
+    const double x = j + 1 == expected_points ? length : static_cast<double>(j) * 0.01;
     const Vec3 xy = closed_form_placement(a1, a2, x, 0.05 * std::sin(20.0 * x));
     const Vec3 expected(xy.x(), xy.y(), plane_z(plane, xy.x(), xy.y()));
     const auto& pp = on_plane.trajectory.points[j];

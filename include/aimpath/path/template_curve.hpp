@@ -54,7 +54,9 @@ void validate_template_expression(const std::string& expression);
 TemplateCurve read_template_points(const std::filesystem::path& path);
 
 /// The template points B_j in the template plane (Eq. 14). Expression: x_1 = 0,
-/// x_j = x_(j−1) + step, the last sample at exactly `length`, y_j = f(x_j). Points: as
+/// x_j = x_(j−1) + step, the last sample at exactly `length` (it replaces a regular one
+/// less than half a step before it: consecutive x differ by 0.5–1.5 steps, or by
+/// `length` when it is under half a step), y_j = f(x_j). Points: as
 /// given. Throws InputError for step <= 0, length <= 0, a bad expression or f(x) not
 /// finite (naming the sample and x).
 std::vector<Vec2> sample_template(const TemplateCurve& curve, double length, double step);
