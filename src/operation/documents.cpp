@@ -54,14 +54,22 @@ std::string trajectory_svg(const Plan& plan, const std::string& title) {
 }
 
 std::string quality_summary(const path::PlanResult& result) {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed;
-  out << "quality: " << result.trajectory.points.size() << " points, distance to the "
-      << (result.on_mesh ? "mesh" : "plane") << " max " << result.quality.max_distance * 1e3
-      << " mm mean " << result.quality.mean_distance * 1e3 << " mm, angle to the normal max "
-      << result.quality.max_angle_deg << " deg mean " << result.quality.mean_angle_deg << " deg";
-  return out.str();
+  const path::QualityReport& q = result.quality;
+  const std::size_t n = result.trajectory.points.size();
+  char line[320];
+  // Against the scan as measured (path/quality.hpp); bridges leave it by design: apart.
+  std::snprintf(line, sizeof line,
+                "quality: %zu points, distance to the %s max %.1f mm mean %.1f mm, angle to the normal "
+                "max %.1f deg mean %.1f deg",
+                n, result.on_mesh ? "scan" : "plane", q.max_distance * 1e3,
+                q.mean_distance * 1e3, q.max_angle_deg, q.mean_angle_deg);
+  std::string out = line;
+  if (q.bridge_points > 0) {
+    std::snprintf(line, sizeof line, "; %zu bridge points (not in those figures) up to %.1f mm off the scan", q.bridge_points,
+                  q.bridge_max_distance * 1e3);
+    out += line;
+  }
+  return out;
 }
 
 std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result) {

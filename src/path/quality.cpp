@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,10 +15,6 @@ namespace aimpath::path {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-// Faces examined per point at most: the search is local; a point so far from the surface
-// that more are in reach is reported with the best distance found.
-constexpr std::size_t kMaxFacesPerPoint = 20000;
 
 double angle_between_unit(const Vec3& a, const Vec3& b) {
   // atan2 of |a × b| and a·b keeps precision near 0 where acos loses it
@@ -30,18 +27,29 @@ void check_standoff(double standoff) {
   }
 }
 
-void summarise(QualityReport& report) {
+// Max and mean over the points on the surface; bridge points (straight joins over a gap,
+// off the surface by design) are summarised apart.
+void summarise(QualityReport& report, const Trajectory& trajectory) {
   const std::size_t n = report.distance.size();
-  if (n == 0) return;
   double sum_d = 0.0, sum_a = 0.0;
+  std::size_t on_surface = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    const double angle_deg = report.angle_rad[i] * kDegPerRad;
+    if (i < trajectory.points.size() && trajectory.points[i].bridge) {
+      ++report.bridge_points;
+      report.bridge_max_distance = std::max(report.bridge_max_distance, report.distance[i]);
+      report.bridge_max_angle_deg = std::max(report.bridge_max_angle_deg, angle_deg);
+      continue;
+    }
+    ++on_surface;
     report.max_distance = std::max(report.max_distance, report.distance[i]);
-    report.max_angle_deg = std::max(report.max_angle_deg, report.angle_rad[i] * kDegPerRad);
+    report.max_angle_deg = std::max(report.max_angle_deg, angle_deg);
     sum_d += report.distance[i];
     sum_a += report.angle_rad[i];
   }
-  report.mean_distance = sum_d / static_cast<double>(n);
-  report.mean_angle_deg = sum_a / static_cast<double>(n) * kDegPerRad;
+  if (on_surface == 0) return;
+  report.mean_distance = sum_d / static_cast<double>(on_surface);
+  report.mean_angle_deg = sum_a / static_cast<double>(on_surface) * kDegPerRad;
 }
 
 struct Closest {
@@ -50,67 +58,77 @@ struct Closest {
   Vec3 point = Vec3::Zero();
 };
 
+// The nearest triangle of the measured mesh (the faces over surface.measured_vertices, or
+// mesh.vertices when not smoothed): best-first over the BVH of the planning mesh, whose
+// boxes, grown by the farthest smoothing shift, bound the measured triangles too. Exact.
 class NearestFace {
  public:
   explicit NearestFace(const MeshSurface& surface)
-      : surface_(surface), mark_(surface.mesh.num_faces(), 0) {}
+      : surface_(surface),
+        vertices_(surface.measured_vertices.empty() ? surface.mesh.vertices
+                                                    : surface.measured_vertices),
+        slack_(surface.measured_shift) {}
 
-  Closest find(const Vec3& p, const TrajectoryPoint& pt) {
-    ++stamp_;
-    if (stamp_ == 0) {  // wrapped: clear the marks once every 2^32 points
-      std::fill(mark_.begin(), mark_.end(), 0);
-      stamp_ = 1;
-    }
-    queue_.clear();
-    best_ = Closest{};
-    if (pt.triangle && *pt.triangle < surface_.mesh.num_faces()) seed(*pt.triangle, p);
-    if (pt.a.allFinite() && pt.a.squaredNorm() > 0.0) {
-      for (double sign : {1.0, -1.0}) {
-        raycast::Ray ray;
-        ray.origin = p;
-        ray.direction = sign * pt.a;
-        if (auto hit = surface_.bvh.first_hit(ray)) seed(hit->triangle, p);
+  // own: the face the point was planned on, if any: it wins a tie (a point on an edge
+  // is on both faces; its approach was taken from its own).
+  Closest find(const Vec3& p, std::optional<std::uint32_t> own) {
+    Closest best;
+    const auto nodes = surface_.bvh.nodes();
+    if (nodes.empty()) return best;
+    if (own && *own < surface_.mesh.num_faces()) visit(*own, p, best);
+    heap_.clear();
+    heap_.emplace_back(0.0, 0);
+    const auto greater = [](const auto& a, const auto& b) { return a.first > b.first; };
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end(), greater);
+      const auto [bound, index] = heap_.back();
+      heap_.pop_back();
+      if (bound >= best.distance) break;
+      const raycast::Bvh::Node& node = nodes[index];
+      for (int c = 0; c < raycast::Bvh::kWidth; ++c) {
+        if (node.child[c] == raycast::Bvh::kEmpty) continue;
+        const double lower = box_distance(node, c, p) - slack_;
+        if (lower >= best.distance) continue;
+        if (node.count[c] > 0) {
+          for (std::uint32_t f : surface_.bvh.leaf_faces(node, c)) visit(f, p, best);
+        } else {
+          heap_.emplace_back(lower, raycast::Bvh::inner_child(node, c));
+          std::push_heap(heap_.begin(), heap_.end(), greater);
+        }
       }
     }
-    if (auto top = topmost_hit(surface_, p.x(), p.y())) seed(top->triangle, p);
-    if (queue_.empty()) seed(0, p);  // nothing hit: walk from anywhere (slow, still exact
-                                     // within face 0's connected component)
-    for (std::size_t q = 0; q < queue_.size() && q < kMaxFacesPerPoint; ++q) {
-      const auto [f, d] = queue_[q];
-      // a face farther than the best distance plus its own size cannot lead, across its
-      // edges, to a nearer face within reach
-      if (d > best_.distance + size(f)) continue;
-      for (std::int32_t g : surface_.topology.neighbour[f]) {
-        if (g != surface::kNoFace) seed(static_cast<std::uint32_t>(g), p);
-      }
-    }
-    return best_;
+    return best;
+  }
+
+  // The measured face's outward unit normal (the planning mesh's where it is degenerate).
+  Vec3 face_normal(std::uint32_t f) const {
+    const Face& face = surface_.mesh.faces[f];
+    const Vec3 cross = (vertices_[face[1]] - vertices_[face[0]]).cross(vertices_[face[2]] - vertices_[face[0]]);
+    return cross.norm() > 0.0 ? Vec3(cross.normalized()) : surface_.face_normals[f];
   }
 
  private:
-  double size(std::uint32_t f) const {
-    const Face& face = surface_.mesh.faces[f];
-    const auto& v = surface_.mesh.vertices;
-    return std::max({(v[face[1]] - v[face[0]]).norm(), (v[face[2]] - v[face[1]]).norm(),
-                     (v[face[0]] - v[face[2]]).norm()});
+  static double box_distance(const raycast::Bvh::Node& node, int c, const Vec3& p) {
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = node.bounds[k][c], hi = node.bounds[k + 3][c];
+      const double e = p[k] < lo ? lo - p[k] : (p[k] > hi ? p[k] - hi : 0.0);
+      d2 += e * e;
+    }
+    return std::sqrt(d2);
   }
 
-  void seed(std::uint32_t f, const Vec3& p) {
-    if (mark_[f] == stamp_) return;
-    mark_[f] = stamp_;
+  void visit(std::uint32_t f, const Vec3& p, Closest& best) const {
     const Face& face = surface_.mesh.faces[f];
-    const auto& v = surface_.mesh.vertices;
-    const Vec3 c = detail::closest_point_on_triangle(p, v[face[0]], v[face[1]], v[face[2]]);
+    const Vec3 c = detail::closest_point_on_triangle(p, vertices_[face[0]], vertices_[face[1]], vertices_[face[2]]);
     const double d = (c - p).norm();
-    if (d < best_.distance) best_ = Closest{d, f, c};
-    queue_.emplace_back(f, d);
+    if (d < best.distance) best = Closest{d, f, c};
   }
 
   const MeshSurface& surface_;
-  std::vector<std::uint32_t> mark_;
-  std::uint32_t stamp_ = 0;
-  std::vector<std::pair<std::uint32_t, double>> queue_;
-  Closest best_;
+  const std::vector<Vec3>& vertices_;
+  double slack_ = 0.0;
+  std::vector<std::pair<double, std::size_t>> heap_;
 };
 
 }  // namespace
@@ -125,7 +143,7 @@ QualityReport evaluate_quality(const Plane& plane, const Trajectory& trajectory,
     report.distance.push_back(std::abs(plane.signed_distance(pt.p) + standoff));
     report.angle_rad.push_back(angle_between_unit(pt.a, plane.m));
   }
-  summarise(report);
+  summarise(report, trajectory);
   return report;
 }
 
@@ -138,18 +156,28 @@ QualityReport evaluate_quality(const MeshSurface& surface, const Trajectory& tra
   NearestFace nearest(surface);
   const bool accuracy = orientation == Orientation::kSurface && !surface.accuracy.noise.empty();
   for (const auto& pt : trajectory.points) {
-    const Closest c = nearest.find(pt.p, pt);
+    const Closest c = nearest.find(pt.p, pt.triangle);
+    if (!std::isfinite(c.distance)) {
+      throw ProcessingError("quality: the surface has no triangle to measure against");
+    }
     report.distance.push_back(std::abs(c.distance - standoff));
-    const Vec3 inward = -outward_normal(surface, c.triangle, c.point, orientation);
+    const Vec3 inward = orientation == Orientation::kFace
+                            ? Vec3(-nearest.face_normal(c.triangle))
+                            : Vec3(-outward_normal(surface, c.triangle, c.point, orientation));
     report.angle_rad.push_back(angle_between_unit(pt.a, inward));
     if (accuracy) {
+      // the accuracy of the model where the point was planned (its own face), else at
+      // the nearest point
+      const bool own = pt.triangle && *pt.triangle < surface.mesh.num_faces();
+      const std::uint32_t f = own ? *pt.triangle : c.triangle;
+      const Vec3& at = own ? pt.p : c.point;
       const SurfaceAccuracy& acc = surface.accuracy;
-      report.noise.push_back(interpolate_at(surface, c.triangle, c.point, acc.noise));
-      report.position_sigma.push_back(interpolate_at(surface, c.triangle, c.point, acc.position_sigma));
-      report.angle_sigma_rad.push_back(interpolate_at(surface, c.triangle, c.point, acc.angle_sigma_rad));
+      report.noise.push_back(interpolate_at(surface, f, at, acc.noise));
+      report.position_sigma.push_back(interpolate_at(surface, f, at, acc.position_sigma));
+      report.angle_sigma_rad.push_back(interpolate_at(surface, f, at, acc.angle_sigma_rad));
     }
   }
-  summarise(report);
+  summarise(report, trajectory);
   if (accuracy && !report.noise.empty()) {
     report.has_accuracy = true;
     std::vector<double> sorted = report.noise;

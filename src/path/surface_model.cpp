@@ -52,6 +52,7 @@ struct MeshSurface::Prepared {
   std::vector<Vec3> surface_normals;
   SurfaceAccuracy accuracy;
   std::vector<Vec3> face_normals_before;  // of the faces before smoothing moved vertices
+  std::vector<Vec3> measured_vertices;    // before smoothing; empty when not smoothed
 
   void estimate(const MeshSurfaceOptions& options);
 
@@ -199,7 +200,10 @@ void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options) {
     const double mean = sum / static_cast<double>(mesh.vertices.size());
     if (mean > 0.0) accuracy.spacing = normals.radius * std::sqrt(std::numbers::pi / mean);
   }
-  if (normals.smooth_radius > 0.0) mesh.vertices = std::move(normals.position);
+  if (normals.smooth_radius > 0.0) {
+    measured_vertices = std::move(mesh.vertices);
+    mesh.vertices = std::move(normals.position);
+  }
 }
 
 MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
@@ -211,6 +215,7 @@ MeshSurface::MeshSurface(Prepared&& prepared)
       vertical(mesh),
       topology(surface::build_topology(mesh)),
       surface_normals(std::move(prepared.surface_normals)),
+      measured_vertices(std::move(prepared.measured_vertices)),
       accuracy(std::move(prepared.accuracy)),
       faces_dropped(prepared.dropped),
       faces_flipped(prepared.flipped) {
@@ -232,6 +237,9 @@ MeshSurface::MeshSurface(Prepared&& prepared)
   }
   bounds.setEmpty();
   for (const Vec3& p : mesh.vertices) bounds.extend(p);
+  for (std::size_t v = 0; v < measured_vertices.size(); ++v) {
+    measured_shift = std::max(measured_shift, (measured_vertices[v] - mesh.vertices[v]).norm());
+  }
 }
 
 MeshSurfaceOptions mesh_surface_options_for(Orientation orientation) {

@@ -22,8 +22,9 @@ std::string trajectory_csv(const Plan& plan);
 /// @pre plan.request and plan.result are set (planned here).
 std::string trajectory_svg(const Plan& plan, const std::string& title);
 
-/// "quality: N points, distance to the mesh max ... mm mean ... mm, angle to the normal
-/// max ... deg mean ... deg".
+/// "quality: N points, distance to the scan (or plane) max ... mm mean ... mm, angle to the
+/// normal max ... deg mean ... deg" over the points on the surface, and with bridges
+/// "; B bridge points (not in those figures) up to ... mm off the scan".
 std::string quality_summary(const path::PlanResult& result);
 
 /// "accuracy: scan noise ... mm, ...; expect position ... mm RMS (max ...), approach ...

@@ -2,6 +2,7 @@
 // point is from the surface model and how far its approach deviates from the normal.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -14,10 +15,15 @@ namespace aimpath::path {
 struct QualityReport {
   std::vector<double> distance;   // per point, metres: |distance to the surface − standoff|
   std::vector<double> angle_rad;  // per point: angle between a and the inward surface normal
+  // Over the points on the surface (bridge points, straight joins over a gap, apart):
   double max_distance = 0.0;
   double mean_distance = 0.0;
   double max_angle_deg = 0.0;
   double mean_angle_deg = 0.0;
+  // Over the bridge points (TrajectoryPoint::bridge): how far the joins leave the surface.
+  std::size_t bridge_points = 0;
+  double bridge_max_distance = 0.0;   // metres
+  double bridge_max_angle_deg = 0.0;
 
   // The accuracy the scan allows, filled on a mesh with estimated normals and
   // Orientation::kSurface; else empty and zero. Per point, interpolated from the vertices.
@@ -49,13 +55,13 @@ std::vector<std::string> accuracy_warnings(const MeshSurface& surface, const Qua
 QualityReport evaluate_quality(const Plane& plane, const Trajectory& trajectory,
                                double standoff = 0.0);
 
-/// Against the mesh: distance = |distance to the nearest triangle − standoff|, angle =
-/// ∠(a, −outward normal of that triangle at the closest point, per `orientation`).
-/// The nearest triangle is found by a local search, not a scan of every face: seeds are
-/// the point's own triangle, the first hits of the rays along ±a and the vertical ray at
-/// (x, y); from them a walk over adjacency visits faces while they come within the best
-/// distance found plus their size. Exact on a connected neighbourhood of the seeds.
-/// With kSurface and estimated normals, also the accuracy fields (above).
+/// Against the scan as measured: the mesh's faces over its measured vertices
+/// (MeshSurface::measured_vertices when it was smoothed, else mesh.vertices), so a path
+/// planned on the smoothed model is judged against what the scan measured.
+/// distance = |distance to the nearest triangle − standoff| (exact: best-first over the
+/// BVH), angle = ∠(a, inward normal at the closest point): kFace the measured triangle's,
+/// kSmooth/kSurface the model's normals there. With kSurface and estimated normals, also
+/// the accuracy fields (above). Throws ProcessingError when the BVH holds no triangle.
 QualityReport evaluate_quality(const MeshSurface& surface, const Trajectory& trajectory,
                                double standoff = 0.0,
                                Orientation orientation = Orientation::kFace);

@@ -72,6 +72,11 @@ struct MeshSurface {
   std::vector<Vec3> surface_normals; // unit, outward, per vertex, at the tool's scale
                                      // (empty: not estimated; kSurface uses kSmooth's)
   SurfaceAccuracy accuracy;          // of the vertices, from the normal fits
+  /// The vertices as measured (before normals.smooth_radius moved them), same indices
+  /// as mesh.vertices and the same faces: the scan the quality report judges a path
+  /// against. Empty when the vertices were not smoothed (mesh.vertices are as measured).
+  std::vector<Vec3> measured_vertices;
+  double measured_shift = 0.0;       // metres: the farthest smoothing moved a vertex
   Eigen::AlignedBox3d bounds;        // of mesh.vertices
   std::size_t faces_dropped = 0;     // degenerate faces removed from the input
   std::size_t faces_flipped = 0;     // faces re-wound to make orientation consistent
