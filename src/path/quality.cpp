@@ -73,30 +73,11 @@ class NearestFace {
   // is on both faces; its approach was taken from its own).
   Closest find(const Vec3& p, std::optional<std::uint32_t> own) {
     Closest best;
-    const auto nodes = surface_.bvh.nodes();
-    if (nodes.empty()) return best;
     if (own && *own < surface_.mesh.num_faces()) visit(*own, p, best);
-    heap_.clear();
-    heap_.emplace_back(0.0, 0);
-    const auto greater = [](const auto& a, const auto& b) { return a.first > b.first; };
-    while (!heap_.empty()) {
-      std::pop_heap(heap_.begin(), heap_.end(), greater);
-      const auto [bound, index] = heap_.back();
-      heap_.pop_back();
-      if (bound >= best.distance) break;
-      const raycast::Bvh::Node& node = nodes[index];
-      for (int c = 0; c < raycast::Bvh::kWidth; ++c) {
-        if (node.child[c] == raycast::Bvh::kEmpty) continue;
-        const double lower = box_distance(node, c, p) - slack_;
-        if (lower >= best.distance) continue;
-        if (node.count[c] > 0) {
-          for (std::uint32_t f : surface_.bvh.leaf_faces(node, c)) visit(f, p, best);
-        } else {
-          heap_.emplace_back(lower, raycast::Bvh::inner_child(node, c));
-          std::push_heap(heap_.begin(), heap_.end(), greater);
-        }
-      }
-    }
+    surface_.bvh.visit_nearest(p, slack_, best.distance, [&](std::uint32_t f) {
+      visit(f, p, best);
+      return best.distance;
+    });
     return best;
   }
 
@@ -108,16 +89,6 @@ class NearestFace {
   }
 
  private:
-  static double box_distance(const raycast::Bvh::Node& node, int c, const Vec3& p) {
-    double d2 = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double lo = node.bounds[k][c], hi = node.bounds[k + 3][c];
-      const double e = p[k] < lo ? lo - p[k] : (p[k] > hi ? p[k] - hi : 0.0);
-      d2 += e * e;
-    }
-    return std::sqrt(d2);
-  }
-
   void visit(std::uint32_t f, const Vec3& p, Closest& best) const {
     const Face& face = surface_.mesh.faces[f];
     const Vec3 c = detail::closest_point_on_triangle(p, vertices_[face[0]], vertices_[face[1]], vertices_[face[2]]);
@@ -128,7 +99,6 @@ class NearestFace {
   const MeshSurface& surface_;
   const std::vector<Vec3>& vertices_;
   double slack_ = 0.0;
-  std::vector<std::pair<double, std::size_t>> heap_;
 };
 
 }  // namespace

@@ -569,3 +569,40 @@ TEST(Bvh, RejectsBadInput) {
 
 }  // namespace
 }  // namespace aimpath::raycast
+
+namespace aimpath::raycast {
+namespace {
+
+// visit_nearest prunes by the boxes' distance; every vertex lies in its leaf's box, so the
+// nearest vertex found through it must equal the nearest vertex over all faces (brute
+// force), for points inside, around and far from a random soup, with and without slack.
+TEST(Bvh, VisitNearestFindsWhatABruteForceScanFinds) {
+  const TriangleMesh mesh = testing::random_soup(3000, 10.0, 0.8, 7);
+  const Bvh bvh(mesh);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coordinate(-8.0, 18.0);
+  const auto vertex_distance = [&](std::uint32_t f, const Vec3& p) {
+    double d = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) d = std::min(d, (mesh.vertices[mesh.faces[f][k]] - p).norm());
+    return d;
+  };
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p(coordinate(rng), coordinate(rng), coordinate(rng));
+    double expected = std::numeric_limits<double>::infinity();
+    for (std::uint32_t f = 0; f < mesh.num_faces(); ++f) expected = std::min(expected, vertex_distance(f, p));
+    for (const double slack : {0.0, 0.5}) {
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t visited = 0;
+      bvh.visit_nearest(p, slack, best, [&](std::uint32_t f) {
+        ++visited;
+        best = std::min(best, vertex_distance(f, p));
+        return best;
+      });
+      EXPECT_EQ(best, expected) << "point " << i << ", slack " << slack;
+      EXPECT_LT(visited, mesh.num_faces()) << "point " << i << ": no pruning at all";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aimpath::raycast

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -45,6 +46,14 @@ class Bvh {
   /// hits.size() must equal rays.size().
   void first_hits(std::span<const Ray> rays, std::span<std::optional<Hit>> hits,
                   int threads = 0) const;
+
+  /// Faces nearest p first, for an exact nearest-face search: calls visit(face) for each
+  /// face of every leaf whose box, grown by slack (metres, >= 0), lies nearer to p than the
+  /// distance `visit` last returned (the caller's best so far; `best` before the first
+  /// call), leaves in order of their boxes' distance; stops when no box is nearer. slack
+  /// lets the caller's triangles stand that far outside the tree's (moved vertices).
+  void visit_nearest(const Vec3& p, double slack, double best,
+                     const std::function<double(std::uint32_t face)>& visit) const;
 
   /// Triangles in the tree (the mesh's faces less the degenerate ones).
   std::size_t num_triangles() const;
