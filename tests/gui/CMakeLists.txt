@@ -15,3 +15,11 @@ add_test(NAME Gui.ConsoleScreenshot
                  ${CMAKE_CURRENT_SOURCE_DIR}/console_screenshot.sh $<TARGET_FILE:aimpath>
                  $<TARGET_FILE:screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/console-screenshot)
 set_tests_properties(Gui.ConsoleScreenshot PROPERTIES TIMEOUT 600)
+if(AIMPATH_SANITIZE)
+  # The whole console runs here, Mesa's driver in it. The driver, unloaded at exit, leaves
+  # 112 bytes whose frames no longer belong to a module, so no suppression can name them:
+  # this one test runs without the leak check (ASan's and UBSan's checks stay on). The
+  # console's own logic is leak-checked in gui_tests, which need no GL.
+  set_tests_properties(Gui.ConsoleScreenshot PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
