@@ -160,21 +160,6 @@ Table arc_length_table(const motion::SmoothPath& path) {
   return t;
 }
 
-motion::TimedSample sample_at(const motion::SmoothPath& path, double u, double s, double t, double speed) {
-  const motion::PathPose pose = path.evaluate(u);
-  motion::TimedSample out;
-  out.t = t;
-  out.s = s;
-  out.p = pose.p;
-  const double dn = pose.dp_du.norm();
-  out.v = dn > 0.0 ? Vec3(pose.dp_du * (speed / dn)) : Vec3::Zero();
-  out.a = pose.a;
-  out.n = pose.n;
-  out.o = pose.o;
-  out.speed = speed;
-  return out;
-}
-
 // A station of the grid: where it is, the joints there and their path derivatives
 // q' = dq/ds, q'' = d²q/ds² (IK at s and s ± δ, seeded by the station's solution).
 struct Station {
@@ -337,7 +322,7 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   TimeOptimalReport& report = result.report;
   report.speed = options.speed;
   if (path.single || path.u_max() <= 0.0) {
-    out.samples.push_back(sample_at(path, 0.0, 0.0, 0.0, 0.0));
+    out.samples.push_back(motion::sample_at(path, 0.0, 0.0, 0.0, 0.0));
     result.joints = solve_joint_trajectory(model, X_VB, out, options.solve);
     report.station_s = {0.0};
     report.station_speed = {0.0};
@@ -364,7 +349,7 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
     as_samples.timing.speed = options.speed;
     as_samples.timing.rate = options.rate;
     for (const Station& p : st)
-      as_samples.samples.push_back(sample_at(path, p.u, p.s, p.s / options.speed, options.speed));
+      as_samples.samples.push_back(motion::sample_at(path, p.u, p.s, p.s / options.speed, options.speed));
     const JointTrajectory jt = solve_joint_trajectory(model, X_VB, as_samples, options.solve);
     for (std::size_t i = 0; i <= N0; ++i) {
       st[i].q = jt.samples[i].q;
@@ -505,13 +490,13 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
     const double tau = std::clamp(tk - t[j], 0.0, t[j + 1] - t[j]);
     const double sk = std::clamp(s[j] + v[j] * tau + 0.5 * uu[j] * tau * tau, s[j], s[j + 1]);
     const double vk = std::max(0.0, v[j] + uu[j] * tau);
-    out.samples.push_back(sample_at(path, table.at(sk), sk, tk, vk));
+    out.samples.push_back(motion::sample_at(path, table.at(sk), sk, tk, vk));
   }
   // The end, at rest. 1 ns: closer than that the last grid sample is the end.
   if (T - out.samples.back().t > 1e-9) {
-    out.samples.push_back(sample_at(path, path.u_max(), L, T, 0.0));
+    out.samples.push_back(motion::sample_at(path, path.u_max(), L, T, 0.0));
   } else {
-    out.samples.back() = sample_at(path, path.u_max(), L, out.samples.back().t, 0.0);
+    out.samples.back() = motion::sample_at(path, path.u_max(), L, out.samples.back().t, 0.0);
   }
 
   SolveOptions follow = options.solve;

@@ -20,21 +20,6 @@ void check_positive(double v, const char* what) {
   if (!std::isfinite(v) || v <= 0.0) throw InputError(std::string(what) + " must be finite and > 0");
 }
 
-TimedSample sample_at(const SmoothPath& path, double u, double s, double t, double speed) {
-  const PathPose pose = path.evaluate(u);
-  TimedSample out;
-  out.t = t;
-  out.s = s;
-  out.p = pose.p;
-  const double dn = pose.dp_du.norm();
-  out.v = dn > 0.0 ? Vec3(pose.dp_du * (speed / dn)) : Vec3::Zero();
-  out.a = pose.a;
-  out.n = pose.n;
-  out.o = pose.o;
-  out.speed = speed;
-  return out;
-}
-
 // The largest x1 = v² at the far end of a step of length ds from x0 = v² (curvatures k0,
 // k1 at its ends) with one tangential acceleration a = (x1 − x0) / (2 ds) >= 0 such that
 // a² + (x κ)² <= A² at both ends; x0 itself when none is (the other pass slows it). On a
@@ -53,6 +38,21 @@ double next_v2(double x0, double k0, double k1, double ds, double A) {
 }
 
 }  // namespace
+
+TimedSample sample_at(const SmoothPath& path, double u, double s, double t, double speed) {
+  const PathPose pose = path.evaluate(u);
+  TimedSample out;
+  out.t = t;
+  out.s = s;
+  out.p = pose.p;
+  const double dn = pose.dp_du.norm();
+  out.v = dn > 0.0 ? Vec3(pose.dp_du * (speed / dn)) : Vec3::Zero();
+  out.a = pose.a;
+  out.n = pose.n;
+  out.o = pose.o;
+  out.speed = speed;
+  return out;
+}
 
 TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) {
   check_positive(options.speed, "speed");

@@ -52,6 +52,10 @@ struct TimedTrajectory {
 /// path would need more than 10⁷ samples.
 TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options);
 
+/// The sample of path at spline parameter u, arc length s (m) and time t (s), moving at
+/// speed (m/s): the pose of path.evaluate(u), the velocity along dp/du (zero where dp/du is).
+TimedSample sample_at(const SmoothPath& path, double u, double s, double t, double speed);
+
 /// The same motion run slower by factor k in (0, 1] (time stretched by 1/k: speeds × k,
 /// accelerations × k²), resampled at the same rate by cubic Hermite interpolation of p
 /// (with v) and of the orientation quaternion (Catmull-Rom tangents, renormalised). Throws InputError if k is not in (0, 1] or the
