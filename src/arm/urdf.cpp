@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -26,6 +27,61 @@ class CaptureOutput : public console_bridge::OutputHandler {
 };
 
 std::mutex g_console_mutex;  // console_bridge's handler is process-wide
+
+// The XML parser under urdfdom (TinyXML) descends one stack frame per element, so text
+// nested deep enough overflows the stack; a URDF needs about 5 levels
+// (robot/link/visual/geometry/mesh). The nesting is measured before parsing by a scan of
+// the markup that skips comments, CDATA, processing instructions, declarations and quoted
+// attribute values; malformed markup is left for the parser to report.
+constexpr int kMaxUrdfDepth = 100;
+
+void check_nesting(std::string_view xml, const std::string& name) {
+  int depth = 0;
+  std::size_t line = 1;
+  std::size_t i = 0;
+  auto skip_past = [&](std::string_view end) {
+    const std::size_t at = xml.find(end, i);
+    const std::size_t stop = at == std::string_view::npos ? xml.size() : at + end.size();
+    for (; i < stop; ++i) line += xml[i] == '\n';
+  };
+  while (i < xml.size()) {
+    const char c = xml[i];
+    if (c != '<') {
+      line += c == '\n';
+      ++i;
+      continue;
+    }
+    const std::string_view rest = xml.substr(i);
+    if (rest.starts_with("<!--")) skip_past("-->");
+    else if (rest.starts_with("<![CDATA[")) skip_past("]]>");
+    else if (rest.starts_with("<?")) skip_past("?>");
+    else if (rest.starts_with("<!")) skip_past(">");
+    else if (rest.starts_with("</")) {
+      depth = std::max(0, depth - 1);
+      skip_past(">");
+    } else {
+      // A start tag: to its '>' outside quotes; "/>" closes it at once.
+      const std::size_t tag_line = line;
+      char quote = 0, previous = 0;
+      for (++i; i < xml.size(); ++i) {
+        const char k = xml[i];
+        line += k == '\n';
+        if (quote != 0) {
+          if (k == quote) quote = 0;
+        } else if (k == '"' || k == '\'') {
+          quote = k;
+        } else if (k == '>') {
+          break;
+        }
+        previous = k;
+      }
+      ++i;
+      if (previous != '/' && ++depth > kMaxUrdfDepth)
+        throw InputError(name + ": line " + std::to_string(tag_line) + ": elements nested deeper than " +
+                         std::to_string(kMaxUrdfDepth) + " levels (a URDF needs about 5)");
+    }
+  }
+}
 
 Iso3 to_iso(const urdf::Pose& pose) {
   Iso3 X = Iso3::Identity();
@@ -53,6 +109,7 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
   const std::string name(name_view);
   if (!(options.accel_time > 0.0) || !std::isfinite(options.accel_time))
     throw InputError(name + ": acceleration time must be finite and > 0");
+  check_nesting(xml, name);
   urdf::ModelInterfaceSharedPtr model;
   std::string parser_error;
   {

@@ -382,5 +382,36 @@ TEST(JointsIoTest, JsonAndCsvCarryNamesAndSamples) {
   EXPECT_LT((mo.rpy_deg - Vec3(10, -20, 30)).norm(), 1e-9);
 }
 
+// The XML parser recurses once per element: text nested 50,000 deep overflowed its stack.
+// The nesting is measured before the parser runs, and markup that only looks like
+// elements (comments, CDATA, attribute values) does not count.
+TEST(UrdfTest, DeepNestingIsRefusedBeforeParsing) {
+  std::string deep = "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n";
+  for (int i = 0; i < 50000; ++i) deep += "<a>";
+  for (int i = 0; i < 50000; ++i) deep += "</a>";
+  deep += "</robot>\n";
+  EXPECT_EQ(message_of(deep), "bad.urdf: line 3: elements nested deeper than 100 levels (a URDF needs about 5)");
+
+  // 100 levels in all pass the scan (the robot element is level 1); 101 do not.
+  auto nested = [](int levels) {
+    std::string x = "<robot name=\"r\">\n";
+    for (int i = 1; i < levels; ++i) x += "<a>";
+    for (int i = 1; i < levels; ++i) x += "</a>";
+    return x + "</robot>";
+  };
+  EXPECT_EQ(message_of(nested(100)).find("nested"), std::string::npos) << message_of(nested(100));
+  EXPECT_NE(message_of(nested(101)).find("line 2: elements nested deeper than 100"), std::string::npos);
+
+  // The paper's arm with 200 element-like openings where they are not elements still parses.
+  std::string lookalike(paper_arm_urdf());
+  std::string opens;
+  for (int i = 0; i < 200; ++i) opens += "<a>";
+  const std::size_t robot_end = lookalike.find('>', lookalike.find("<robot")) + 1;
+  lookalike.insert(robot_end, "<!-- " + opens + " --><![CDATA[" + opens + "]]><?pi " + opens + " ?>");
+  const std::size_t link = lookalike.find("<link name=\"");
+  lookalike.insert(link + 5, " note=\"" + opens + "\"");  // '<' in an attribute value is malformed XML
+  EXPECT_EQ(message_of(lookalike).find("nested"), std::string::npos) << message_of(lookalike);
+}
+
 }  // namespace
 }  // namespace aimpath::arm

@@ -49,8 +49,11 @@ struct UrdfOptions {
 /// link to the tool link; fixed joints are folded into the next origin; revolute,
 /// continuous and prismatic joints become ArmJoints. Throws InputError naming the file
 /// and the element: not URDF/XML (the parser's message), no movable joint, a branching
-/// tree without options.tool_link, an unknown tool link, more than 16 movable joints, a floating or planar joint in the
-/// chain, a zero axis, a movable joint without <limit velocity> > 0, lower > upper.
+/// tree without options.tool_link, an unknown tool link, more than 16 movable joints, a
+/// floating or planar joint in the chain, a zero axis, a movable joint without
+/// <limit velocity> > 0, lower > upper; elements nested more than 100 deep ("arm.urdf: line
+/// 7: elements nested deeper than 100 levels", found by a scan before parsing: the XML
+/// parser recurses per element).
 ArmModel parse_urdf(std::string_view xml, std::string_view name, const UrdfOptions& options = {});
 
 /// Reads and parses a URDF file. Throws IoError when it cannot be read, else as parse_urdf.
