@@ -97,6 +97,7 @@ JointTrajectory follow(const ArmModel& model, const Iso3& X_VB, const motion::Ti
     js.approach_error = sol.approach_error;
     js.roll_residual = sol.roll_residual;
     js.status = sol.status;
+    js.target = IkTarget{s.p, s.a, s.n};
     out.samples.push_back(std::move(js));
   }
   differentiate(out);

@@ -90,6 +90,11 @@ std::string joints_to_json(const ArmModel& model, const Iso3& X_VB, const JointT
                     {"position_error_m", s.position_error},
                     {"approach_error_deg", s.approach_error * kDeg},
                     {"roll_residual_deg", s.roll_residual * kDeg}});
+    if (s.target) {  // the planned tool pose, for the receiving side's forward kinematics
+      rows.back()["p"] = jsonio::to_json(s.target->p_VT);
+      rows.back()["a"] = jsonio::to_json(s.target->a);
+      rows.back()["n"] = jsonio::to_json(s.target->n);
+    }
     max_p = std::max(max_p, s.position_error);
     max_a = std::max(max_a, s.approach_error);
     max_r = std::max(max_r, s.roll_residual);

@@ -170,7 +170,53 @@ void read_timed(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
   });
 }
 
+// A member's array of exactly 3 finite numbers ("mount.xyz").
+std::array<double, 3> three_numbers(JsonScanner& scan, const std::string& where) {
+  std::array<double, 3> v{};
+  const std::size_t start = scan.offset();
+  auto wrong = [&] {
+    scan.seek(start);
+    scan.fail_expected(where, jsonio::numbers_text(3));
+  };
+  if (scan.peek() != '[') wrong();
+  std::size_t n = 0;
+  scan.array([&](std::size_t i) {
+    if (i >= 3 || !scan.is_number_next()) wrong();
+    v[i] = scan.number_at([&] { return jsonio::element_path(where, i); });
+    n = i + 1;
+  });
+  if (n != 3) wrong();
+  return v;
+}
+
+void read_planned_for(JsonScanner& scan, TopLevel& top, PlannedFor& out) {
+  if (top.has("arm")) {
+    out.arm = top.string("arm");
+    out.has_arm = true;
+  }
+  if (top.has("task")) out.task = top.string("task");
+  if (!top.has("mount")) return;
+  top.at("mount");
+  if (scan.peek() != '{') scan.fail_expected("mount", "an object");
+  bool has_xyz = false, has_rpy = false;
+  scan.object([&](std::string_view key) {
+    if (key == "xyz") {
+      out.mount_xyz = three_numbers(scan, "mount.xyz");
+      has_xyz = true;
+    } else if (key == "rpy_deg") {
+      out.mount_rpy_deg = three_numbers(scan, "mount.rpy_deg");
+      has_rpy = true;
+    } else {
+      scan.skip(2);
+    }
+  });
+  if (!has_xyz) scan.fail("mount", jsonio::missing("xyz"));
+  if (!has_rpy) scan.fail("mount", jsonio::missing("rpy_deg"));
+  out.has_mount = true;
+}
+
 void read_joints(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
+  read_planned_for(scan, top, out.planned_for);
   top.at("joints");
   if (scan.peek() != '[') scan.fail_expected("joints", "an array");
   scan.array([&](std::size_t j) {
@@ -209,6 +255,9 @@ void read_joints(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
       else if (key == "position_error_m") js.position_error_m = scan.number_at([&] { return sample_path(i) + ".position_error_m"; });
       else if (key == "approach_error_deg") js.approach_error_deg = scan.number_at([&] { return sample_path(i) + ".approach_error_deg"; });
       else if (key == "roll_residual_deg") js.roll_residual_deg = scan.number_at([&] { return sample_path(i) + ".roll_residual_deg"; });
+      else if (key == "p") { numbers(scan, js.p_VT, 3, "p", i); js.has_p = true; }
+      else if (key == "a") { numbers(scan, js.a_V, 3, "a", i); js.has_a = true; }
+      else if (key == "n") { numbers(scan, js.n_V, 3, "n", i); js.has_n = true; }
       else scan.skip(2);
     });
     auto w = [&] { return sample_path(i); };  // built only on failure

@@ -71,9 +71,11 @@ TEST(LinkDocument, JointsAreReadWithoutAnArmModel) {
     s.qd = Eigen::VectorXd::Constant(5, 0.1);
     s.qdd = Eigen::VectorXd::Constant(5, -0.05);
     s.position_error = 1e-5;
+    if (k == 1) s.target = arm::IkTarget{Vec3(0.7, 0.1, -1.2), Vec3(0, 0, -1), Vec3(1, 0, 0)};
     jt.samples.push_back(s);
   }
-  const std::string text = arm::joints_to_json(arm::paper_arm(), arm::default_mount(), jt, 1.0, 0.05);
+  const Iso3 X_VB = arm::mount_pose(0.3, 0.0, -0.9, 180.0, 0.0, 10.0);
+  const std::string text = arm::joints_to_json(arm::paper_arm(), X_VB, jt, 1.0, 0.05);
   const ReceivedDocument doc = read_document(bytes(text), "doc");
   EXPECT_EQ(doc.format, kJointsFormat);
   EXPECT_EQ(doc.joint_names, jt.joint_names);
@@ -92,7 +94,23 @@ TEST(LinkDocument, JointsAreReadWithoutAnArmModel) {
     EXPECT_EQ(doc.joints[i].position_error_m, 1e-5);
   }
   EXPECT_EQ(doc.duration_s, 0.02);
+  // What it says it was solved for, and the planned pose where a sample states it.
+  EXPECT_TRUE(doc.planned_for.has_arm);
+  EXPECT_EQ(doc.planned_for.arm, "paper_5dof");
+  EXPECT_EQ(doc.planned_for.task, "position+approach");
+  ASSERT_TRUE(doc.planned_for.has_mount);
+  EXPECT_EQ(doc.planned_for.mount_xyz, (std::array<double, 3>{0.3, 0.0, -0.9}));
+  const arm::MountRecord written = arm::mount_record(X_VB);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(doc.planned_for.mount_rpy_deg[static_cast<std::size_t>(k)], written.rpy_deg[k]);
+  EXPECT_FALSE(doc.joints[0].has_p);
+  ASSERT_TRUE(doc.joints[1].has_p && doc.joints[1].has_a && doc.joints[1].has_n);
+  EXPECT_EQ(doc.joints[1].p_VT, (std::array<double, 3>{0.7, 0.1, -1.2}));
+  EXPECT_EQ(doc.joints[1].a_V, (std::array<double, 3>{0.0, 0.0, -1.0}));
   EXPECT_EQ(refusal(text), "");  // check_tool_motion judges TIMED documents only
+  // A malformed mount is named.
+  std::string bad = text;
+  bad.replace(bad.find("\"xyz\": ["), 8, "\"xyz\": [\"a\", ");
+  EXPECT_THROW(read_document(bytes(bad), "doc"), InputError);
 }
 
 TEST(LinkDocument, MalformedLayoutsNameTheFileThePlaceAndWhatWasFound) {

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
+#include "aimpath/arm/joint_trajectory.hpp"
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/kinematics.hpp"
 #include "aimpath/core/error.hpp"
@@ -131,7 +133,8 @@ TEST(LinkChecks, SeededMutationsGetTheMotionParsersVerdict) {
       ++both_refuse;
     } else {
       ASSERT_TRUE(motion_accepts) << "accepted what the motion parser refuses:\n" << text;
-      ASSERT_NE(why.find("speed"), std::string::npos) << why << "\n" << text;
+      ASSERT_TRUE(why.find("speed") != std::string::npos || why.find("cannot reach") != std::string::npos)
+          << why << "\n" << text;
       ++speed_only;
     }
   }
@@ -184,26 +187,151 @@ TEST(LinkChecks, JointsOutsideTheArmsLimitsAreRefusedWithTheReason) {
   std::string why = refusal(joints_text(jt));
   EXPECT_NE(why.find("sample 7 (t = 0.070 s): joint 'shoulder' position 0.6 rad outside"), std::string::npos) << why;
 
-  jt = swing(40);
-  jt.samples[9].qd[0] = 1.5;  // waist: 1 rad/s
+  // Velocity and acceleration are q's own, by differences: the elbow accelerating at
+  // 3 rad/s² (limit 1 rad/s / 0.5 s = 2 rad/s²) while the file states q̈ = 0.
+  jt = swing(30);  // t <= 0.29 s: the elbow's speed stays below 1 rad/s
+  for (auto& sample : jt.samples) {
+    sample.q[2] = -1.0 + 1.5 * sample.t * sample.t;
+    sample.qdd.setZero();
+  }
   why = refusal(joints_text(jt));
-  EXPECT_NE(why.find("sample 9 (t = 0.090 s): joint 'waist' velocity 1.5 rad/s exceeds 1"), std::string::npos) << why;
-
-  jt = swing(40);
-  jt.samples[3].qdd[2] = -2.5;  // elbow: 1 rad/s / 0.5 s = 2 rad/s²
-  why = refusal(joints_text(jt));
-  EXPECT_NE(why.find("joint 'elbow' acceleration 2.5"), std::string::npos) << why;
-
-  jt = swing(40);
-  jt.samples[5].position_error = 0.02;  // the planner's IK missed by 2 cm
-  why = refusal(joints_text(jt));
-  EXPECT_NE(why.find("sample 5 (t = 0.050 s): tool pose not reachable"), std::string::npos) << why;
+  EXPECT_NE(why.find("joint 'elbow' acceleration 3 rad/s^2 exceeds 2"), std::string::npos) << why;
 
   // The first sample away from the arm's current joints.
   TrajectoryChecks at_home;
   at_home.validation.q_current = Eigen::VectorXd::Zero(5);
   why = refusal(joints_text(swing(40)), at_home);
   EXPECT_NE(why.find("from the current position"), std::string::npos) << why;
+}
+
+// A JOINTS file at 10 Hz holding every joint still at -0.3 rad; stated q̇ and q̈ are 0.
+arm::JointTrajectory still_at_10hz(int n) {
+  arm::JointTrajectory jt = swing(n);
+  for (int k = 0; k < n; ++k) {
+    arm::JointSample& s = jt.samples[static_cast<std::size_t>(k)];
+    s.t = 0.1 * k;
+    s.q.setConstant(-0.3);
+    s.qd.setZero();
+    s.qdd.setZero();
+  }
+  return jt;
+}
+
+TEST(LinkChecks, TheMotionIsJudgedFromQNotFromWhatTheFileStates) {
+  EXPECT_EQ(refusal(joints_text(still_at_10hz(20))), "");
+
+  // The waist jumps 1 rad between samples 0.1 s apart (10 rad/s against 1 rad/s) and stays.
+  arm::JointTrajectory jt = still_at_10hz(20);
+  for (std::size_t k = 10; k < jt.samples.size(); ++k) jt.samples[k].q[0] += 1.0;
+  std::string why = refusal(joints_text(jt));
+  EXPECT_EQ(why, "doc: sample 10 (t = 1.000 s): joint 'waist' moves 1 rad from sample 9 in 0.1 s (10 rad/s, limit 1)");
+
+  // A one-sample spike is named where it is.
+  jt = still_at_10hz(20);
+  jt.samples[7].q[0] -= 1.0;
+  why = refusal(joints_text(jt));
+  EXPECT_EQ(why, "doc: sample 7 (t = 0.700 s): joint 'waist' moves -1 rad from sample 6 in 0.1 s (10 rad/s, limit 1)");
+
+  // What the file states about its own rates is not what judges it: a false q̇ on a
+  // motion that is within the limits does not refuse it.
+  jt = swing(40);
+  jt.samples[9].qd[0] = 1.5;
+  EXPECT_EQ(refusal(joints_text(jt)), "");
+}
+
+// The planner's own output for a reachable pass: the IK's joints with the planned tool pose.
+arm::JointTrajectory solved_pass() {
+  arm::JointTrajectory jt = arm::solve_joint_trajectory(arm::paper_arm(), arm::default_mount(), timed_pass(120));
+  for (const arm::JointSample& s : jt.samples) EXPECT_EQ(s.status, arm::IkStatus::kSolved);
+  return jt;
+}
+
+TEST(LinkChecks, TheToolPoseIsTheControllersForwardKinematicsAgainstThePlannedPose) {
+  const arm::JointTrajectory solved = solved_pass();
+  const std::string text = joints_text(solved);
+  ASSERT_NE(text.find("\"p\":["), std::string::npos);  // the planned pose is in the file
+  EXPECT_EQ(refusal(text), "");
+
+  // q = 0 at every sample while the file claims position_error_m 0: the forward kinematics
+  // of q = 0 is (1.1, 0, 0.05) in the base (UrdfTest.PaperArmIsTable1), far from the pass.
+  arm::JointTrajectory zero = solved;
+  for (arm::JointSample& s : zero.samples) {
+    s.q.setZero();
+    s.qd.setZero();
+    s.qdd.setZero();
+    s.position_error = 0.0;
+    s.approach_error = 0.0;
+  }
+  const Vec3 p0 = arm::forward_kinematics(arm::paper_arm(), arm::default_mount(), zero.samples[0].q).translation();
+  const double miss_mm = (p0 - solved.samples[0].target->p_VT).norm() * 1e3;
+  std::string why = refusal(joints_text(zero));
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "q puts the tool %.4g mm from the planned point", miss_mm);
+  EXPECT_NE(why.find(std::string("doc: sample 0 (t = 0.000 s): ") + expected), std::string::npos) << why;
+
+  // The approach axis alone off: the planned a turned by 1 degree at one sample.
+  arm::JointTrajectory turned = solved;
+  const Eigen::AngleAxisd tilt(M_PI / 180.0, Vec3::UnitX());
+  turned.samples[50].target->a = tilt * turned.samples[50].target->a;
+  why = refusal(joints_text(turned));
+  EXPECT_NE(why.find("sample 50 (t = 0.500 s): q points the tool 1 deg away from the planned approach"),
+            std::string::npos)
+      << why;
+}
+
+TEST(LinkChecks, JointsSolvedForAnotherMountOrArmAreRefusedNamingBoth) {
+  const arm::JointTrajectory jt = still_at_10hz(5);
+  const Iso3 lower = arm::mount_pose(0.3, 0.0, -0.9, 180.0, 0.0, 0.0);
+  std::string why = refusal(arm::joints_to_json(arm::paper_arm(), lower, jt, 1.0, 0.05));
+  EXPECT_EQ(why, "doc: mount: solved for the mount xyz (0.3, 0, -0.9) m, rpy (180, 0, 0) deg, this controller's "
+                 "arm is mounted at xyz (0.3, 0, -0.8) m, rpy (180, 0, 0) deg (100 mm and 0 deg apart)");
+  // The controller mounted there accepts it, and refuses the default mount's file.
+  TrajectoryChecks there;
+  there.X_VB = lower;
+  EXPECT_EQ(refusal(arm::joints_to_json(arm::paper_arm(), lower, jt, 1.0, 0.05), there), "");
+  EXPECT_NE(refusal(joints_text(jt), there).find("doc: mount: solved for the mount xyz (0.3, 0, -0.8) m"),
+            std::string::npos);
+  // A turn alone: yaw 2 degrees.
+  why = refusal(arm::joints_to_json(arm::paper_arm(), arm::mount_pose(0.3, 0.0, -0.8, 180.0, 0.0, 2.0), jt, 1.0, 0.05));
+  EXPECT_NE(why.find("(0 mm and 2 deg apart)"), std::string::npos) << why;
+  // Within the tolerance: the same mount written through its roll-pitch-yaw.
+  EXPECT_EQ(refusal(arm::joints_to_json(arm::paper_arm(), arm::mount_pose(0.3, 0.0, -0.8, -180.0, 0.0, 0.0), jt,
+                                        1.0, 0.05)),
+            "");
+
+  // Another arm of the same joints.
+  std::string urdf(arm::paper_arm_urdf());
+  const std::string robot_name = "name=\"paper_5dof\"";
+  const std::size_t name_at = urdf.find(robot_name);
+  ASSERT_NE(name_at, std::string::npos);
+  urdf.replace(name_at, robot_name.size(), "name=\"other_5dof\"");
+  const arm::ArmModel other = arm::parse_urdf(urdf, "other.urdf");
+  why = refusal(joints_text(jt, other));
+  EXPECT_EQ(why, "doc: arm: solved for the arm 'other_5dof', this controller's arm is 'paper_5dof'");
+
+  // A document that does not say what it was solved for.
+  std::string text = joints_text(jt);
+  const std::string arm_member = "\"arm\": \"paper_5dof\",";
+  const std::size_t arm_at = text.find(arm_member);
+  ASSERT_NE(arm_at, std::string::npos) << text.substr(0, 200);
+  EXPECT_NE(refusal(std::string(text).erase(arm_at, arm_member.size())).find("doc: arm: missing"), std::string::npos);
+  const std::size_t mount_at = text.find("\"mount\": ");
+  const std::size_t mount_end = text.find('}', mount_at) + 2;
+  EXPECT_NE(refusal(std::string(text).erase(mount_at, mount_end - mount_at)).find("doc: mount: missing"),
+            std::string::npos);
+}
+
+TEST(LinkChecks, TimedPointsTheArmCannotReachAreRefused) {
+  EXPECT_EQ(refusal(motion::timed_to_json(timed_pass(50))), "");
+  motion::TimedTrajectory far = timed_pass(50);
+  for (auto& s : far.samples) s.p.x() += 2.0;  // 2 m further out than a 1.1 m arm reaches
+  const std::string why = refusal(motion::timed_to_json(far));
+  EXPECT_NE(why.find("doc: samples[0]: the controller's arm 'paper_5dof' cannot reach p = (2.6, 0, -1.2) m"),
+            std::string::npos)
+      << why;
+  TrajectoryChecks unchecked;
+  unchecked.timed_reach = false;
+  EXPECT_EQ(refusal(motion::timed_to_json(far), unchecked), "");
 }
 
 TEST(LinkChecks, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {
@@ -217,7 +345,8 @@ TEST(LinkChecks, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {
   checks.arm = &slow;
   const std::string text = joints_text(swing(40));
   EXPECT_EQ(refusal(text), "");
-  EXPECT_NE(refusal(text, checks).find("joint 'waist' velocity 0.1 rad/s exceeds 0.05"), std::string::npos)
+  EXPECT_NE(refusal(text, checks).find("joint 'waist' moves 0.001 rad from sample 0 in 0.01 s (0.1 rad/s, limit 0.05)"),
+            std::string::npos)
       << refusal(text, checks);
 
   // Another arm's joints.

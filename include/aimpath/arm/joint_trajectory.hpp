@@ -22,6 +22,9 @@ struct JointSample {
   double approach_error = 0.0;  // rad, FK a vs the sample's a
   double roll_residual = 0.0;   // rad, FK n vs the sample's n about a (free for 5-DOF)
   IkStatus status = IkStatus::kSolved;
+  /// The tool pose the sample was solved for (vehicle frame), written to JOINTS.json so
+  /// that a receiving controller checks q by its own forward kinematics against it.
+  std::optional<IkTarget> target;
 };
 
 struct JointTrajectory {

@@ -5,7 +5,8 @@
 //    "task": "position+approach" | "pose", "slow_down_factor": k, "speed": V,
 //    "max_position_error_m", "max_approach_error_deg", "max_roll_residual_deg",
 //    "samples": [{"t", "q": [n], "qd": [n], "qdd": [n], "position_error_m",
-//                 "approach_error_deg", "roll_residual_deg"}, …]}
+//                 "approach_error_deg", "roll_residual_deg"[, "p": [3], "a": [3], "n": [3]]}, …]}
+//   (p, a, n: the tool pose the sample was solved for, when JointSample::target holds it)
 #pragma once
 
 #include <string>

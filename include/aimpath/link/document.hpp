@@ -8,7 +8,8 @@
 // check fits in the upload's 50 ms budget (docs/protocol.md). It reads the layout: the
 // format tag; for TIMED the frame "vehicle", speed/accel/rate_hz (rate_hz > 0), samples
 // with t, p, a, n; for JOINTS the joint names and samples with t, q, qd, qdd of one value
-// per joint; every number finite and t strictly increasing. check_tool_motion adds the
+// per joint, and the arm, mount and planned tool pose when present; every number finite
+// and t strictly increasing. check_tool_motion adds the
 // judgments of a TIMED document that a tool-space controller can make.
 #pragma once
 
@@ -32,12 +33,26 @@ using aimpath::kTimedFormat;
 /// the sampled speed profile.
 inline constexpr double kSpeedMargin = 0.01;
 
-/// A JOINTS.json sample beyond its setpoint's t and q.
+/// A JOINTS.json sample beyond its setpoint's t and q: what the file states about itself.
+/// A receiving side judges q, never these (link_checks recomputes the motion from q).
 struct JointsSample {
   std::array<double, kMaxSetpointJoints> qd{}, qdd{};  // slots >= the joint count are 0
   double position_error_m = 0.0;                     // the planner's IK errors (0 if absent)
   double approach_error_deg = 0.0;
   double roll_residual_deg = 0.0;
+  /// The planned tool pose this sample was solved for (vehicle frame), when the file
+  /// states it: "p" (m), "a" and "n" (unit vectors are not required here).
+  bool has_p = false, has_a = false, has_n = false;
+  std::array<double, 3> p_VT{}, a_V{}, n_V{};
+};
+
+/// What a JOINTS.json says it was solved for: "arm" (the arm model's name) and "mount"
+/// ({"xyz": [3] m, "rpy_deg": [3]}, the arm base X_VB in the vehicle frame).
+struct PlannedFor {
+  bool has_arm = false, has_mount = false;
+  std::string arm;
+  std::array<double, 3> mount_xyz{}, mount_rpy_deg{};
+  std::string task;  // "task" ("position+approach" or "pose"; "" when absent)
 };
 
 /// A document as read_document reads it.
@@ -47,8 +62,9 @@ struct ReceivedDocument {
   /// One setpoint per sample, index = sample index, with t; TIMED: p, a, n as written;
   /// JOINTS: joint_count and q (p, a, n are left 0: they are the arm's forward kinematics).
   std::vector<Setpoint> setpoints;
-  /// JOINTS only: per sample, the rest of what it carries.
+  /// JOINTS only: per sample, the rest of what it carries; and what it was solved for.
   std::vector<JointsSample> joints;
+  PlannedFor planned_for;
   /// TIMED only: the cruise "speed", and each sample's "speed" (else |v|, else 0), m/s.
   double speed_mps = 0.0;
   std::vector<double> sample_speeds;
