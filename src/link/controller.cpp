@@ -19,10 +19,12 @@ struct Controller::Session {
   Endpoint peer;
   ReplayWindow replay;
   Clock::time_point last_heard{};
+  Clock::time_point last_progress{};  // BEGIN or the last new chunk
   bool uploading = false;
+  bool expired = false;  // the last upload was discarded for idling
   BeginPayload begin{};
-  std::vector<std::uint8_t> buffer;  // begin.total_bytes, allocated at BEGIN
-  std::vector<bool> held;            // begin.chunk_count
+  std::vector<std::uint8_t> buffer;  // grown as chunks arrive, up to begin.total_bytes
+  std::vector<bool> held;            // grown as chunks arrive, up to begin.chunk_count
   std::uint32_t held_count = 0;
   std::uint32_t contiguous = 0;
   std::uint32_t unacked = 0;
@@ -42,6 +44,16 @@ std::string hex(std::uint32_t v) {
   std::snprintf(buf, sizeof buf, "0x%08x", v);
   return buf;
 }
+
+// Frees a vector's memory (assigning {} keeps its capacity).
+template <typename T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+
+bool same_host(const Endpoint& a, const Endpoint& b) {
+  return a.address.sin_addr.s_addr == b.address.sin_addr.s_addr;
+}
 }  // namespace
 
 Controller::Controller(ControllerOptions options) : options_(std::move(options)) {}
@@ -55,23 +67,50 @@ std::size_t Controller::buffered_bytes() const {
   return n;
 }
 
-Controller::Session* Controller::find_or_open(std::uint32_t id, const Endpoint& from,
-                                              Clock::time_point now, bool may_open) {
+void Controller::discard_upload(Session& s) {
+  s.uploading = false;
+  s.expired = true;
+  s.has_result = false;
+  release(s.buffer);
+  release(s.held);
+  s.held_count = s.contiguous = s.unacked = s.crc_chunks = 0;
+  s.ack_pending = false;
+}
+
+Controller::Session* Controller::find_or_open(std::uint32_t id, const Endpoint& from, Clock::time_point now,
+                                              bool may_open, bool begins_upload) {
   if (auto it = sessions_.find(id); it != sessions_.end()) return it->second.get();
   if (!may_open || id == 0) return nullptr;
-  if (sessions_.size() >= options_.max_sessions) tick(now);  // free idle sessions first
-  if (sessions_.size() >= options_.max_sessions) {
-    // Then the least recently heard session that holds no partial upload (judged, or
-    // commands only): only uploads in progress are protected.
-    auto victim = sessions_.end();
-    for (auto it = sessions_.begin(); it != sessions_.end(); ++it) {
-      const Session& s = *it->second;
-      if (s.uploading && !s.has_result) continue;
-      if (victim == sessions_.end() || s.last_heard < victim->second->last_heard) victim = it;
+  auto in_progress = [](const Session& s) { return s.uploading && !s.has_result; };
+  if (begins_upload) {
+    // One partial upload per sending host: a sender that starts again (a new `aimpath
+    // send` after one that was killed) replaces its unfinished upload.
+    for (auto it = sessions_.begin(); it != sessions_.end();) {
+      if (in_progress(*it->second) && same_host(it->second->peer, from)) {
+        ++counters_.uploads_replaced;
+        it = sessions_.erase(it);
+      } else {
+        ++it;
+      }
     }
-    if (victim == sessions_.end()) return nullptr;
+  }
+  if (sessions_.size() >= options_.max_sessions) tick(now);  // free idle sessions first
+  if (sessions_.size() >= options_.max_sessions && options_.max_sessions > 0) {
+    // Then the least recently heard session that holds no partial upload (judged, or
+    // commands only) and did not start the run; else the upload idle the longest. A new
+    // sender always gets a session: partial uploads cannot lock the controller.
+    auto victim = sessions_.end();
+    auto rank = [&](const Session& s) {
+      if (s.id == run_session_ && state_ == ControllerState::kExecuting) return std::pair{2, s.last_heard};
+      if (in_progress(s)) return std::pair{1, s.last_progress};
+      return std::pair{0, s.last_heard};
+    };
+    for (auto it = sessions_.begin(); it != sessions_.end(); ++it)
+      if (victim == sessions_.end() || rank(*it->second) < rank(*victim->second)) victim = it;
+    if (in_progress(*victim->second)) ++counters_.uploads_evicted;
     sessions_.erase(victim);
   }
+  if (sessions_.size() >= options_.max_sessions) return nullptr;
   auto s = std::make_unique<Session>();
   s->id = id;
   s->peer = from;
@@ -136,7 +175,26 @@ void Controller::handle(std::span<const std::uint8_t> bytes, const Endpoint& fro
   }
   const bool opens = type != MessageType::kChunk && type != MessageType::kEnd;
   const bool known = sessions_.count(d.header.session) != 0;
-  Session* s = find_or_open(d.header.session, from, now, opens);
+  if (type == MessageType::kBegin && !known && d.header.session != 0) {
+    // A BEGIN the controller refuses anyway takes no session (and evicts none).
+    const auto begin = decode_begin(d.payload);
+    if (!begin || begin->total_bytes > options_.max_document_bytes) {
+      Session temp;
+      temp.id = d.header.session;
+      temp.peer = from;
+      on_begin(temp, d.payload, now, out);
+      return;
+    }
+  }
+  Session* s = find_or_open(d.header.session, from, now, opens, type == MessageType::kBegin);
+  if (s == nullptr && type == MessageType::kStop && d.payload.empty()) {
+    // STOP always works: also from a sender the controller holds no session for.
+    Session temp;
+    temp.id = d.header.session;
+    temp.peer = from;
+    on_command(temp, type, d.payload, now, out);
+    return;
+  }
   if (s == nullptr) {
     if (opens && d.header.session != 0) {
       ++counters_.busy;
@@ -168,8 +226,8 @@ void Controller::handle(std::span<const std::uint8_t> bytes, const Endpoint& fro
   s->last_heard = now;
   s->peer = from;
   switch (type) {
-    case MessageType::kBegin: on_begin(*s, d.payload, out); break;
-    case MessageType::kChunk: on_chunk(*s, d.payload, out); break;
+    case MessageType::kBegin: on_begin(*s, d.payload, now, out); break;
+    case MessageType::kChunk: on_chunk(*s, d.payload, now, out); break;
     case MessageType::kEnd: on_end(*s, d.payload, out); break;
     case MessageType::kSetpoint: {
       const auto setpoint = decode_setpoint(d.payload);
@@ -185,7 +243,8 @@ void Controller::handle(std::span<const std::uint8_t> bytes, const Endpoint& fro
   }
 }
 
-void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out) {
+void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, Clock::time_point now,
+                          std::vector<Outgoing>& out) {
   const auto begin = decode_begin(payload);
   if (!begin) {
     ++counters_.bad_payload;
@@ -207,9 +266,11 @@ void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, std
     return;
   }
   s.uploading = true;
+  s.expired = false;
   s.begin = *begin;
-  s.buffer.assign(begin->total_bytes, 0);
-  s.held.assign(begin->chunk_count, false);
+  release(s.buffer);  // allocated as the chunks arrive
+  release(s.held);
+  s.last_progress = now;
   s.held_count = 0;
   s.contiguous = 0;
   s.unacked = 0;
@@ -220,7 +281,8 @@ void Controller::on_begin(Session& s, std::span<const std::uint8_t> payload, std
   flush(out);
 }
 
-void Controller::on_chunk(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out) {
+void Controller::on_chunk(Session& s, std::span<const std::uint8_t> payload, Clock::time_point now,
+                          std::vector<Outgoing>& out) {
   const auto chunk = decode_chunk(payload);
   if (!s.uploading || s.has_result) {
     // Late chunks after the verdict: nothing to store; re-ack so the sender moves on.
@@ -231,13 +293,23 @@ void Controller::on_chunk(Session& s, std::span<const std::uint8_t> payload, std
   const std::size_t offset = std::size_t{chunk->index} * s.begin.chunk_bytes;
   const std::size_t expected = std::min<std::size_t>(s.begin.chunk_bytes, s.begin.total_bytes - offset);
   if (chunk->data.size() != expected) { ++counters_.bad_payload; return; }
+  // Only inside the sender's window: memory follows what arrived, not what BEGIN declared.
+  if (chunk->index >= s.contiguous && chunk->index - s.contiguous >= kMaxChunksAhead) { ++counters_.chunk_ahead; return; }
   ++counters_.chunks;
   s.ack_pending = true;
-  if (s.held[chunk->index]) { ++counters_.duplicate_chunks; return; }
+  if (chunk->index < s.held.size() && s.held[chunk->index]) { ++counters_.duplicate_chunks; return; }
+  const std::size_t end = offset + expected;
+  if (end > s.buffer.size()) {
+    if (end > s.buffer.capacity())  // geometric growth, never past the declared size
+      s.buffer.reserve(std::min<std::size_t>(s.begin.total_bytes, std::max(end, 2 * s.buffer.capacity())));
+    s.buffer.resize(end);
+  }
+  if (chunk->index >= s.held.size()) s.held.resize(chunk->index + 1, false);
+  s.last_progress = now;
   std::copy(chunk->data.begin(), chunk->data.end(), s.buffer.begin() + static_cast<std::ptrdiff_t>(offset));
   s.held[chunk->index] = true;
   ++s.held_count;
-  while (s.contiguous < s.begin.chunk_count && s.held[s.contiguous]) ++s.contiguous;
+  while (s.contiguous < s.held.size() && s.held[s.contiguous]) ++s.contiguous;
   if (s.contiguous > s.crc_chunks) {
     const std::size_t from = std::size_t{s.crc_chunks} * s.begin.chunk_bytes;
     const std::size_t to = std::min<std::size_t>(std::size_t{s.contiguous} * s.begin.chunk_bytes, s.begin.total_bytes);
@@ -261,7 +333,7 @@ void Controller::flush(std::vector<Outgoing>& out) {
       a.received = s.held_count;
       for (std::uint32_t i = 0; i < 64; ++i) {
         const std::uint64_t k = std::uint64_t{s.contiguous} + 1 + i;
-        if (k < s.begin.chunk_count && s.held[k]) a.later |= std::uint64_t{1} << i;
+        if (k < s.held.size() && s.held[k]) a.later |= std::uint64_t{1} << i;
       }
     }
     reply(s, MessageType::kAck, encode(a), out);
@@ -271,7 +343,13 @@ void Controller::flush(std::vector<Outgoing>& out) {
 void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out) {
   const auto end = decode_end(payload);
   if (!end) { ++counters_.bad_payload; return; }
-  if (!s.uploading) { reject(s, LinkError::kIncomplete, "END without BEGIN", out); return; }
+  if (!s.uploading) {
+    reject(s, LinkError::kIncomplete,
+           s.expired ? "upload discarded: no new chunk for " + std::to_string(options_.upload_idle.count()) + " ms"
+                     : std::string("END without BEGIN"),
+           out);
+    return;
+  }
   if (s.has_result) {  // a retransmitted END: the verdict was lost
     reply(s, MessageType::kResult, encode(s.result), out);
     return;
@@ -300,6 +378,15 @@ void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::
       r.error = LinkError::kInvalidDocument;
       r.message = e.what();
     }
+    if (r.accepted && options_.store) {  // acknowledged only once stored
+      try {
+        options_.store(s.buffer);
+      } catch (const std::exception& e) {
+        r.accepted = false;
+        r.error = LinkError::kNotStored;
+        r.message = std::string("not stored: ") + e.what();
+      }
+    }
     if (r.accepted) {
       accepted_ = std::move(s.buffer);
       accepted_crc_ = r.document_crc;
@@ -315,8 +402,8 @@ void Controller::on_end(Session& s, std::span<const std::uint8_t> payload, std::
   if (!r.accepted) set_error(r.error, r.message);
   (r.accepted ? counters_.uploads_accepted : counters_.uploads_rejected) += 1;
   s.has_result = true;
-  s.buffer = {};  // the partial-upload memory is released at the verdict
-  s.held = {};
+  release(s.buffer);  // the partial-upload memory is released at the verdict
+  release(s.held);
   reply(s, MessageType::kResult, encode(r), out);
 }
 
@@ -360,8 +447,7 @@ void Controller::on_command(Session& s, MessageType type, std::span<const std::u
       break;
     }
     case MessageType::kStop:
-      state_ = ControllerState::kHold;
-      set_error(LinkError::kStopped, "STOP received: HOLD until ARM");
+      hold("STOP received: HOLD until ARM");
       break;
     case MessageType::kArm:
       if (state_ == ControllerState::kHold) {
@@ -377,6 +463,16 @@ void Controller::on_command(Session& s, MessageType type, std::span<const std::u
   }
   tick(now, out);
   reply_status(s, out);
+}
+
+void Controller::hold(std::string reason) {
+  state_ = ControllerState::kHold;
+  set_error(LinkError::kStopped, std::move(reason));
+}
+
+void Controller::hold(std::string reason, std::vector<Outgoing>& out) {
+  hold(std::move(reason));
+  if (const auto it = sessions_.find(run_session_); it != sessions_.end()) reply_status(*it->second, out);
 }
 
 void Controller::tick(Clock::time_point now) {
@@ -415,8 +511,16 @@ void Controller::tick(Clock::time_point now, std::vector<Outgoing>& out) {
     }
   }
   for (auto it = sessions_.begin(); it != sessions_.end();) {
-    if (now - it->second->last_heard > options_.session_idle) it = sessions_.erase(it);
-    else ++it;
+    Session& s = *it->second;
+    if (now - s.last_heard > options_.session_idle) {
+      it = sessions_.erase(it);
+      continue;
+    }
+    if (s.uploading && !s.has_result && now - s.last_progress > options_.upload_idle) {
+      ++counters_.uploads_expired;  // chunks repeated, or none: the upload is not moving
+      discard_upload(s);
+    }
+    ++it;
   }
 }
 

@@ -49,6 +49,7 @@ const char* to_string(LinkError error) {
     case LinkError::kUnknownSession: return "unknown session";
     case LinkError::kStopped: return "stopped (re-arm first)";
     case LinkError::kWrongTrajectory: return "not the accepted trajectory";
+    case LinkError::kNotStored: return "the controller could not store the document";
   }
   return "?";
 }

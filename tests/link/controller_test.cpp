@@ -198,6 +198,9 @@ TEST(LinkController, GarbageNeverChangesStateAndIsCounted) {
   EXPECT_EQ(p.result().error, LinkError::kBadBegin);
 }
 
+// A sender on its own host (the controller keeps one partial upload per host).
+Endpoint host(int n) { return parse_endpoint("10.0.0." + std::to_string(n) + ":40000"); }
+
 TEST(LinkController, SessionsAndMemoryAreBounded) {
   ControllerOptions o;
   o.max_sessions = 2;
@@ -205,13 +208,24 @@ TEST(LinkController, SessionsAndMemoryAreBounded) {
   o.session_idle = 1s;
   Controller c(o);
   Peer a(c, 1), b{c, 2}, d{c, 3};
+  a.from = host(1);
+  b.from = host(2);
+  d.from = host(3);
   const auto doc = random_document(10'000, 8);
   a.begin(doc, 1000, crc32(doc));
   b.begin(doc, 1000, crc32(doc));
+  EXPECT_EQ(c.buffered_bytes(), 0u);  // nothing is allocated at BEGIN
+  a.chunk(doc, 1000, 0);
+  b.now += 10ms;  // b's upload is the more recent one
+  b.chunk(doc, 1000, 0);
+  EXPECT_EQ(c.buffered_bytes(), 2000u);
+  // A third sender gets a session: the upload idle the longest (a's) gives way.
+  d.now += 20ms;
   d.begin(doc, 1000, crc32(doc));
   EXPECT_EQ(c.session_count(), 2u);
-  EXPECT_EQ(d.result().error, LinkError::kBusy);
-  EXPECT_EQ(c.counters().busy, 1u);
+  EXPECT_TRUE(d.last(MessageType::kAck));
+  EXPECT_EQ(c.counters().uploads_evicted, 1u);
+  EXPECT_EQ(c.counters().busy, 0u);
   EXPECT_LE(c.buffered_bytes(), 2 * o.max_document_bytes);
   // Too large for the controller: refused before any allocation.
   const auto big = random_document(10'001, 9);
@@ -226,16 +240,133 @@ TEST(LinkController, SessionsAndMemoryAreBounded) {
   d.now += 2s;
   d.upload(doc, 1000);
   EXPECT_TRUE(d.result().accepted);
-  // A judged session gives way to a new one when the table is full; uploads in progress do not.
-  Peer f(c, 4), g(c, 5), h(c, 6);
-  f.now = g.now = h.now = d.now;
-  f.begin(doc, 1000, crc32(doc));
-  EXPECT_EQ(c.session_count(), 2u);  // d (judged) and f
-  g.begin(doc, 1000, crc32(doc));    // replaces d
-  EXPECT_TRUE(g.last(MessageType::kAck));
-  h.begin(doc, 1000, crc32(doc));    // f and g are mid-upload
-  EXPECT_EQ(h.result().error, LinkError::kBusy);
-  EXPECT_EQ(c.session_count(), 2u);
+  EXPECT_EQ(c.accepted_document(), doc);
+}
+
+// Four BEGINs of 40 bytes each declaring 64 MiB, kept alive by one repeated CHUNK each:
+// they hold no memory beyond what arrived, expire, and never keep the operator out.
+TEST(LinkController, DeclaredUploadsCannotBlockTheOperator) {
+  ControllerOptions o;  // the defaults: 4 sessions, 64 MiB per document, uploads idle 1 s
+  Controller c(o);
+  const std::uint32_t declared = 64u << 20;
+  const BeginPayload huge{declared, 1396, (declared + 1395) / 1396, 0x12345678};
+  std::vector<Peer> attackers;
+  attackers.reserve(4);
+  for (int k = 0; k < 4; ++k) {
+    attackers.emplace_back(c, 100 + k);
+    attackers.back().from = host(10 + k);
+  }
+  const std::vector<std::uint8_t> filler(1396, 'x');
+  for (Peer& p : attackers) {
+    const auto begin = p.datagram(MessageType::kBegin, encode(huge));
+    EXPECT_EQ(begin.size(), 40u);
+    p.feed(begin);
+    p.send(MessageType::kChunk, encode(ChunkPayload{0, filler}));
+  }
+  EXPECT_EQ(c.session_count(), 4u);
+  EXPECT_EQ(c.buffered_bytes(), 4u * 1396u);  // what arrived, not 4 × 64 MiB
+  // A chunk far past the first missing one (outside any sender's window) is not stored.
+  attackers[0].send(MessageType::kChunk, encode(ChunkPayload{kMaxChunksAhead + 1, filler}));
+  EXPECT_EQ(c.counters().chunk_ahead, 1u);
+  EXPECT_EQ(c.buffered_bytes(), 4u * 1396u);
+
+  // The operator's sender, from its own host, while all four are mid-upload: it gets in.
+  Peer op(c, 7);
+  op.from = host(1);
+  op.now += 100ms;
+  const auto doc = random_document(50'000, 4);
+  op.upload(doc, 1000);
+  EXPECT_TRUE(op.result().accepted) << op.result().message;
+  EXPECT_EQ(c.counters().busy, 0u);
+
+  // The same chunk repeated every 0.5 s is no progress: after upload_idle the uploads are
+  // discarded although the sessions are heard from.
+  for (int round = 1; round <= 4; ++round) {
+    for (Peer& p : attackers) {
+      p.now += 500ms;
+      p.send(MessageType::kChunk, encode(ChunkPayload{0, filler}));
+    }
+    c.tick(attackers[0].now);
+  }
+  EXPECT_EQ(c.counters().uploads_expired + c.counters().uploads_evicted, 4u);
+  EXPECT_EQ(c.buffered_bytes(), 0u);
+}
+
+TEST(LinkController, ANewUploadFromTheSameHostReplacesItsUnfinishedOne) {
+  Controller c;
+  const auto doc = random_document(20'000, 5);
+  Peer killed(c, 1), again(c, 2), other(c, 3);
+  killed.from = host(1);
+  again.from = parse_endpoint("10.0.0.1:40001");  // a new process on that host
+  other.from = host(2);
+  killed.begin(doc, 1000, crc32(doc));
+  for (std::uint32_t i = 0; i < 5; ++i) killed.chunk(doc, 1000, i);
+  other.begin(doc, 1000, crc32(doc));
+  other.chunk(doc, 1000, 0);
+  again.upload(doc, 1000);
+  EXPECT_TRUE(again.result().accepted);
+  EXPECT_EQ(c.counters().uploads_replaced, 1u);
+  EXPECT_EQ(c.session_count(), 2u);  // again's (judged) and other's, still in progress
+  other.chunk(doc, 1000, 1);
+  EXPECT_EQ(c.buffered_bytes(), 2000u);
+}
+
+TEST(LinkController, StopHoldsFromAnySenderEvenWithEverySessionMidUpload) {
+  ControllerOptions o;
+  o.max_sessions = 2;
+  o.validate = [](std::span<const std::uint8_t>) { return DocumentInfo{10.0, {}}; };
+  Controller c(o);
+  const auto doc = random_document(5000, 6);
+  Peer runner(c, 1), a(c, 2), b(c, 3), stopper(c, 4);
+  runner.from = host(1);
+  a.from = host(2);
+  b.from = host(3);
+  stopper.from = host(4);
+  runner.upload(doc, 1000);
+  runner.send(MessageType::kExecute);
+  ASSERT_EQ(c.state(), ControllerState::kExecuting);
+  a.begin(doc, 1000, crc32(doc));
+  b.begin(doc, 1000, crc32(doc));
+  stopper.send(MessageType::kStop);
+  EXPECT_EQ(c.state(), ControllerState::kHold);
+  EXPECT_EQ(stopper.status().state, ControllerState::kHold);
+  EXPECT_EQ(stopper.status().last_error, LinkError::kStopped);
+  // A controller without a session to give still obeys STOP.
+  ControllerOptions none;
+  none.max_sessions = 0;
+  Controller locked(none);
+  Peer p(locked, 9);
+  p.send(MessageType::kStop);
+  EXPECT_EQ(locked.state(), ControllerState::kHold);
+  EXPECT_EQ(p.status().state, ControllerState::kHold);
+}
+
+TEST(LinkController, AcceptedOnlyOnceStored) {
+  std::vector<std::vector<std::uint8_t>> stored;
+  bool disk_full = true;
+  ControllerOptions o;
+  o.store = [&](std::span<const std::uint8_t> d) {
+    if (disk_full) throw std::runtime_error("/nonexistent/dir/x.json: cannot create");
+    stored.emplace_back(d.begin(), d.end());
+  };
+  Controller c(o);
+  const auto doc = random_document(3000, 7);
+  Peer p(c, 1);
+  p.upload(doc, 1000);
+  const ResultPayload refused = p.result();
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_EQ(refused.error, LinkError::kNotStored);
+  EXPECT_EQ(refused.message, "not stored: /nonexistent/dir/x.json: cannot create");
+  EXPECT_EQ(c.accepted_count(), 0u);
+  EXPECT_TRUE(c.accepted_document().empty());
+  EXPECT_EQ(c.state(), ControllerState::kIdle);
+  disk_full = false;
+  Peer q(c, 2);
+  q.upload(doc, 1000);
+  EXPECT_TRUE(q.result().accepted);
+  ASSERT_EQ(stored.size(), 1u);
+  EXPECT_EQ(stored[0], doc);
+  EXPECT_EQ(c.state(), ControllerState::kReady);
 }
 
 TEST(LinkController, WatchdogHoldsUntilExplicitReArm) {

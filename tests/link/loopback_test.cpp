@@ -253,5 +253,37 @@ TEST(LinkLoopback, WatchdogTripsWhenHeartbeatsStopAndReArmWorks) {
   EXPECT_EQ(server.controller().counters().watchdog_trips, 1u);
 }
 
+// Four 40-byte BEGINs declaring 64 MiB each, from another host (127.0.0.2: Linux routes
+// all of 127/8 to the loopback) and from the operator's own, each with one chunk: the
+// operator's upload still goes through, and the controller holds only what arrived.
+TEST(LinkLoopback, DeclaredHugeUploadsNeitherTakeMemoryNorBlockTheOperator) {
+  for (const char* attacker_host : {"127.0.0.2", "127.0.0.1"}) {
+    ControllerThread server;
+    UdpSocket attacker(0, attacker_host);
+    const std::uint32_t declared = 64u << 20;
+    const std::vector<std::uint8_t> filler(1396, 'x');
+    std::vector<std::uint8_t> reply(kMaxDatagram + 1);
+    for (std::uint32_t k = 1; k <= 4; ++k) {
+      const auto begin = encode_datagram({MessageType::kBegin, 1000 + k, 1},
+                                         encode(BeginPayload{declared, 1396, (declared + 1395) / 1396, 7}));
+      ASSERT_EQ(begin.size(), 40u);
+      attacker.send_to(begin, server.endpoint());
+      ASSERT_TRUE(attacker.receive(reply, 2'000'000us)) << "no ACK to BEGIN " << k;  // bounded wait
+      attacker.send_to(encode_datagram({MessageType::kChunk, 1000 + k, 2}, encode(ChunkPayload{0, filler})),
+                       server.endpoint());
+    }
+    UdpSocket socket(0, "127.0.0.1");
+    ControllerClient client(socket, server.endpoint());
+    const auto doc = random_document(200'000, 12);
+    EXPECT_NO_THROW(client.upload(doc)) << attacker_host;
+    server.stop();
+    const Controller& c = server.controller();
+    EXPECT_EQ(c.accepted_document(), doc);
+    EXPECT_EQ(c.counters().busy, 0u);
+    EXPECT_LE(c.buffered_bytes(), 4u * 1396u);  // 4 × 64 MiB declared, 4 chunks arrived
+    EXPECT_GE(c.counters().uploads_evicted + c.counters().uploads_replaced, 1u);
+  }
+}
+
 }  // namespace
 }  // namespace aimpath::link

@@ -7,17 +7,23 @@
 // Safety properties (tested in tests/link/):
 //  - a datagram with a bad magic, version, type, length, CRC or payload, a duplicate or
 //    stale sequence number, or an unknown session is dropped and counted, never acted on;
-//  - at most max_sessions sessions, each holding at most max_document_bytes (when full, a
-//    new session replaces the least recently heard one without an upload in progress);
+//  - at most max_sessions sessions; an upload's memory is allocated as its chunks arrive
+//    (never at BEGIN), at most max_document_bytes, and only for chunks inside the
+//    sender's window (kMaxChunksAhead past the first missing one); an upload without a
+//    new chunk for upload_idle is discarded; a new upload from the address of a session
+//    with an upload in progress replaces that upload; when every session is taken, a new
+//    session replaces the least recently heard one without an upload in progress, else
+//    the upload idle the longest: an operator's sender always gets in;
 //  - a trajectory is accepted only when every chunk arrived, its CRC-32 equals the
-//    sender's, and validate() accepted it (an injected check: in `aimpath listen`
+//    sender's, validate() accepted it and store() (when set) stored it (an injected check: in `aimpath listen`
 //    link_checks::check_trajectory, the motion and arm stages' checks run again; a
 //    controller without an arm model may use link::read_document and
 //    link::check_tool_motion); a refusal's reason is the last error;
 //  - EXECUTE plays the accepted trajectory: its setpoints go out at their times (to
 //    stream_to), progress runs 0..1, and at the end the state is DONE;
 //  - while EXECUTING, no HEARTBEAT or SETPOINT for `watchdog` switches to HOLD, and so does
-//    STOP; only ARM leaves HOLD.
+//    STOP, from any state and from any sender, also when no session is free; only ARM
+//    leaves HOLD.
 #pragma once
 
 #include <chrono>
@@ -49,6 +55,13 @@ struct DocumentInfo {
 /// judges nothing about the trajectory). Throws (any std::exception; its what() goes back
 /// to the sender) to reject it.
 using DocumentValidator = std::function<DocumentInfo(std::span<const std::uint8_t> document)>;
+/// Stores a document validate() accepted (`aimpath listen -o`), before the sender is told
+/// it was accepted. Throws (any std::exception) when it could not: the upload is then
+/// refused with LinkError::kNotStored and what() as the reason.
+using DocumentStore = std::function<void(std::span<const std::uint8_t> document)>;
+
+/// Chunks accepted past the first one missing: the sender's largest window (SendOptions).
+inline constexpr std::uint32_t kMaxChunksAhead = 4096;
 
 struct ControllerOptions {
   std::size_t max_sessions = 4;
@@ -57,8 +70,12 @@ struct ControllerOptions {
   std::chrono::milliseconds watchdog{50};
   /// A session silent this long is freed (its partial upload discarded).
   std::chrono::milliseconds session_idle{5000};
+  /// An upload without a new chunk this long is discarded (the session stays).
+  std::chrono::milliseconds upload_idle{1000};
   /// When empty, every complete, checksum-verified document is accepted with duration 0.
   DocumentValidator validate;
+  /// When set, called with each document validate() accepted, before it is acknowledged.
+  DocumentStore store;
   /// Where the setpoints go while EXECUTING (the arm's servo loop, a simulator, a
   /// MATLAB/Simulink UDP Receive block); none: they are only counted.
   std::optional<Endpoint> stream_to;
@@ -70,9 +87,12 @@ struct ControllerOptions {
 struct ControllerCounters {
   std::uint64_t too_short = 0, bad_magic = 0, bad_version = 0, bad_type = 0, bad_length = 0,
                 bad_crc = 0, bad_payload = 0, duplicate = 0, stale = 0, unknown_session = 0,
-                busy = 0, wrong_direction = 0;
+                busy = 0, wrong_direction = 0, chunk_ahead = 0;
   std::uint64_t datagrams = 0, chunks = 0, duplicate_chunks = 0, uploads_accepted = 0,
                 uploads_rejected = 0, watchdog_trips = 0;
+  /// Partial uploads discarded: idle for upload_idle, replaced by a new upload from the
+  /// same address, or evicted to open a session for a new sender.
+  std::uint64_t uploads_expired = 0, uploads_replaced = 0, uploads_evicted = 0;
   /// Setpoint stream: valid setpoints, and indices skipped (lost) or not above the last.
   std::uint64_t setpoints = 0, setpoints_missed = 0, setpoints_late = 0;
   /// Execution: setpoints emitted, those emitted later than late_limit, the worst lateness,
@@ -81,7 +101,7 @@ struct ControllerCounters {
   double stream_max_lateness_s = 0.0;
   std::uint64_t dropped() const {
     return too_short + bad_magic + bad_version + bad_type + bad_length + bad_crc + bad_payload +
-           duplicate + stale + unknown_session + busy + wrong_direction;
+           duplicate + stale + unknown_session + busy + wrong_direction + chunk_ahead;
   }
 };
 
@@ -120,6 +140,12 @@ class Controller {
   /// time.
   void serve(UdpSocket& socket, Clock::duration duration, const std::function<bool()>& stop = {});
 
+  /// HOLD now, as a STOP does (last error kStopped with reason): the controller's own stop
+  /// (its process ends, an operator's button). With out: a STATUS to the session that
+  /// started the run, so that its sender learns at once how the run ended.
+  void hold(std::string reason);
+  void hold(std::string reason, std::vector<Outgoing>& out);
+
   ControllerState state() const { return state_; }
   LinkError last_error() const { return last_error_; }
   /// The last error's reason (empty when none): a refused upload's validation message.
@@ -130,7 +156,7 @@ class Controller {
   const std::vector<std::uint8_t>& accepted_document() const { return accepted_; }
   std::uint64_t accepted_count() const { return counters_.uploads_accepted; }
   std::size_t session_count() const;
-  /// Bytes held by partial uploads over every session.
+  /// Bytes held by partial uploads over every session (allocated, not declared).
   std::size_t buffered_bytes() const;
   /// The last setpoint received in order (none before the first).
   const std::optional<Setpoint>& last_setpoint() const { return last_setpoint_; }
@@ -141,11 +167,13 @@ class Controller {
 
  private:
   struct Session;
-  Session* find_or_open(std::uint32_t id, const Endpoint& from, Clock::time_point now, bool may_open);
+  Session* find_or_open(std::uint32_t id, const Endpoint& from, Clock::time_point now, bool may_open,
+                        bool begins_upload);
+  void discard_upload(Session& s);
   void reply(Session& s, MessageType type, std::vector<std::uint8_t> payload, std::vector<Outgoing>& out);
   void reply_status(Session& s, std::vector<Outgoing>& out);
-  void on_begin(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
-  void on_chunk(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
+  void on_begin(Session& s, std::span<const std::uint8_t> payload, Clock::time_point now, std::vector<Outgoing>& out);
+  void on_chunk(Session& s, std::span<const std::uint8_t> payload, Clock::time_point now, std::vector<Outgoing>& out);
   void on_end(Session& s, std::span<const std::uint8_t> payload, std::vector<Outgoing>& out);
   void on_command(Session& s, MessageType type, std::span<const std::uint8_t> payload, Clock::time_point now,
                   std::vector<Outgoing>& out);

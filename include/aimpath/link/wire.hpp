@@ -120,7 +120,7 @@ struct ExecutePayload {
 /// Controller errors, as sent in ResultPayload and StatusPayload.
 enum class LinkError : std::uint8_t {
   kNone = 0,
-  kBusy = 1,              // too many sessions
+  kBusy = 1,              // executing (STOP first), or no session free
   kTooLarge = 2,          // document larger than the controller accepts
   kBadBegin = 3,          // inconsistent BEGIN fields
   kChecksumMismatch = 4,  // the reassembled document's CRC differs from BEGIN's
@@ -132,8 +132,9 @@ enum class LinkError : std::uint8_t {
   kUnknownSession = 10,   // a message for a session the controller does not hold
   kStopped = 11,          // STOP received (HOLD until ARM)
   kWrongTrajectory = 12,  // EXECUTE named a document other than the accepted one
+  kNotStored = 13,        // valid, but the controller could not store it (not accepted)
 };
-inline constexpr LinkError kLastLinkError = LinkError::kWrongTrajectory;
+inline constexpr LinkError kLastLinkError = LinkError::kNotStored;
 const char* to_string(LinkError error);
 
 /// kResult: 12 bytes then a UTF-8 message of up to kMaxResultMessage bytes.
