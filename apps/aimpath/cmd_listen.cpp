@@ -3,10 +3,13 @@
 // controller's injected validator: for JOINTS.json
 // the arm stage's validation against this controller's arm (--arm, --mount), for
 // TIMED.json the motion stage's checks and the speeds), stores each accepted document
-// atomically with -o, executes it on EXECUTE (setpoints at their times, to --stream) and
-// reports status on stderr. --once exits 0 after the first accepted document (and its
-// execution, when one starts right after it).
+// atomically with -o before acknowledging it (one that cannot be stored is refused),
+// executes it on EXECUTE (setpoints at their times, to --stream) and reports status on
+// stderr. --once exits 0 after the first accepted document (and its execution, when one
+// starts right after it); --duration ending during a run leaves the controller in HOLD and
+// exits 5.
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -61,6 +64,14 @@ int run_listen(const ListenArgs& args) {
     last_summary = {received.format, received.setpoints.size()};
     return link::DocumentInfo{received.duration_s, std::move(received.setpoints)};
   };
+  // -o: stored before the sender hears it was accepted; a document that cannot be stored
+  // is refused (the sender is told why), never acknowledged.
+  if (!args.output_path.empty())
+    options.store = [&](std::span<const std::uint8_t> document) {
+      write_file_atomic(args.output_path, [&](std::ostream& out) {
+        out.write(reinterpret_cast<const char*>(document.data()), static_cast<std::streamsize>(document.size()));
+      });
+    };
   link::Controller controller(options);
   link::UdpSocket socket(static_cast<std::uint16_t>(args.port), args.bind);
   std::cerr << "listen: on " << args.bind << ":" << socket.local_port() << ", arm '" << model.name << "' ("
@@ -94,10 +105,6 @@ int run_listen(const ListenArgs& args) {
     if (controller.accepted_count() != stored) {
       stored = controller.accepted_count();
       const auto& document = controller.accepted_document();
-      if (!args.output_path.empty())
-        write_file_atomic(args.output_path, [&](std::ostream& out) {
-          out.write(reinterpret_cast<const char*>(document.data()), static_cast<std::streamsize>(document.size()));
-        });
       std::cerr << "listen: accepted " << last_summary.format << ", " << last_summary.samples << " samples, "
                 << document.size() << " bytes; state " << link::to_string(controller.state())
                 << (args.output_path.empty() ? "" : "; wrote " + args.output_path) << '\n'
@@ -120,12 +127,29 @@ int run_listen(const ListenArgs& args) {
       if (done_at && reported != link::ControllerState::kExecuting) done_at = link::Clock::now();
     }
   }
+  // --duration ended with a run under way: the arm is left holding, and that is no clean end.
+  const bool mid_run = controller.state() == link::ControllerState::kExecuting;
+  std::size_t emitted = controller.setpoints_emitted();
+  const double progress = controller.progress();
+  if (mid_run) {
+    std::vector<link::Outgoing> out;
+    controller.hold("listen: --duration ended during the run", out);
+    for (const link::Outgoing& o : out) socket.send_to(o.bytes, o.to);
+    emitted = controller.setpoints_emitted();
+    std::cerr << "listen: --duration ended during the run: HOLD after " << emitted << " of "
+              << controller.trajectory().size() << " setpoints (" << static_cast<int>(std::floor(progress * 100.0))
+              << " %)\n"
+              << std::flush;
+  }
   const auto& k = controller.counters();
   std::cerr << "listen: " << k.datagrams << " datagrams, " << k.dropped() << " dropped (crc " << k.bad_crc
             << ", duplicate " << k.duplicate << ", stale " << k.stale << ", other "
             << k.dropped() - k.bad_crc - k.duplicate - k.stale << "), " << k.uploads_accepted
             << " accepted, " << k.uploads_rejected << " rejected\n"
             << std::flush;
+  if (mid_run)
+    throw ProcessingError("listen: --duration ended during the run (" + std::to_string(emitted) + " of " +
+                          std::to_string(controller.trajectory().size()) + " setpoints): not run to DONE");
   if (args.once && stored == 0) throw ProcessingError("listen: no trajectory accepted within --duration");
   return kExitOk;
 }
@@ -138,17 +162,20 @@ Command make_listen_command(CLI::App& parent) {
       "listen", "Reference controller endpoint: receive, verify (the arm's limits for JOINTS.json, "
                 "time and speeds for TIMED.json), store and execute trajectories sent by `aimpath send` "
                 "(UDP, docs/protocol.md); status on stderr");
-  app->footer("Exit codes: 0 clean end (--duration elapsed; --once: after the first accepted trajectory and its run), "
-              "1 internal error, 2 usage, 3 the --arm URDF is not a valid arm, 4 the port cannot be bound, the URDF "
-              "cannot be read or -o cannot be written, 5 --once and nothing accepted within --duration. "
-              "See docs/protocol.md.\n");
+  app->footer("Exit codes: 0 clean end (--duration elapsed with no run under way; --once: after the first accepted "
+              "trajectory and its run), 1 internal error, 2 usage, 3 the --arm URDF is not a valid arm, 4 the port "
+              "cannot be bound or the URDF cannot be read, 5 --duration ended during a run (the controller holds; "
+              "the line says how far it got) or --once and nothing accepted within --duration. A document -o cannot "
+              "store is refused to the sender (its exit 6). See docs/protocol.md.\n");
   app->add_option("--port", args->port, "UDP port to listen on (0: any free port, printed)")
       ->required()
       ->check(CLI::Range(0, 65535));
   app->add_option("--bind", args->bind, "Local IPv4 address to bind")->capture_default_str();
   app->add_flag("--once", args->once,
                 "Exit 0 after the first accepted trajectory (and its execution, if EXECUTE follows at once)");
-  app->add_option("-o,--output", args->output_path, "Store each accepted document here (atomically)");
+  app->add_option("-o,--output", args->output_path,
+                  "Store each accepted document here (atomically), before the sender is told it was accepted; one "
+                  "that cannot be stored is refused");
   app->add_option("--watchdog-ms", args->watchdog_ms,
                   "Heartbeat timeout while executing, ms (then HOLD until re-armed; at most 60000)")
       ->capture_default_str()

@@ -1,13 +1,17 @@
 // aimpath send: uploads TIMED.json or JOINTS.json to the arm's controller over the link
-// protocol (docs/protocol.md), and with --execute runs it and waits for the end. Exit 0
-// only when the controller acknowledged the whole document, identical by CRC-32 (and,
-// with --execute, reported DONE); 2 usage; 3 when the file is not a trajectory document;
-// 4 when it cannot be read; 5 when the controller did not answer within --timeout or the
-// run did not finish (HOLD: watchdog, STOP; or the timeout); 6 when the controller
-// refused the trajectory (its reason, e.g. a joint outside the arm's limits).
+// protocol (docs/protocol.md), and with --execute runs it and waits for the end; --stop
+// and --rearm command the controller without a document (STOP holds the arm; ARM leaves
+// the HOLD a STOP or the watchdog left). Exit 0 only when the controller acknowledged the
+// whole document, identical by CRC-32 (and, with --execute, reported DONE; --stop: it
+// answered in HOLD; --rearm: it answered out of HOLD); 2 usage; 3 when the file is not a
+// trajectory document; 4 when it cannot be read; 5 when the controller did not answer
+// within --timeout or the run did not finish (HOLD: watchdog, STOP; or the timeout);
+// 6 when the controller refused the trajectory (its reason, e.g. a joint outside the
+// arm's limits).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -32,12 +36,16 @@ struct SendArgs {
   std::string to;
   std::optional<double> timeout_s;  // unset: kUploadBudgetS (+ the run and kRunMarginS)
   bool execute = false;
+  bool stop = false;   // STOP, no document
+  bool rearm = false;  // ARM, no document
 };
 
 constexpr double kUploadBudgetS = 5.0;  // the upload's default deadline
 constexpr double kRunMarginS = 5.0;     // --execute: beyond the trajectory's length
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a trajectory document");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open for reading");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -53,6 +61,19 @@ int run_send(const SendArgs& args) {
     throw UsageError(std::string("--to: ") + e.what());
   }
   operation::Operation op;
+  if (args.stop || args.rearm) {
+    if (!args.document_path.empty() || args.execute)
+      throw UsageError(std::string(args.stop ? "--stop" : "--rearm") + " takes no document and no --execute");
+    if (args.stop && args.rearm) throw UsageError("--stop and --rearm: give one");
+    link::UdpSocket socket(0);
+    link::ControllerClient client(socket, to);
+    link::SendOptions options;
+    options.timeout = std::chrono::milliseconds(static_cast<long long>(std::ceil(args.timeout_s.value_or(kUploadBudgetS) * 1000.0)));
+    const operation::Result r = require(args.stop ? op.stop(client, options) : op.rearm(client, options));
+    std::cerr << "send: " << r.details.front() << '\n' << std::flush;
+    return kExitOk;
+  }
+  if (args.document_path.empty()) throw UsageError("a document is required (or --stop, --rearm)");
   require(op.load_document(read_bytes(args.document_path), args.document_path));
   const link::DocumentSummary summary = op.upload_state()->summary;
 
@@ -104,13 +125,20 @@ Command make_send_command(CLI::App& parent) {
               "or the run failed, 6: the controller refused it); --execute also runs it to the end");
   app->footer("Exit codes: 0 accepted, identical by CRC-32 (with --execute: and run to DONE), 1 internal error, "
               "2 usage, 3 not a TIMED.json/JOINTS.json document, 4 cannot read the file, 5 no answer within "
-              "--timeout or the run did not reach DONE (HOLD: watchdog, STOP), 6 the controller refused the "
-              "trajectory (its reason follows). See docs/protocol.md.\n");
-  app->add_option("document", args->document_path, "TIMED.json or JOINTS.json")->required();
+              "--timeout or the run did not reach DONE (HOLD: watchdog, STOP; --rearm: still in HOLD), 6 the "
+              "controller refused the trajectory (its reason follows). After a HOLD: `aimpath send --to HOST:PORT "
+              "--rearm`, then send --execute again; `--stop` holds the arm at any time. See docs/protocol.md.\n");
+  app->add_option("document", args->document_path, "TIMED.json or JOINTS.json (none with --stop, --rearm)");
   app->add_option("--to", args->to, "The controller, HOST:PORT")->required();
   app->add_flag("--execute", args->execute,
                 "Then execute it and wait until the controller reports DONE (progress on stderr; heartbeats "
                 "keep its watchdog fed)");
+  app->add_flag("--stop", args->stop,
+                "Send STOP instead of a document: the controller holds the arm (from any state) until re-armed; "
+                "exit 0 when it answers in HOLD");
+  app->add_flag("--rearm", args->rearm,
+                "Send ARM instead of a document: a controller in HOLD (after a STOP or its watchdog) becomes READY "
+                "again (IDLE when it holds no trajectory); exit 0 when it answers out of HOLD, 5 when still in HOLD");
   app->add_option("--timeout", args->timeout_s,
                   "Give up after this many seconds, upload and (--execute) run together, at most 3600 "
                   "(default: 5 s for the upload, and with --execute the trajectory's length + 5 s more)")

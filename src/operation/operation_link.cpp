@@ -125,4 +125,24 @@ Result Operation::stop(link::ControllerClient& client, const link::SendOptions& 
   });
 }
 
+Result Operation::rearm(link::ControllerClient& client, const link::SendOptions& options) {
+  return guarded([&]() -> Result {
+    const link::StatusPayload s = client.command(link::MessageType::kArm, options);
+    const std::string line =
+        "rearm: controller " + client.controller().to_string() + " in state " + link::to_string(s.state);
+    {
+      std::lock_guard lock(state_->mutex);
+      if (state_->upload) {
+        auto updated = std::make_shared<Upload>(*state_->upload);
+        updated->status = s;
+        state_->upload = std::move(updated);
+      }
+    }
+    if (s.state == link::ControllerState::kHold) return status_result(Status::kFailed, line + ": still in HOLD");
+    Result out;
+    out.details.push_back(line);
+    return out;
+  });
+}
+
 }  // namespace aimpath::operation

@@ -284,6 +284,11 @@ class Operation {
   /// Sends STOP (whatever the operation's state) and returns the controller's reply.
   /// Never waits for a running step.
   Result stop(link::ControllerClient& client, const link::SendOptions& options = {});
+  /// Sends ARM: a controller in HOLD (after a STOP or its watchdog) leaves it, to READY
+  /// (IDLE when it holds no trajectory); in any other state nothing changes. kFailed when
+  /// it does not answer in time, or is still in HOLD after it. Never waits for a running
+  /// step. details: "rearm: controller HOST:PORT in state S".
+  Result rearm(link::ControllerClient& client, const link::SendOptions& options = {});
 
   // ---- Progress and cancellation ----
   /// The running step's progress (running false when none runs).
