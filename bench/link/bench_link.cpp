@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "aimpath/arm/joints_io.hpp"
+#include "aimpath/arm/kinematics.hpp"
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/stream.hpp"
@@ -33,17 +34,18 @@ using link::Clock;
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-// A sinuous pass at the cruise speed 0.05 m/s, tool pointing down: the size of a real
-// TIMED.json at `rate` Hz.
+// A figure-of-eight pass below the cruise speed 0.05 m/s, tool pointing down, inside the
+// paper's arm's reach at its default mount: the size of a real TIMED.json at `rate` Hz.
 std::string timed_document(int n, double rate = 100.0) {
   motion::TimedTrajectory timed;
   timed.timing.rate = rate;
+  const double w = 0.2;  // rad/s: |v| <= 0.2236 w = 0.045 m/s
   for (int k = 0; k < n; ++k) {
     motion::TimedSample s;
     s.t = k / rate;
     s.s = 0.04 * s.t;
-    s.p = Vec3(0.6 + s.s, 0.1 * std::sin(3.0 * s.s), -1.2);
-    s.v = Vec3(0.04, 0.012 * std::cos(3.0 * s.s), 0.0);  // |v| <= 0.0418 < 0.05
+    s.p = Vec3(0.7 + 0.1 * std::sin(w * s.t), 0.1 * std::sin(2.0 * w * s.t), -1.2);
+    s.v = Vec3(0.1 * w * std::cos(w * s.t), 0.2 * w * std::cos(2.0 * w * s.t), 0.0);
     s.speed = s.v.norm();
     s.n = s.v.normalized();
     s.a = Vec3(0.0, 0.0, -1.0);
@@ -66,6 +68,10 @@ std::string joints_document(int n) {
     s.q = Eigen::VectorXd::Constant(5, -0.3 + 0.2 * std::sin(w * s.t));
     s.qd = Eigen::VectorXd::Constant(5, 0.2 * w * std::cos(w * s.t));
     s.qdd = Eigen::VectorXd::Constant(5, -0.2 * w * w * std::sin(w * s.t));
+    // The planned pose, as `aimpath ik` writes it: the receiving side checks q's forward
+    // kinematics against it.
+    const Iso3 X_VT = arm::forward_kinematics(model, arm::default_mount(), s.q);
+    s.target = arm::IkTarget{X_VT.translation(), X_VT.linear().col(2), X_VT.linear().col(0)};
     jt.samples.push_back(s);
   }
   return arm::joints_to_json(model, arm::default_mount(), jt, 1.0, 0.05);
