@@ -110,7 +110,11 @@ int run_send(const SendArgs& args) {
     p << "send: " << link::to_string(s.state) << ' ' << tenths * 10 << " % of " << summary.duration_s << " s\n";
     std::cerr << p.str() << std::flush;
   };
-  const operation::Result done = require(op.execute(client, run, progress));
+  operation::Result done = op.execute(client, run, progress);
+  // A run refused or ended in HOLD: the way out, on the same line.
+  if (!done.ok() && done.message.find("HOLD") != std::string::npos)
+    done.message += " (re-arm: aimpath send --to " + args.to + " --rearm)";
+  done = require(std::move(done));
   std::cerr << "send: " << done.details.front() << '\n' << std::flush;
   return kExitOk;
 }

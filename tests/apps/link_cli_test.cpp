@@ -265,6 +265,7 @@ TEST_F(LinkCliTest, AfterAWatchdogHoldTheOperatorReArmsAndStopsFromTheCommandLin
   const Outcome held = run({"send", path("joints.json"), "--to", to, "--timeout", "5", "--execute"});
   EXPECT_EQ(held.exit_code, 5) << held.err;
   EXPECT_NE(held.err.find("in HOLD: watchdog"), std::string::npos) << held.err;
+  EXPECT_NE(held.err.find("(re-arm: aimpath send --to " + to + " --rearm)"), std::string::npos) << held.err;
   // In HOLD the run is refused until the operator re-arms.
   const Outcome refused = run({"send", path("joints.json"), "--to", to, "--timeout", "5", "--execute"});
   EXPECT_EQ(refused.exit_code, 6) << refused.err;
