@@ -1,8 +1,9 @@
 // aimpath listen: the reference controller endpoint (docs/protocol.md). It receives
 // uploads, verifies them (complete, CRC-32, then link_checks::check_trajectory, the
-// controller's injected validator: for JOINTS.json
-// the arm stage's validation against this controller's arm (--arm, --mount), for
-// TIMED.json the motion stage's checks and the speeds), stores each accepted document
+// controller's injected validator, against this controller's arm and mount (--arm,
+// --mount): for JOINTS.json that it was solved for them, the motion from q and the tool
+// pose by forward kinematics; for TIMED.json the motion stage's checks, the speeds and
+// every point's reach), stores each accepted document
 // atomically with -o before acknowledging it (one that cannot be stored is refused),
 // executes it on EXECUTE (setpoints at their times, to --stream) and reports status on
 // stderr. --once exits 0 after the first accepted document (and its execution, when one
@@ -159,9 +160,10 @@ int run_listen(const ListenArgs& args) {
 Command make_listen_command(CLI::App& parent) {
   auto args = std::make_shared<ListenArgs>();
   CLI::App* app = parent.add_subcommand(
-      "listen", "Reference controller endpoint: receive, verify (the arm's limits for JOINTS.json, "
-                "time and speeds for TIMED.json), store and execute trajectories sent by `aimpath send` "
-                "(UDP, docs/protocol.md); status on stderr");
+      "listen", "Reference controller endpoint: receive, verify against this controller's arm and mount "
+                "(JOINTS.json: solved for them, the motion from q within the arm's limits, the tool pose by forward "
+                "kinematics; TIMED.json: time, speeds and every point's reach), store and execute trajectories sent "
+                "by `aimpath send` (UDP, docs/protocol.md); status on stderr");
   app->footer("Exit codes: 0 clean end (--duration elapsed with no run under way; --once: after the first accepted "
               "trajectory and its run), 1 internal error, 2 usage, 3 the --arm URDF is not a valid arm, 4 the port "
               "cannot be bound or the URDF cannot be read, 5 --duration ended during a run (the controller holds; "
