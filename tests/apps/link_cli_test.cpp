@@ -256,6 +256,36 @@ TEST_F(LinkCliTest, AWaistJumpIsRefusedNamingTheSampleJointAndValue) {
   EXPECT_EQ(wait(listener).exit_code, 5);
 }
 
+// The hostile files of the issue, made from `aimpath ik`'s own output: q = 0 everywhere
+// while every sample still claims position_error_m 0, and a TIMED pass moved out of reach.
+TEST_F(LinkCliTest, WhatTheFileClaimsAboutItselfIsNotBelieved) {
+  spit(path("timed.json"), timed_json(50));
+  const Outcome solved = run({"ik", path("timed.json"), "-o", path("joints.json")});
+  ASSERT_EQ(solved.exit_code, 0) << solved.err;
+  std::string text = slurp(path("joints.json"));
+  ASSERT_NE(text.find("\"position_error_m\":"), std::string::npos);
+  int zeroed = 0;
+  for (std::size_t at = text.find("\"q\":["); at != std::string::npos; at = text.find("\"q\":[", at + 1)) {
+    const std::size_t end = text.find(']', at);
+    text.replace(at + 5, end - at - 5, "0.0,0.0,0.0,0.0,0.0");
+    ++zeroed;
+  }
+  ASSERT_EQ(zeroed, 50);
+  spit(path("zero.json"), text);
+  std::string far = timed_json(50);
+  for (std::size_t at = far.find("\"p\":[0."); at != std::string::npos; at = far.find("\"p\":[0.", at + 1))
+    far.replace(at + 5, 1, "3");  // x from 0.6 m to 3.6 m: beyond a 1.1 m arm
+  spit(path("far.json"), far);
+  for (const auto& [file, why] : {std::pair{"zero.json", "sample 0 (t = 0.000 s): q puts the tool"},
+                                  std::pair{"far.json", "samples[0]: the controller's arm 'paper_5dof' cannot reach"}}) {
+    const std::string port = std::to_string(free_udp_port());
+    const Process listener =
+        start({"listen", "--port", port, "--bind", "127.0.0.1", "--once", "--duration", "1.5"}, "listen");
+    expect_error(run({"send", path(file), "--to", "127.0.0.1:" + port, "--timeout", "5"}), 6, why);
+    EXPECT_EQ(wait(listener).exit_code, 5);
+  }
+}
+
 TEST_F(LinkCliTest, AfterAWatchdogHoldTheOperatorReArmsAndStopsFromTheCommandLine) {
   spit(path("joints.json"), joints_json(40));
   const std::string port = std::to_string(free_udp_port());
