@@ -37,7 +37,7 @@ const char* to_string(ParseError error) {
 const char* to_string(LinkError error) {
   switch (error) {
     case LinkError::kNone: return "none";
-    case LinkError::kBusy: return "controller busy (too many sessions)";
+    case LinkError::kBusy: return "controller busy";
     case LinkError::kTooLarge: return "document too large for the controller";
     case LinkError::kBadBegin: return "inconsistent upload header";
     case LinkError::kChecksumMismatch: return "document checksum mismatch";
