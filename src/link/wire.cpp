@@ -37,7 +37,7 @@ const char* to_string(ParseError error) {
 const char* to_string(LinkError error) {
   switch (error) {
     case LinkError::kNone: return "none";
-    case LinkError::kBusy: return "controller busy (too many sessions)";
+    case LinkError::kBusy: return "controller busy";
     case LinkError::kTooLarge: return "document too large for the controller";
     case LinkError::kBadBegin: return "inconsistent upload header";
     case LinkError::kChecksumMismatch: return "document checksum mismatch";
@@ -49,6 +49,7 @@ const char* to_string(LinkError error) {
     case LinkError::kUnknownSession: return "unknown session";
     case LinkError::kStopped: return "stopped (re-arm first)";
     case LinkError::kWrongTrajectory: return "not the accepted trajectory";
+    case LinkError::kNotStored: return "the controller could not store the document";
   }
   return "?";
 }
