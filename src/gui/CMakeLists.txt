@@ -6,7 +6,10 @@ pkg_check_modules(AIMPATH_GUI_DEPS REQUIRED IMPORTED_TARGET glfw3 imgui stb gl)
 
 add_library(aimpath_gui_core STATIC
   console_model.cpp
+  arm_pose.cpp
   camera_view.cpp
+  camera_worker.cpp
+  gamepad.cpp
   mesh_lod.cpp
   script.cpp
   view_math.cpp)
