@@ -31,7 +31,9 @@ void Console::set_preset(ViewPreset preset) {
 // ---- Script ----
 
 void Console::step_script() {
-  if (!script_ || model_.busy() || screenshot_countdown_ > 0 || Clock::now() < wait_until_) return;
+  // A scripted action waits for the running step and for the camera's newest picture.
+  if (!script_ || model_.busy() || !camera_settled() || screenshot_countdown_ > 0 || Clock::now() < wait_until_)
+    return;
   if (awaiting_) {
     const ScriptAction a = *awaiting_;
     awaiting_.reset();
@@ -87,6 +89,7 @@ void Console::play(const ScriptAction& a) {
     apply_form(a, form);
   } else if (v == "template") {
     form.template_expression = a.args[0];
+    form.template_points.clear();
     apply_form(a, form);
   } else if (v == "step") {
     form.step = a.number(0);
@@ -121,6 +124,33 @@ void Console::play(const ScriptAction& a) {
                                                                            : ViewPreset::kFromCamera);
   } else if (v == "wireframe") {
     wireframe_ = a.args[0] == "on";
+  } else if (v == "show_arm") {
+    show_arm_ = a.args[0] == "on";
+  } else if (v == "arm" || v == "tool_link" || v == "mount") {
+    ArmForm arm = model_.arm_form();
+    if (v == "arm") arm.urdf = a.args[0] == "paper" ? std::string() : a.args[0];
+    if (v == "tool_link") arm.tool_link = a.args[0];
+    if (v == "mount") arm.mount = a.args[0];
+    const std::string error = model_.set_arm_form(arm);
+    if (!error.empty()) script_failed(a, error);
+    else arm_form_ = arm;
+  } else if (v == "template_points") {
+    form.template_points = a.args[0];
+    form.template_expression.clear();
+    apply_form(a, form);
+  } else if (v == "template_length") {
+    form.template_length = a.number(0);
+    apply_form(a, form);
+  } else if (v == "skip_off_surface") {
+    form.skip_off_surface = a.args[0] == "on";
+    apply_form(a, form);
+  } else if (v == "slow_down") {
+    form.slow_down = a.args[0] == "on";
+    apply_form(a, form);
+  } else if (v == "pose_time") {
+    planned_time_ = a.number(0);
+  } else if (v == "points") {
+    colour_by_accuracy_ = a.args[0] == "accuracy";
   } else if (v == "save_trajectory") {
     const std::shared_ptr<const operation::Plan> plan = model_.operation().plan_result();
     if (!plan) {
@@ -138,6 +168,29 @@ void Console::play(const ScriptAction& a) {
     pending_screenshot_ = a.args[0];
     screenshot_countdown_ = 2;
   }
+}
+
+// The first joystick with a gamepad mapping turns the camera and sets targets (gamepad.hpp).
+void Console::poll_gamepad(double dt_s) {
+  if (gamepad_id_ < 0 || !glfwJoystickIsGamepad(gamepad_id_)) {
+    gamepad_id_ = -1;
+    gamepad_.reset();
+    for (int j = GLFW_JOYSTICK_1; j <= GLFW_JOYSTICK_LAST; ++j)
+      if (glfwJoystickIsGamepad(j)) {
+        gamepad_id_ = j;
+        break;
+      }
+    if (gamepad_id_ < 0) return;
+  }
+  GLFWgamepadstate glfw_state;
+  if (!glfwGetGamepadState(gamepad_id_, &glfw_state)) return;
+  GamepadState state;
+  std::copy(std::begin(glfw_state.buttons), std::end(glfw_state.buttons), state.buttons);
+  std::copy(std::begin(glfw_state.axes), std::end(glfw_state.axes), state.axes);
+  const GamepadCommand c = gamepad_.update(state, dt_s);
+  if (c.stop) model_.stop();
+  if (c.dpan_deg != 0.0 || c.dtilt_deg != 0.0) model_.nudge_pan_tilt(c.dpan_deg, c.dtilt_deg);
+  if (c.set_target) model_.set_target();
 }
 
 void Console::handle_input() {
@@ -178,7 +231,12 @@ void Console::write_view_json(const std::filesystem::path& png) const {
         int(kVideoWindowWidth), int(kVideoWindowHeight)},
        {int(io.DisplaySize.x - 150), 10, 140, 70}});
   j["target_rgb"] = {255, 0, 255};
+  auto rgb = [](const float* c) {
+    return nlohmann::json::array({int(c[0] * 255 + 0.5f), int(c[1] * 255 + 0.5f), int(c[2] * 255 + 0.5f)});
+  };
   j["path_rgb"] = {int(kPathRgb[0] * 255), int(kPathRgb[1] * 255), int(kPathRgb[2] * 255)};
+  j["arm_now_rgb"] = rgb(kArmNowRgb);
+  j["arm_planned_rgb"] = rgb(kArmPlannedRgb);
   std::filesystem::path out = png;
   out.replace_extension(".view.json");
   write_file_atomic(out, [&](std::ostream& s) { s << j.dump(2) << "\n"; }, false);
@@ -219,17 +277,23 @@ int Console::run() {
   } teardown{*this};
   renderer_ = std::make_unique<Renderer>();
 
+  model_.set_display_faces(options_.max_display_faces);
   std::snprintf(load_path_, sizeof load_path_, "%s", options_.surface.c_str());
   std::snprintf(connect_text_, sizeof connect_text_, "%s", options_.connect.empty() ? "127.0.0.1:47000" : options_.connect.c_str());
   if (!options_.surface.empty()) model_.load(options_.surface);
   form_ = model_.form();
+  arm_form_ = model_.arm_form();
+  std::snprintf(mount_text_, sizeof mount_text_, "%s", arm_form_.mount.c_str());
 
   bool done = false;
+  Clock::time_point last_start = Clock::now();
   while (!done && !glfwWindowShouldClose(window_)) {
     const Clock::time_point start = Clock::now();
     const double cpu_start = process_cpu_ms();
     resynced_ = false;
     glfwPollEvents();
+    poll_gamepad(std::chrono::duration<double>(start - last_start).count());
+    last_start = start;
     step_script();
     sync_scene();
     sync_overlays();

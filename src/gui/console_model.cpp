@@ -1,9 +1,12 @@
 #include "aimpath/gui/console_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <sstream>
 #include <utility>
 
+#include "aimpath/gui/mesh_lod.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/template_curve.hpp"
 
@@ -164,6 +167,12 @@ void ConsoleModel::make_scene_from(const TriangleMesh& mesh) {
   scene->mesh.faces = mesh.faces;
   scene->bvh = std::make_unique<raycast::Bvh>(scene->mesh);
   for (const Vec3& v : scene->mesh.vertices) scene->bounds.extend(v);
+  std::size_t faces;
+  {
+    std::lock_guard lock(mutex_);
+    faces = display_faces_;
+  }
+  scene->display = display_lod(scene->mesh, faces);
   std::lock_guard lock(mutex_);
   scene_ = std::move(scene);
   // The list's points are those of the rays on the new mesh.
@@ -192,6 +201,11 @@ void ConsoleModel::load(const std::string& path) {
     }
     return r;
   });
+}
+
+void ConsoleModel::set_display_faces(std::size_t faces) {
+  std::lock_guard lock(mutex_);
+  display_faces_ = std::max<std::size_t>(faces, 1);
 }
 
 std::shared_ptr<const SceneMesh> ConsoleModel::scene() const {
@@ -263,6 +277,8 @@ std::string ConsoleModel::set_form(const PlanForm& form) {
   if (!(form.step >= 0.0) || !std::isfinite(form.step)) return "step: expected a number >= 0";
   if (!(form.standoff >= 0.0) || !std::isfinite(form.standoff)) return "standoff: expected a number >= 0";
   if (!(form.speed > 0.0) || !std::isfinite(form.speed)) return "speed: expected a number > 0";
+  if (!(form.template_length >= 0.0) || !std::isfinite(form.template_length))
+    return "template length: expected a number >= 0 (0: |A1A2|)";
   operation::PlanOptions options;
   options.mode = *mode;
   options.step = form.step;
@@ -270,13 +286,20 @@ std::string ConsoleModel::set_form(const PlanForm& form) {
   options.orientation = *orientation;
   options.bridge_gaps = form.bridge_gaps;
   if (*mode == path::PlanMode::kTemplate) {
-    if (form.template_expression.empty()) return "template mode needs a template expression";
+    if (form.template_expression.empty() && form.template_points.empty())
+      return "template mode needs a template expression or a file of template points";
     try {
-      path::validate_template_expression(form.template_expression);
+      if (!form.template_expression.empty()) {
+        path::validate_template_expression(form.template_expression);
+        options.template_curve = path::TemplateCurve::from_expression(form.template_expression);
+      } else {
+        options.template_curve = path::read_template_points(form.template_points);
+      }
     } catch (const std::exception& e) {
       return e.what();
     }
-    options.template_curve = path::TemplateCurve::from_expression(form.template_expression);
+    if (form.template_length > 0.0) options.template_length = form.template_length;
+    options.skip_off_surface = form.skip_off_surface;
   }
   if (busy()) return "a step is running";
   op_.set_plan_options(options);
@@ -284,6 +307,11 @@ std::string ConsoleModel::set_form(const PlanForm& form) {
   if (motion.timing.speed != form.speed) {
     motion.timing.speed = form.speed;
     op_.set_motion_options(motion);
+  }
+  operation::ArmSetup setup = op_.arm_setup();
+  if (setup.slow_down != form.slow_down) {
+    setup.slow_down = form.slow_down;
+    op_.set_arm(setup);
   }
   std::lock_guard lock(mutex_);
   form_ = form;
@@ -294,6 +322,74 @@ std::string ConsoleModel::set_form(const PlanForm& form) {
 PlanForm ConsoleModel::form() const {
   std::lock_guard lock(mutex_);
   return form_;
+}
+
+std::string ConsoleModel::set_arm_form(const ArmForm& form) {
+  std::vector<double> v;
+  {
+    std::string t = form.mount;
+    for (char& c : t)
+      if (c == ',') c = ' ';
+    std::istringstream in(t);
+    std::string word;
+    while (in >> word) {
+      std::size_t used = 0;
+      double x = 0.0;
+      try {
+        x = std::stod(word, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != word.size() || !std::isfinite(x)) return "mount: '" + word + "' is not a finite number";
+      v.push_back(x);
+    }
+  }
+  if (v.size() != 6) return "mount: expected \"x y z roll pitch yaw\" (6 numbers), found " + std::to_string(v.size());
+  std::shared_ptr<const arm::ArmModel> model;
+  try {
+    arm::UrdfOptions options;
+    options.tool_link = form.tool_link;
+    if (form.urdf.empty() && !form.tool_link.empty())
+      model = std::make_shared<arm::ArmModel>(arm::parse_urdf(arm::paper_arm_urdf(), "paper_5dof.urdf", options));
+    else if (!form.urdf.empty())
+      model = std::make_shared<arm::ArmModel>(arm::load_urdf(form.urdf, options));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  if (busy()) return "a step is running";
+  operation::ArmSetup setup = op_.arm_setup();
+  setup.model = std::move(model);
+  setup.X_VB = arm::mount_pose(v[0], v[1], v[2], v[3], v[4], v[5]);
+  setup.solve.q_current.reset();  // the joints of another arm do not fit this one
+  op_.set_arm(setup);
+  std::lock_guard lock(mutex_);
+  arm_form_ = form;
+  check_failed_ = false;
+  return {};
+}
+
+ArmForm ConsoleModel::arm_form() const {
+  std::lock_guard lock(mutex_);
+  return arm_form_;
+}
+
+std::string ConsoleModel::mode_explanation() const {
+  const std::shared_ptr<const operation::Plan> plan = op_.plan_result();
+  if (!plan || !plan->result) return {};
+  const path::PlanResult& r = *plan->result;
+  const std::string mode = path::to_string(r.mode);
+  if (!plan->request || plan->request->mode != path::PlanMode::kAuto)
+    return "The " + mode + " mode ran because it was asked for.";
+  auto terms_after = [&](const std::string& prefix) {
+    return r.reason.rfind(prefix, 0) == 0 ? r.reason.substr(prefix.size()) : r.reason;
+  };
+  if (r.mode == path::Mode::kFlat)
+    return "Auto chose flat: the fitted plane is within the flatness limits (" + terms_after("plane fit flat: ") +
+           "), so the path lies on the plane.";
+  if (r.reason.rfind("not flat: ", 0) == 0)
+    return "Auto chose " + mode + ": the scan departs from its fitted plane beyond the flatness limits (" +
+           terms_after("not flat: ") + "), so the path follows the scan's mesh.";
+  return "Auto chose " + mode + ": " + r.reason + ".";
 }
 
 bool ConsoleModel::can_set_target() const { return !busy(); }
@@ -451,9 +547,52 @@ void ConsoleModel::stop() {
   link::ControllerClient* client = stop_client_.get();
   stoppers_.emplace_back([this, client] {
     operation::Result r = op_.stop(*client);
+    std::optional<link::StatusPayload> status;
+    if (r.ok()) {
+      try {  // the state STOP left (HOLD), so that the panel offers ARM
+        link::SendOptions options;
+        options.timeout = std::chrono::milliseconds(1000);
+        status = client->command(link::MessageType::kHeartbeat, options);
+      } catch (const std::exception&) {
+      }
+    }
     std::lock_guard lock(mutex_);
+    if (status) status_ = status;
     log_.push_back(first_line("stop", r));
   });
+}
+
+bool ConsoleModel::command_async(link::MessageType type, const std::string& name) {
+  std::lock_guard lock(mutex_);
+  if (!stop_client_) return false;
+  link::ControllerClient* client = stop_client_.get();
+  stoppers_.emplace_back([this, client, type, name] {
+    std::string line;
+    try {
+      link::SendOptions options;
+      options.timeout = std::chrono::milliseconds(2000);
+      const link::StatusPayload status = client->command(type, options);
+      line = name + ": ok: controller " + link::to_string(status.state) +
+             (status.message.empty() ? std::string() : " (" + status.message + ")");
+      std::lock_guard lock(mutex_);
+      status_ = status;
+    } catch (const std::exception& e) {
+      line = name + ": failed: " + e.what();
+    }
+    std::lock_guard lock(mutex_);
+    log_.push_back(line);
+  });
+  return true;
+}
+
+bool ConsoleModel::rearm() { return command_async(link::MessageType::kArm, "arm"); }
+
+bool ConsoleModel::query_status() { return command_async(link::MessageType::kHeartbeat, "status"); }
+
+bool ConsoleModel::can_rearm() const {
+  const std::optional<link::StatusPayload> status = controller_status();
+  std::lock_guard lock(mutex_);
+  return stop_client_ && status && status->state == link::ControllerState::kHold;
 }
 
 std::optional<link::StatusPayload> ConsoleModel::controller_status() const {

@@ -36,6 +36,12 @@ void Console::draw_panels() {
       ImGui::Text("drawn: %zu of %zu triangles", renderer_->mesh_triangles(), scan_faces_);
     ImGui::Checkbox("wireframe (W)", &wireframe_);
     ImGui::SameLine();
+    ImGui::Checkbox("arm", &show_arm_);
+    ImGui::TextDisabled("path points by");
+    ImGui::SameLine();
+    if (ImGui::RadioButton("reach", !colour_by_accuracy_)) colour_by_accuracy_ = false;
+    ImGui::SameLine();
+    if (ImGui::RadioButton("accuracy", colour_by_accuracy_)) colour_by_accuracy_ = true;
     if (ImGui::Button("top (1)")) set_preset(ViewPreset::kTop);
     ImGui::SameLine();
     if (ImGui::Button("side (2)")) set_preset(ViewPreset::kSide);
@@ -102,6 +108,14 @@ void Console::draw_panels() {
         form.template_expression = template_text_;
         changed = true;
       }
+      if (ImGui::InputText("or points (x,y CSV)", template_points_text_, sizeof template_points_text_,
+                           ImGuiInputTextFlags_EnterReturnsTrue)) {
+        form.template_points = template_points_text_;
+        if (!form.template_points.empty()) form.template_expression.clear();
+        changed = true;
+      }
+      changed |= ImGui::InputDouble("length (m, 0: |A1A2|)", &form.template_length, 0.01, 0.1, "%.3f");
+      changed |= ImGui::Checkbox("skip samples off the surface", &form.skip_off_surface);
     }
     changed |= ImGui::InputDouble("step (m)", &form.step, 0.005, 0.05, "%.3f");
     changed |= ImGui::InputDouble("standoff (m)", &form.standoff, 0.005, 0.05, "%.3f");
@@ -113,6 +127,8 @@ void Console::draw_panels() {
     }
     changed |= ImGui::InputDouble("speed (m/s)", &form.speed, 0.01, 0.05, "%.3f");
     changed |= ImGui::Checkbox("bridge gaps", &form.bridge_gaps);
+    ImGui::SameLine();
+    changed |= ImGui::Checkbox("slow down at joint limits", &form.slow_down);
     if (changed) {
       form_ = form;
       form_error_ = model_.set_form(form);
@@ -121,7 +137,28 @@ void Console::draw_panels() {
     ImGui::BeginDisabled(!model_.can_plan() || !form_error_.empty());
     if (ImGui::Button("Plan")) model_.plan();
     ImGui::EndDisabled();
-    if (model_.operation().plan_result()) show_result(model_.result_of("plan"));
+    if (model_.operation().plan_result()) {
+      const std::string why = model_.mode_explanation();
+      if (!why.empty()) ImGui::TextWrapped("%s", why.c_str());
+      show_result(model_.result_of("plan"));
+    }
+    if (ImGui::TreeNode("Arm")) {
+      // The arm the check solves for, as `aimpath ik --arm --tool-link --mount`.
+      ImGui::InputText("URDF (empty: the paper's)", arm_text_, sizeof arm_text_);
+      ImGui::InputText("tool link", tool_link_text_, sizeof tool_link_text_);
+      ImGui::InputText("mount x y z r p y", mount_text_, sizeof mount_text_);
+      ImGui::BeginDisabled(busy);
+      if (ImGui::Button("Apply arm")) {
+        ArmForm arm{arm_text_, tool_link_text_, mount_text_};
+        arm_error_ = model_.set_arm_form(arm);
+        if (arm_error_.empty()) arm_form_ = arm;
+      }
+      ImGui::EndDisabled();
+      if (!arm_error_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", arm_error_.c_str());
+      ImGui::TextDisabled("arm: %s, mount %s", arm_form_.urdf.empty() ? "the paper's 5-DOF" : arm_form_.urdf.c_str(),
+                          arm_form_.mount.c_str());
+      ImGui::TreePop();
+    }
   }
 
   if (ImGui::CollapsingHeader("Check", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -134,6 +171,13 @@ void Console::draw_panels() {
     else if (v == Validation::kNotValid) ImGui::TextColored(ImVec4(1, 0.25f, 0.25f, 1), "NOT VALID");
     else ImGui::TextDisabled("not checked");
     ImGui::TextWrapped("%s", model_.validation_text().c_str());
+    if (const std::shared_ptr<const operation::Joints> joints = model_.operation().joints();
+        joints && !joints->joints.samples.empty()) {
+      // Scrub the planned pose (yellow in the 3D view) along the joint motion.
+      const double duration = joints->joints.samples.back().t;
+      float t = static_cast<float>(std::clamp(planned_time_, 0.0, duration));
+      if (ImGui::SliderFloat("planned pose at (s)", &t, 0.0f, static_cast<float>(duration), "%.2f")) planned_time_ = t;
+    }
     const std::shared_ptr<const operation::Plan> plan = model_.operation().plan_result();
     const std::shared_ptr<const operation::Reach> reach = model_.operation().reach_result();
     if (plan && plan->result) {
@@ -204,9 +248,18 @@ void Console::draw_panels() {
       }
       ImGui::EndPopup();
     }
-    if (const auto status = model_.controller_status())
-      ImGui::Text("state: %s, progress %.0f %%%s%s", link::to_string(status->state), 100.0 * status->progress,
-                  status->message.empty() ? "" : ", ", status->message.c_str());
+    if (model_.connected()) {
+      if (ImGui::Button("Status")) model_.query_status();
+      if (model_.can_rearm()) {
+        ImGui::SameLine();
+        if (ImGui::Button("Re-arm (after HOLD)")) model_.rearm();
+      }
+    }
+    if (const auto status = model_.controller_status()) {
+      ImGui::Text("state: %s, progress %.0f %%, %u datagrams dropped", link::to_string(status->state),
+                  100.0 * status->progress, static_cast<unsigned>(status->dropped));
+      if (!status->message.empty()) ImGui::TextWrapped("%s", status->message.c_str());
+    }
     show_result(model_.result_of("execute"));
   }
 
@@ -233,14 +286,19 @@ void Console::draw_video_window() {
   ImGui::Text("pan %.2f deg  tilt %.2f deg%s", model_.pan_deg(), model_.tilt_deg(),
               model_.connected() ? "" : "  (offline)");
   const ImVec2 origin = ImGui::GetCursorScreenPos();
-  ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(video_texture_)),
-               ImVec2(kVideoWidth, kVideoHeight));
+  if (video_shown_)
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(video_texture_)),
+                 ImVec2(kVideoWidth, kVideoHeight));
+  else
+    ImGui::InvisibleButton("##video", ImVec2(kVideoWidth, kVideoHeight));
   if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
     const ImVec2 d = io.MouseDelta;
     model_.nudge_pan_tilt(-0.1 * d.x, 0.1 * d.y);
   }
   ImDrawList* draw = ImGui::GetWindowDrawList();
-  const CameraPose pose{model_.camera_position(), model_.pan_deg(), model_.tilt_deg()};
+  // The overlay goes with the picture shown (made on the camera's worker), so the path and
+  // the targets sit on the surface as the picture shows it while a newer one is made.
+  const CameraPose pose = video_pose_;
   auto at = [&](const Vec3& p) -> std::optional<ImVec2> {
     const auto px = project(pose, video_intrinsics_, p);
     if (!px) return std::nullopt;

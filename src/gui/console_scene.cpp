@@ -16,13 +16,11 @@ void Console::sync_scene() {
     resynced_ = true;
     if (scene) {
       scan_faces_ = scene->mesh.num_faces();
-      const TriangleMesh lod = display_lod(scene->mesh, options_.max_display_faces);
-      renderer_->set_mesh(lod, scene->bounds.min().z(), scene->bounds.max().z());
+      renderer_->set_mesh(scene->display, scene->bounds.min().z(), scene->bounds.max().z());
     } else {
       renderer_->set_mesh(TriangleMesh{}, 0.0, 1.0);
       scan_faces_ = 0;
     }
-    video_valid_ = false;
   }
   if (scan != shown_scan_) {
     shown_scan_ = scan;
@@ -89,6 +87,62 @@ void Console::sync_scene() {
   }
 }
 
+namespace {
+
+bool same(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() && (a.size() == 0 || a == b);
+}
+
+// Green (good) .. yellow .. red (at or beyond the warning) for v in [0, warn].
+void ramp_colour(double v, double warn, float* rgb) {
+  const float h = static_cast<float>(std::clamp(warn > 0.0 ? v / warn : 1.0, 0.0, 1.0));
+  rgb[0] = std::min(1.0f, 2.0f * h) * 0.95f + 0.05f;
+  rgb[1] = std::min(1.0f, 2.0f * (1.0f - h)) * 0.85f + 0.05f;
+  rgb[2] = 0.1f;
+}
+
+}  // namespace
+
+// The arm now (light grey: from the controller's progress along the motion it was sent,
+// else home) and, when a joint motion is solved, at planned_time_ along it (yellow), with
+// that pose's tool frame.
+void Console::arm_lines(std::vector<ColouredVertex>& lines, std::vector<ColouredVertex>& joints) {
+  const operation::Operation& op = model_.operation();
+  const std::shared_ptr<const operation::Joints> solved = op.joints();
+  const std::shared_ptr<const operation::Upload> upload = op.upload_state();
+  const std::shared_ptr<const arm::ArmModel> arm_model = solved && solved->model ? solved->model : op.arm_model();
+  const Iso3 X_VB = solved ? solved->X_VB : op.arm_setup().X_VB;
+  shown_q_now_ = arm::home(*arm_model);
+  if (solved && upload && upload->accepted && upload->name == "joints")
+    if (const auto q = current_joints(solved->joints, upload->report.document_crc, model_.controller_status()))
+      shown_q_now_ = *q;
+  shown_q_planned_.resize(0);
+  if (solved)
+    if (const auto q = joints_at(solved->joints, planned_time_)) shown_q_planned_ = *q;
+  if (!show_arm_) return;
+  auto draw = [&](const Eigen::VectorXd& q, const float* colour) {
+    const ArmSkeleton s = arm_skeleton(*arm_model, X_VB, q);
+    for (std::size_t i = 0; i + 1 < s.points_V.size(); ++i) {
+      lines.push_back(vertex(s.points_V[i], colour));
+      lines.push_back(vertex(s.points_V[i + 1], colour));
+    }
+    for (const Vec3& p : s.points_V) joints.push_back(vertex(p, colour));
+    return s;
+  };
+  draw(shown_q_now_, kArmNowRgb);
+  if (shown_q_planned_.size() > 0) {
+    const ArmSkeleton s = draw(shown_q_planned_, kArmPlannedRgb);
+    const float red[3] = {1, 0.2f, 0.2f}, green[3] = {0.2f, 1, 0.2f}, blue[3] = {0.3f, 0.5f, 1};
+    const double length = 0.06 * scene_radius_;
+    const Vec3 p = s.X_VT.translation();
+    int k = 0;
+    for (const float* c : {red, green, blue}) {
+      lines.push_back(vertex(p, c));
+      lines.push_back(vertex(p + length * s.X_VT.linear().col(k++), c));
+    }
+  }
+}
+
 void Console::sync_overlays() {
   const std::shared_ptr<const operation::Plan> plan = model_.operation().plan_result();
   const std::shared_ptr<const operation::Reach> reach = model_.operation().reach_result();
@@ -97,14 +151,27 @@ void Console::sync_overlays() {
     if (row.point_V) targets.push_back(*row.point_V);
   const Vec3 aim(model_.pan_deg(), model_.tilt_deg(), 0.0);
   const Vec3 camera = model_.camera_position();
-  const bool aim_changed = aim != shown_aim_ || video_pose_.position_V != camera;
-  if (plan == shown_plan_ && reach == shown_reach_ && targets == shown_targets_ && !aim_changed &&
-      video_valid_)
+  const Eigen::VectorXd q_now = shown_q_now_, q_planned = shown_q_planned_;
+  std::vector<ColouredVertex> arm, arm_joints;
+  arm_lines(arm, arm_joints);
+  const bool arm_changed = !same(q_now, shown_q_now_) || !same(q_planned, shown_q_planned_) ||
+                           show_arm_ != shown_show_arm_;
+  if (arm_changed || !shown_once_) {
+    renderer_->set_layer(Layer::kArm, arm);
+    renderer_->set_layer(Layer::kArmJoints, arm_joints);
+    shown_show_arm_ = show_arm_;
+  }
+  const bool aim_changed = aim != shown_aim_ || camera != shown_camera_;
+  if (shown_once_ && plan == shown_plan_ && reach == shown_reach_ && targets == shown_targets_ && !aim_changed &&
+      colour_by_accuracy_ == shown_by_accuracy_)
     return;
+  shown_once_ = true;
   shown_plan_ = plan;
   shown_reach_ = reach;
   shown_targets_ = targets;
   shown_aim_ = aim;
+  shown_camera_ = camera;
+  shown_by_accuracy_ = colour_by_accuracy_;
   aim_point_ = model_.aim_point();
 
   std::vector<ColouredVertex> lines, frames, points, target_points;
@@ -141,9 +208,22 @@ void Console::sync_overlays() {
         frames.push_back(vertex(p + length * axis, colour));
       }
     }
+    // The points by reach (green, red; white before the check) or by the accuracy the scan
+    // allows (the approach's expected error: green 0 .. red at the warning threshold).
     const bool have_reach = reach && reach->report.points.size() == pts.size();
+    const path::QualityReport* quality = plan->result ? &plan->result->quality : nullptr;
+    const bool have_accuracy = quality && quality->has_accuracy && quality->angle_sigma_rad.size() == pts.size();
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      const float* c = !have_reach ? kUncheckedRgb : reach->report.points[i].reachable ? kReachableRgb : kUnreachableRgb;
+      float rgb[3];
+      const float* c = kUncheckedRgb;
+      if (colour_by_accuracy_) {
+        if (have_accuracy) {
+          ramp_colour(quality->angle_sigma_rad[i] * 180.0 / M_PI, path::kAccuracyWarnAngleDeg, rgb);
+          c = rgb;
+        }
+      } else if (have_reach) {
+        c = reach->report.points[i].reachable ? kReachableRgb : kUnreachableRgb;
+      }
       points.push_back(vertex(pts[i].p, c));
     }
   }
@@ -154,33 +234,36 @@ void Console::sync_overlays() {
   renderer_->set_layer(Layer::kTargets, target_points);
   renderer_->set_point_size(Layer::kOverlayPoints, 4.0f);
   renderer_->set_point_size(Layer::kTargets, 14.0f);
-  if (aim_changed) video_valid_ = false;
 }
 
+// The camera's picture is made on camera_worker_ (a BVH ray cast per pixel takes longer
+// than a frame on a large scan): a new one is asked for whenever the scene or the aim
+// changes, and the newest finished one is shown; the window never waits for it.
 void Console::sync_video() {
-  const CameraPose pose{model_.camera_position(), model_.pan_deg(), model_.tilt_deg()};
-  if (video_valid_ && video_scene_ == shown_scene_.get()) return;
-  video_pose_ = pose;
-  video_scene_ = shown_scene_.get();
-  video_valid_ = true;
-  resynced_ = true;
-  CameraImage image;
-  if (shown_scene_ && shown_scene_->bvh) {
-    image = render_camera(*shown_scene_->bvh, shown_scene_->mesh, pose, video_intrinsics_,
-                          shown_scene_->bounds.min().z(), shown_scene_->bounds.max().z(), 0);
-  } else {
-    image.width = kVideoWidth;
-    image.height = kVideoHeight;
-    image.rgb.resize(3 * kVideoWidth * kVideoHeight);
-    for (std::size_t i = 0; i < image.rgb.size(); i += 3) std::copy(kWaterRgb, kWaterRgb + 3, &image.rgb[i]);
+  CameraRequest want{shown_scene_, CameraPose{model_.camera_position(), model_.pan_deg(), model_.tilt_deg()},
+                     video_intrinsics_};
+  if (!video_requested_ || video_requested_->scene != want.scene ||
+      video_requested_->pose.position_V != want.pose.position_V || video_requested_->pose.pan_deg != want.pose.pan_deg ||
+      video_requested_->pose.tilt_deg != want.pose.tilt_deg) {
+    video_requested_id_ = camera_worker_.request(want);
+    video_requested_ = std::move(want);
   }
+  const std::optional<CameraFrame> frame = camera_worker_.take_newer(video_seen_);
+  if (!frame) return;
+  video_pose_ = frame->request.pose;
+  video_shown_ = true;
   if (!video_texture_) glGenTextures(1, &video_texture_);
   glBindTexture(GL_TEXTURE_2D, video_texture_);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, image.width, image.height, 0, GL_RGB, GL_UNSIGNED_BYTE, image.rgb.data());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, frame->image.width, frame->image.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+               frame->image.rgb.data());
   glBindTexture(GL_TEXTURE_2D, 0);
+}
+
+bool Console::camera_settled() const {
+  return camera_worker_.idle() && video_seen_ >= video_requested_id_;
 }
 
 }  // namespace aimpath::gui::detail

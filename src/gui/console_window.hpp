@@ -18,6 +18,7 @@
 #include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <numeric>
@@ -28,7 +29,11 @@
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/arm/ik.hpp"
+#include "aimpath/gui/arm_pose.hpp"
 #include "aimpath/gui/camera_view.hpp"
+#include "aimpath/gui/camera_worker.hpp"
+#include "aimpath/gui/gamepad.hpp"
 #include "aimpath/gui/console_model.hpp"
 #include "aimpath/gui/mesh_lod.hpp"
 #include "aimpath/gui/script.hpp"
@@ -56,6 +61,8 @@ inline constexpr float kReachableRgb[3] = {0.1f, 0.9f, 0.2f};
 inline constexpr float kUnreachableRgb[3] = {0.95f, 0.1f, 0.1f};
 inline constexpr float kUncheckedRgb[3] = {0.95f, 0.95f, 0.95f};
 inline constexpr float kPlaneRgb[3] = {0.55f, 0.6f, 0.75f};
+inline constexpr float kArmNowRgb[3] = {0.78f, 0.8f, 0.86f};   // the arm where it is
+inline constexpr float kArmPlannedRgb[3] = {1.0f, 0.9f, 0.1f};  // the arm at the planned time
 
 inline ColouredVertex vertex(const Vec3& p, const float* c) {
   return {{float(p.x()), float(p.y()), float(p.z())}, {c[0], c[1], c[2]}};
@@ -104,6 +111,9 @@ class Console {
   void sync_scene();
   void sync_overlays();
   void sync_video();
+  bool camera_settled() const;
+  void arm_lines(std::vector<ColouredVertex>& lines, std::vector<ColouredVertex>& joints);
+  void poll_gamepad(double dt_s);
   void draw_panels();
   void draw_video_window();
   void draw_stop_window();
@@ -137,18 +147,36 @@ class Console {
   std::shared_ptr<const operation::Plan> shown_plan_;
   std::shared_ptr<const operation::Reach> shown_reach_;
   std::vector<Vec3> shown_targets_;
-  Vec3 shown_aim_ = Vec3::Constant(std::nan(""));
+  Vec3 shown_aim_ = Vec3::Constant(std::nan("")), shown_camera_ = Vec3::Constant(std::nan(""));
+  bool shown_once_ = false;
   std::optional<Vec3> aim_point_;
   std::size_t scan_faces_ = 0;
 
   unsigned video_texture_ = 0;
   CameraIntrinsics video_intrinsics_{kVideoWidth, kVideoHeight, 60.0};
-  CameraPose video_pose_;
-  const SceneMesh* video_scene_ = nullptr;
-  bool video_valid_ = false;
+  CameraWorker camera_worker_{2};
+  std::optional<CameraRequest> video_requested_;  // the newest picture asked for
+  std::uint64_t video_requested_id_ = 0, video_seen_ = 0;
+  CameraPose video_pose_;  // the pose of the picture shown (its overlay's)
+  bool video_shown_ = false;
+
+  // The arm: the planned pose at planned_time_ s along the joint motion; what is drawn.
+  double planned_time_ = 0.0;
+  bool show_arm_ = true;
+  bool colour_by_accuracy_ = false;
+  Eigen::VectorXd shown_q_now_, shown_q_planned_;
+  bool shown_show_arm_ = true, shown_by_accuracy_ = false;
+
+  GamepadInput gamepad_;
+  int gamepad_id_ = -1;  // the joystick read as a gamepad, -1: none
 
   PlanForm form_;
-  std::string form_error_;
+  ArmForm arm_form_;
+  std::string form_error_, arm_error_;
+  char template_points_text_[512] = {};
+  char arm_text_[512] = {};
+  char tool_link_text_[128] = {};
+  char mount_text_[128] = {};
   char load_path_[512] = {};
   char connect_text_[128] = {};
   char template_text_[256] = {};

@@ -257,8 +257,9 @@ void Renderer::render(const ViewMatrices& m, int width, int height, bool wirefra
     else glEnable(GL_DEPTH_TEST);
     glUniform1f(size, point_size_[l]);
     glBindVertexArray(layer_vao_[l]);
-    const bool lines = layer == Layer::kSceneLines || layer == Layer::kFrames || layer == Layer::kOverlayLines;
-    glLineWidth(lines && overlay ? 2.0f : 1.0f);
+    const bool lines = layer == Layer::kSceneLines || layer == Layer::kArm || layer == Layer::kFrames ||
+                       layer == Layer::kOverlayLines;
+    glLineWidth(layer == Layer::kArm ? 4.0f : lines && overlay ? 2.0f : 1.0f);
     glDrawArrays(lines ? GL_LINES : GL_POINTS, 0, static_cast<GLsizei>(layer_count_[l]));
   }
   glLineWidth(1.0f);

@@ -17,10 +17,13 @@ struct ColouredVertex {
   float c[3];
 };
 
-/// The layers, drawn in this order; the overlay layers (tool frames, path points, path
-/// lines, targets) are drawn without depth test so that they are never hidden by the
-/// surface they lie on, the path's line over its (wider) points, the targets over all.
-enum class Layer { kCloud, kSceneLines, kFrames, kOverlayPoints, kOverlayLines, kTargets, kCount };
+/// The layers, drawn in this order; the overlay layers (the arm's links and joints, tool
+/// frames, path points, path lines, targets) are drawn without depth test so that they are
+/// never hidden by the surface they lie on, the path over the arm, the path's line over its
+/// (wider) points, the targets over all.
+enum class Layer {
+  kCloud, kSceneLines, kArm, kArmJoints, kFrames, kOverlayPoints, kOverlayLines, kTargets, kCount
+};
 
 class Renderer {
  public:
@@ -33,8 +36,8 @@ class Renderer {
   /// Uploads the mesh (positions; normals area-weighted per vertex; colours by height in
   /// [z_min, z_max]). An empty mesh draws nothing.
   void set_mesh(const TriangleMesh& mesh, double z_min, double z_max);
-  /// Replaces a layer's vertices: points for kCloud, kOverlayPoints and kTargets, pairs of
-  /// line ends for the line layers.
+  /// Replaces a layer's vertices: points for kCloud, kArmJoints, kOverlayPoints and kTargets,
+  /// pairs of line ends for the line layers.
   void set_layer(Layer layer, const std::vector<ColouredVertex>& vertices);
   void set_point_size(Layer layer, float pixels);
 
@@ -62,7 +65,7 @@ class Renderer {
   bool dirty_ = true;
   Mat4 drawn_vp_ = Mat4::Zero();
   bool drawn_wireframe_ = false;
-  float point_size_[static_cast<int>(Layer::kCount)] = {3.0f, 1.0f, 1.0f, 5.0f, 1.0f, 14.0f};
+  float point_size_[static_cast<int>(Layer::kCount)] = {3.0f, 1.0f, 1.0f, 8.0f, 1.0f, 5.0f, 1.0f, 14.0f};
 };
 
 }  // namespace aimpath::gui

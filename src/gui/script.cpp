@@ -39,6 +39,16 @@ constexpr Verb kVerbs[] = {
     {"wait", "w", "wait [SECONDS]       wait for the running step, then SECONDS more"},
     {"view", "s", "view V               top | side | camera"},
     {"wireframe", "s", "wireframe on|off     the mesh as wireframe"},
+    {"template_points", "s", "template_points F.csv the template as x,y points (as plan --template-points)"},
+    {"template_length", "n", "template_length M    the template's length (0: |A1A2|)"},
+    {"skip_off_surface", "s", "skip_off_surface on|off template: leave out samples off the mesh"},
+    {"slow_down", "s", "slow_down on|off     check: time the path under the joint limits (ik --slow-down)"},
+    {"arm", "s", "arm URDF|paper       the arm the check solves for (as ik --arm)"},
+    {"tool_link", "s", "tool_link LINK       the arm's tool link (as ik --tool-link)"},
+    {"mount", "s", "mount \"X Y Z R P Y\"  the arm's base in V, m and degrees (as ik --mount)"},
+    {"show_arm", "s", "show_arm on|off      draw the arm (now, and at the planned time)"},
+    {"pose_time", "n", "pose_time T          the planned arm at T seconds along the joint motion"},
+    {"points", "s", "points reach|accuracy colour the path's points by reach or expected accuracy"},
     {"save_trajectory", "s", "save_trajectory FILE write the plan's TRAJ.json (as aimpath plan -o)"},
     {"screenshot", "s", "screenshot FILE.png  write the window as PNG"},
 };
@@ -95,10 +105,11 @@ Script parse_script(std::string_view text, const std::string& source) {
     const Verb* verb = nullptr;
     for (const Verb& v : kVerbs)
       if (words[0] == v.name) verb = &v;
-    if (!verb) throw ScriptError(where + ": unknown action '" + words[0] + "' (expected one of: load, camera, "
-                                 "pan_tilt, pan, tilt, target, undo, clear, mode, template, step, standoff, "
-                                 "orientation, speed, bridge_gaps, plan, check, execute, stop, wait, view, "
-                                 "wireframe, save_trajectory, screenshot)");
+    if (!verb) {
+      std::string names;
+      for (const Verb& v : kVerbs) names += (names.empty() ? "" : ", ") + std::string(v.name);
+      throw ScriptError(where + ": unknown action '" + words[0] + "' (expected one of: " + names + ")");
+    }
     ScriptAction action;
     action.verb = words[0];
     action.args.assign(words.begin() + 1, words.end());
@@ -124,7 +135,10 @@ Script parse_script(std::string_view text, const std::string& source) {
     if (action.verb == "mode") one_of({"auto", "flat", "transect", "template"});
     if (action.verb == "orientation") one_of({"surface", "face", "smooth"});
     if (action.verb == "view") one_of({"top", "side", "camera"});
-    if (action.verb == "bridge_gaps" || action.verb == "wireframe") one_of({"on", "off"});
+    if (action.verb == "bridge_gaps" || action.verb == "wireframe" || action.verb == "show_arm" ||
+        action.verb == "skip_off_surface" || action.verb == "slow_down")
+      one_of({"on", "off"});
+    if (action.verb == "points") one_of({"reach", "accuracy"});
     if (action.verb == "wait" && !action.args.empty() && action.number(0) < 0.0)
       throw ScriptError(where + ": wait: expected seconds >= 0, found '" + action.args[0] + "'");
     script.actions.push_back(std::move(action));

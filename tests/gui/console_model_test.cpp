@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <unistd.h>
@@ -120,6 +121,7 @@ TEST_F(ConsoleModelTest, PlanIsEnabledWithAScanAndTargetsAndRunsOnTheWorker) {
   ASSERT_TRUE(r && r->ok()) << r->message;
   ASSERT_FALSE(r->details.empty());
   EXPECT_EQ(r->details[0], "mode: flat (requested)");
+  EXPECT_EQ(model_.mode_explanation(), "The flat mode ran because it was asked for.");
   EXPECT_TRUE(model_.operation().plan_result());
   EXPECT_TRUE(model_.can_check());
   EXPECT_EQ(model_.validation(), Validation::kNotChecked);
@@ -130,10 +132,71 @@ TEST_F(ConsoleModelTest, PlanIsEnabledWithAScanAndTargetsAndRunsOnTheWorker) {
   EXPECT_FALSE(model_.can_check());
 }
 
+TEST_F(ConsoleModelTest, AutoExplainsItsDecisionInWords) {
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  EXPECT_EQ(model_.mode_explanation(), "");  // no plan yet
+  ASSERT_TRUE(model_.plan());                // auto on a flat bottom: flat
+  model_.wait_idle();
+  ASSERT_TRUE(model_.result_of("plan")->ok()) << model_.result_of("plan")->message;
+  const path::PlanResult& r = *model_.operation().plan_result()->result;
+  ASSERT_EQ(r.mode, path::Mode::kFlat);
+  ASSERT_EQ(r.reason.rfind("plane fit flat: ", 0), 0u) << r.reason;
+  EXPECT_EQ(model_.mode_explanation(), "Auto chose flat: the fitted plane is within the flatness limits (" +
+                                           r.reason.substr(16) + "), so the path lies on the plane.");
+}
+
+TEST_F(ConsoleModelTest, TheFormCarriesTheCommandLinesTemplateTimingAndArmOptions) {
+  PlanForm form;
+  form.mode = "template";
+  form.template_points = "/nonexistent/points.csv";
+  const std::string missing = model_.set_form(form);
+  EXPECT_NE(missing.find("/nonexistent/points.csv"), std::string::npos) << missing;
+  const std::filesystem::path csv = std::filesystem::temp_directory_path() /
+                                    ("aimpath_console_points_" + std::to_string(::getpid()) + ".csv");
+  {
+    std::ofstream out(csv);
+    out << "x,y\n0,0\n0.1,0.02\n0.2,0\n";
+  }
+  form.template_points = csv.string();
+  form.template_length = 0.2;
+  form.skip_off_surface = true;
+  form.slow_down = true;
+  EXPECT_EQ(model_.set_form(form), "");
+  std::filesystem::remove(csv);
+  const operation::PlanOptions options = model_.operation().plan_options();
+  EXPECT_EQ(options.mode, path::PlanMode::kTemplate);
+  ASSERT_TRUE(options.template_length);
+  EXPECT_EQ(*options.template_length, 0.2);
+  EXPECT_TRUE(options.skip_off_surface);
+  EXPECT_TRUE(model_.operation().arm_setup().slow_down);
+  form.template_length = -1.0;
+  EXPECT_EQ(model_.set_form(form), "template length: expected a number >= 0 (0: |A1A2|)");
+
+  ArmForm arm;
+  arm.mount = "0.3 0 -0.8 180 0";
+  EXPECT_EQ(model_.set_arm_form(arm), "mount: expected \"x y z roll pitch yaw\" (6 numbers), found 5");
+  arm.mount = "0.3 0 -0.8 180 0 x";
+  EXPECT_EQ(model_.set_arm_form(arm), "mount: 'x' is not a finite number");
+  arm.mount = "0.4, 0.1, -0.7, 180, 0, 90";
+  arm.urdf = "/nonexistent/arm.urdf";
+  EXPECT_NE(model_.set_arm_form(arm).find("/nonexistent/arm.urdf"), std::string::npos);
+  EXPECT_EQ(model_.arm_form().urdf, "");  // unchanged
+  arm.urdf.clear();
+  ASSERT_EQ(model_.set_arm_form(arm), "");
+  EXPECT_LT((model_.operation().arm_setup().X_VB.matrix() - arm::mount_pose(0.4, 0.1, -0.7, 180, 0, 90).matrix()).norm(),
+            1e-15);
+  EXPECT_EQ(model_.operation().arm_model()->name, arm::paper_arm().name);
+  EXPECT_EQ(model_.arm_form().mount, arm.mount);
+}
+
 TEST_F(ConsoleModelTest, FormErrorsAreOneLineAndLeaveTheFormAsItWas) {
   PlanForm form;
   form.mode = "template";
-  EXPECT_EQ(model_.set_form(form), "template mode needs a template expression");
+  EXPECT_EQ(model_.set_form(form), "template mode needs a template expression or a file of template points");
   form.template_expression = "0.05*sin(";
   EXPECT_FALSE(model_.set_form(form).empty());
   form.mode = "sideways";
@@ -201,6 +264,20 @@ TEST_F(ConsoleModelTest, ExecuteOnlyWhenValidConnectedAndConfirmed) {
   for (int i = 0; i < 5000 && model_.log().back().rfind("stop: ", 0) != 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   EXPECT_EQ(model_.log().back().rfind("stop: ok", 0), 0u) << model_.log().back();
+  // STOP leaves the controller in HOLD; ARM re-arms it (READY: its trajectory stays accepted).
+  ASSERT_TRUE(model_.controller_status());
+  EXPECT_EQ(model_.controller_status()->state, link::ControllerState::kHold);
+  EXPECT_TRUE(model_.can_rearm());
+  ASSERT_TRUE(model_.rearm());
+  for (int i = 0; i < 5000 && model_.log().back().rfind("arm: ", 0) != 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(model_.log().back(), "arm: ok: controller READY") << model_.log().back();
+  EXPECT_EQ(model_.controller_status()->state, link::ControllerState::kReady);
+  EXPECT_FALSE(model_.can_rearm());
+  ASSERT_TRUE(model_.query_status());
+  for (int i = 0; i < 5000 && model_.log().back().rfind("status: ", 0) != 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(model_.log().back(), "status: ok: controller READY");
 }
 
 TEST_F(ConsoleModelTest, ANotValidMotionShowsItsFirstFailingSampleAsTheCommandLineDoes) {

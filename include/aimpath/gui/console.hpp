@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "aimpath/gui/console_model.hpp"
+
 namespace aimpath::gui {
 
 struct ConsoleOptions {
@@ -16,7 +18,7 @@ struct ConsoleOptions {
   bool frame_stats = false;  // report frame times when the window closes
   int width = 1280;
   int height = 800;
-  std::size_t max_display_faces = 100000;  // the 3D view's level of detail (see docs/console.md)
+  std::size_t max_display_faces = kDefaultDisplayFaces;  // the 3D view's level of detail (docs/console.md)
   /// Where the console's lines go (script progress, failures, frame times); the library
   /// itself prints nothing.
   std::function<void(const std::string&)> report;

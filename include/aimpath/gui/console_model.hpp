@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "aimpath/arm/arm_model.hpp"
 #include "aimpath/core/types.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/udp_socket.hpp"
@@ -28,12 +29,24 @@ namespace aimpath::gui {
 /// The planning form as the operator fills it in (names as on the command line).
 struct PlanForm {
   std::string mode = "auto";            // auto | flat | transect | template
-  std::string template_expression;      // template mode: y = f(x), muParser syntax
+  std::string template_expression;      // template mode: y = f(x), muParser syntax (--template)
+  std::string template_points;          // template mode: a CSV of x,y instead (--template-points)
+  double template_length = 0.0;         // template mode: metres; 0 = |A_1A_2| (--template-length)
+  bool skip_off_surface = false;        // template mode: leave out samples off the mesh
   double step = 0.0;                    // metres; 0 = the mode's default
   double standoff = 0.0;                // metres
   std::string orientation = "surface";  // surface | face | smooth
   double speed = 0.05;                  // m/s, the tool's speed (the check's timing)
   bool bridge_gaps = false;             // transect: bridge interruptions
+  bool slow_down = false;               // the check times the path under the joint limits
+                                        // (ik --slow-down): slower only where they ask
+};
+
+/// The arm the check solves for (as ik's and reach's --arm, --tool-link, --mount).
+struct ArmForm {
+  std::string urdf;                            // "" = the paper's 5-DOF arm
+  std::string tool_link;                       // "" = the only leaf link
+  std::string mount = arm::kDefaultMountText;  // "x y z roll pitch yaw", m and degrees
 };
 
 /// One target of the list: the indication and, when the surface has been hit, A_i.
@@ -47,12 +60,17 @@ struct TargetRow {
 enum class Validation { kNotChecked, kValid, kNotValid };
 
 /// The scan mesh for display and the offline camera: the scan's mesh (or the surface
-/// model's, for a cloud) with a BVH over it. Immutable once made.
+/// model's, for a cloud) with a BVH over it, and the lighter copy the 3D view draws
+/// (display_lod, made on the worker with the mesh). Immutable once made.
 struct SceneMesh {
   TriangleMesh mesh;
   std::unique_ptr<raycast::Bvh> bvh;
   Eigen::AlignedBox3d bounds;
+  TriangleMesh display;  // at most the model's display faces (set_display_faces)
 };
+
+/// The 3D view's default level of detail, triangles.
+inline constexpr std::size_t kDefaultDisplayFaces = 100000;
 
 class ConsoleModel {
  public:
@@ -81,6 +99,8 @@ class ConsoleModel {
   void load(const std::string& path);
   /// The display mesh, null before a mesh is known.
   std::shared_ptr<const SceneMesh> scene() const;
+  /// The most triangles SceneMesh::display has (> 0) for scenes made from now on.
+  void set_display_faces(std::size_t faces);
 
   // ---- Targets ----
   /// The button and the space bar: adds the camera's current axis as an indication.
@@ -95,6 +115,14 @@ class ConsoleModel {
   /// template expression that does not parse, a negative value), the form not applied.
   std::string set_form(const PlanForm& form);
   PlanForm form() const;
+  /// Loads the arm (a URDF file is read here, on the caller's thread) and sets its mount.
+  /// Returns "" or a one-line error naming the file or the field, the arm not changed.
+  /// Discards the check (reach and joint motion).
+  std::string set_arm_form(const ArmForm& form);
+  ArmForm arm_form() const;
+  /// Why the last plan's mode is the one it ran, in words (auto's decision from the plane
+  /// fit, or "requested"); empty before a plan.
+  std::string mode_explanation() const;
   /// Operation::plan on the worker; false when not enabled (see can_plan).
   bool plan();
   /// Reach, then smooth and solve (the arm's validation) on the worker; false when not
@@ -118,6 +146,14 @@ class ConsoleModel {
   /// (never waits for the worker). Always enabled.
   void stop();
   std::optional<link::StatusPayload> controller_status() const;
+  /// Re-arms the controller after a HOLD (STOP or its watchdog): sends ARM on the STOP
+  /// socket, off the caller's thread; its STATUS reply becomes controller_status() and
+  /// the log says "arm: ...". false when not connected.
+  bool rearm();
+  /// Asks the controller for its STATUS (a HEARTBEAT on the STOP socket), as rearm().
+  bool query_status();
+  /// Re-arming is offered when connected and the controller's last state is HOLD.
+  bool can_rearm() const;
 
   // ---- Progress ----
   bool busy() const;
@@ -149,6 +185,7 @@ class ConsoleModel {
   void worker_loop();
   void record(const std::string& name, const operation::Result& result);
   void make_scene_from(const TriangleMesh& mesh);
+  bool command_async(link::MessageType type, const std::string& name);
 
   operation::Operation op_;
   mutable std::mutex mutex_;
@@ -162,7 +199,9 @@ class ConsoleModel {
   double tilt_deg_ = 60.0;
   std::vector<TargetRow> targets_;
   PlanForm form_;
+  ArmForm arm_form_;
   std::shared_ptr<const SceneMesh> scene_;
+  std::size_t display_faces_ = kDefaultDisplayFaces;
   bool confirming_ = false;
   bool check_failed_ = false;  // the last check did not produce a joint motion
   std::string check_message_;
