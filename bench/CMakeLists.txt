@@ -6,5 +6,8 @@ endforeach()
 if(AIMPATH_BUILD_SIM)
   add_subdirectory(sim)
 endif()
+if(AIMPATH_BUILD_GUI)
+  add_subdirectory(gui)
+endif()
 # Side by side with Embree, Open3D, CGAL, PCL; each peer only where it is installed.
 add_subdirectory(peers)
