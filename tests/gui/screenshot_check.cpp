@@ -5,7 +5,8 @@
 //     looks from the top (the screenshot is --screenshot's);
 //   screenshot_check verify PNG VIEW.json TRAJ.json   checks that every target of TRAJ.json
 //     (not under a panel) has the target colour where the view's own matrices project it,
-//     and that the path is drawn between its points.
+//     that the path is drawn between its points, that the arm at home has its colour at its
+//     joints (forward kinematics) and that the planned arm is drawn.
 // Exit 0 when all holds; else 1 with what failed on stderr.
 #include <nlohmann/json.hpp>
 #include <stb_image.h>
@@ -17,6 +18,8 @@
 #include <sstream>
 #include <string>
 
+#include "aimpath/arm/ik.hpp"
+#include "aimpath/gui/arm_pose.hpp"
 #include "aimpath/gui/view_math.hpp"
 
 namespace {
@@ -129,8 +132,44 @@ int verify(const std::string& png, const std::string& view_file, const std::stri
     std::cerr << "path drawn at " << drawn << " of " << segments << " segment midpoints (expected at least half)\n";
     ++failures;
   }
+  // The arm now: offline, at home (q = 0) on its default mount, its joints (8-pixel squares)
+  // where the arm stage's forward kinematics puts them; those clear of the path, the targets
+  // and the planned arm drawn over them have the arm's colour.
+  const aimpath::arm::ArmModel& arm = aimpath::arm::paper_arm();
+  const aimpath::gui::ArmSkeleton home =
+      aimpath::gui::arm_skeleton(arm, aimpath::arm::default_mount(), aimpath::arm::home(arm));
+  int joints_in_view = 0, joints_drawn = 0;
+  for (const Vec3& p : home.points_V) {
+    const json pj = {p.x(), p.y(), p.z()};
+    const auto px = at(pj);
+    if (!px || covered(px->x(), px->y())) continue;
+    ++joints_in_view;
+    if (pixel_near(px->x(), px->y(), view.at("arm_now_rgb"), 2, 2)) ++joints_drawn;
+  }
+  if (joints_in_view < 2 || joints_drawn < 2) {
+    std::cerr << "the arm at home: " << joints_drawn << " of " << joints_in_view
+              << " joints in view have its colour (expected at least 2)\n";
+    ++failures;
+  }
+  // The planned arm (at t = 0 along the checked joint motion): drawn, in its colour.
+  int planned_pixels = 0;
+  const json& planned_rgb = view.at("arm_planned_rgb");
+  for (int r = vy; r < vy + vh; ++r)
+    for (int c = vx; c < vx + vw; ++c) {
+      if (covered(c, r)) continue;
+      const unsigned char* p = &pixels[3 * (r * w + c)];
+      bool same = true;
+      for (int k = 0; k < 3; ++k) same = same && std::abs(int(p[k]) - planned_rgb[k].get<int>()) <= 2;
+      planned_pixels += same;
+    }
+  if (planned_pixels < 50) {
+    std::cerr << "the planned arm: " << planned_pixels << " pixels of its colour (expected at least 50)\n";
+    ++failures;
+  }
   std::cout << "screenshot " << png << ": " << targets_checked << " targets in view with the target colour, path "
-            << "colour at " << drawn << " of " << segments << " segment midpoints\n";
+            << "colour at " << drawn << " of " << segments << " segment midpoints, the arm at home at "
+            << joints_drawn << " of " << joints_in_view << " joints, the planned arm in " << planned_pixels
+            << " pixels\n";
   stbi_image_free(pixels);
   return failures == 0 ? 0 : 1;
 }
