@@ -9,6 +9,7 @@ add_library(aimpath_gui_core STATIC
   arm_pose.cpp
   camera_view.cpp
   camera_worker.cpp
+  colour_scale.cpp
   gamepad.cpp
   mesh_lod.cpp
   script.cpp

@@ -93,14 +93,6 @@ bool same(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return a.size() == b.size() && (a.size() == 0 || a == b);
 }
 
-// Green (good) .. yellow .. red (at or beyond the warning) for v in [0, warn].
-void ramp_colour(double v, double warn, float* rgb) {
-  const float h = static_cast<float>(std::clamp(warn > 0.0 ? v / warn : 1.0, 0.0, 1.0));
-  rgb[0] = std::min(1.0f, 2.0f * h) * 0.95f + 0.05f;
-  rgb[1] = std::min(1.0f, 2.0f * (1.0f - h)) * 0.85f + 0.05f;
-  rgb[2] = 0.1f;
-}
-
 }  // namespace
 
 // The arm now (light grey: from the controller's progress along the motion it was sent,
@@ -218,7 +210,10 @@ void Console::sync_overlays() {
       const float* c = kUncheckedRgb;
       if (colour_by_accuracy_) {
         if (have_accuracy) {
-          ramp_colour(quality->angle_sigma_rad[i] * 180.0 / M_PI, path::kAccuracyWarnAngleDeg, rgb);
+          const Vec3f a = accuracy_colour(quality->angle_sigma_rad[i] * 180.0 / M_PI, path::kAccuracyWarnAngleDeg);
+          rgb[0] = a.x();
+          rgb[1] = a.y();
+          rgb[2] = a.z();
           c = rgb;
         }
       } else if (have_reach) {

@@ -33,6 +33,7 @@
 #include "aimpath/gui/arm_pose.hpp"
 #include "aimpath/gui/camera_view.hpp"
 #include "aimpath/gui/camera_worker.hpp"
+#include "aimpath/gui/colour_scale.hpp"
 #include "aimpath/gui/gamepad.hpp"
 #include "aimpath/gui/console_model.hpp"
 #include "aimpath/gui/mesh_lod.hpp"

@@ -1,7 +1,7 @@
 # The console: its logic without a window (gui_tests), and end to end in a real window
 # under Xvfb with Mesa's software renderer (Gui.ConsoleScreenshot).
 aimpath_test(gui_tests
-  SOURCES console_model_test.cpp camera_view_test.cpp camera_worker_test.cpp arm_pose_test.cpp gamepad_test.cpp
+  SOURCES console_model_test.cpp camera_view_test.cpp camera_worker_test.cpp colour_scale_test.cpp arm_pose_test.cpp gamepad_test.cpp
           view_math_test.cpp script_test.cpp
   DEPS aimpath::gui_core aimpath::io aimpath::link)
 
