@@ -22,6 +22,14 @@ TEST(Script, ParsesActionsCommentsAndQuotes) {
   EXPECT_EQ(s.actions[4].args[0], "0.06*sin(45 * x)");
   EXPECT_TRUE(s.actions[5].args.empty());
   EXPECT_EQ(s.actions[6].number(0), 0.5);
+
+  const Script more = parse_script("mount \"0.3 0 -0.8 180 0 0\"\narm paper\nslow_down on\npoints accuracy\n"
+                                   "pose_time 2.5\ntemplate_points pts.csv\nshow_arm off\n",
+                                   "more.txt");
+  ASSERT_EQ(more.actions.size(), 7u);
+  EXPECT_EQ(more.actions[0].args[0], "0.3 0 -0.8 180 0 0");
+  EXPECT_EQ(more.actions[4].number(0), 2.5);
+  EXPECT_EQ(more.actions[6].args[0], "off");
 }
 
 TEST(Script, ABadLineIsNamedByFileAndLine) {
@@ -41,6 +49,19 @@ TEST(Script, ABadLineIsNamedByFileAndLine) {
   EXPECT_EQ(message("template \"0.1*x\n"), "s.txt:1: unterminated quote");
   EXPECT_EQ(message("wait -1\n"), "s.txt:1: wait: expected seconds >= 0, found '-1'");
   EXPECT_EQ(message("target extra\n").rfind("s.txt:1: target takes 0 argument(s), found 1", 0), 0u);
+  EXPECT_EQ(message("points colour\n"), "s.txt:1: points: expected reach, accuracy, found 'colour'");
+  EXPECT_EQ(message("slow_down yes\n"), "s.txt:1: slow_down: expected on, off, found 'yes'");
+  EXPECT_EQ(message("pose_time soon\n"), "s.txt:1: pose_time: expected a number, found 'soon'");
+  // The unknown-action message lists every verb there is.
+  const std::string unknown = message("fly\n");
+  for (const std::string verb : {"load", "template_points", "slow_down", "arm", "mount", "show_arm", "pose_time",
+                                 "points", "screenshot"}) {
+    std::string listed = " ", last = " ";
+    listed.append(verb).push_back(',');
+    last.append(verb).push_back(')');
+    EXPECT_TRUE(unknown.find(listed) != std::string::npos || unknown.find(last) != std::string::npos)
+        << verb << ": " << unknown;
+  }
   EXPECT_THROW(read_script("/nonexistent/script.txt"), ScriptError);
   EXPECT_THROW(read_script("/nonexistent/script.txt"), InputError);  // the command's exit 3
 }
