@@ -587,7 +587,12 @@ bool ConsoleModel::command_async(link::MessageType type, const std::string& name
 
 bool ConsoleModel::rearm() { return command_async(link::MessageType::kArm, "arm"); }
 
-bool ConsoleModel::query_status() { return command_async(link::MessageType::kHeartbeat, "status"); }
+bool ConsoleModel::query_status() {
+  // A HEARTBEAT feeds the controller's watchdog: never from here while a run is supervised
+  // by the worker's own heartbeats, so that a stalled run still trips it.
+  if (busy()) return false;
+  return command_async(link::MessageType::kHeartbeat, "status");
+}
 
 bool ConsoleModel::can_rearm() const {
   const std::optional<link::StatusPayload> status = controller_status();

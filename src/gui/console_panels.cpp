@@ -249,7 +249,9 @@ void Console::draw_panels() {
       ImGui::EndPopup();
     }
     if (model_.connected()) {
+      ImGui::BeginDisabled(busy);
       if (ImGui::Button("Status")) model_.query_status();
+      ImGui::EndDisabled();
       if (model_.can_rearm()) {
         ImGui::SameLine();
         if (ImGui::Button("Re-arm (after HOLD)")) model_.rearm();

@@ -341,6 +341,9 @@ TEST_F(ConsoleModelTest, StopIsAlwaysEnabledAndHarmlessOffline) {
   EXPECT_EQ(model_.log().back(), "STOP");
   EXPECT_FALSE(model_.busy());
   EXPECT_FALSE(model_.connected());
+  EXPECT_FALSE(model_.can_rearm());  // offline: nothing to re-arm or ask
+  EXPECT_FALSE(model_.rearm());
+  EXPECT_FALSE(model_.query_status());
 }
 
 }  // namespace

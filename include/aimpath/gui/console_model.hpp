@@ -151,6 +151,8 @@ class ConsoleModel {
   /// the log says "arm: ...". false when not connected.
   bool rearm();
   /// Asks the controller for its STATUS (a HEARTBEAT on the STOP socket), as rearm().
+  /// false when not connected or while a step runs (a HEARTBEAT feeds the controller's
+  /// watchdog, which must see only the running execution's own).
   bool query_status();
   /// Re-arming is offered when connected and the controller's last state is HOLD.
   bool can_rearm() const;
