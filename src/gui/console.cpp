@@ -60,8 +60,14 @@ void Console::step_script() {
 
 void Console::apply_form(const ScriptAction& a, PlanForm form) {
   const std::string error = model_.set_form(form);
-  if (!error.empty()) script_failed(a, error);
-  else form_ = form;
+  if (!error.empty()) {
+    script_failed(a, error);
+    return;
+  }
+  form_ = form;
+  // The panel's text fields show what the script set.
+  std::snprintf(template_text_, sizeof template_text_, "%s", form.template_expression.c_str());
+  std::snprintf(template_points_text_, sizeof template_points_text_, "%s", form.template_points.c_str());
 }
 
 void Console::play(const ScriptAction& a) {
@@ -132,8 +138,14 @@ void Console::play(const ScriptAction& a) {
     if (v == "tool_link") arm.tool_link = a.args[0];
     if (v == "mount") arm.mount = a.args[0];
     const std::string error = model_.set_arm_form(arm);
-    if (!error.empty()) script_failed(a, error);
-    else arm_form_ = arm;
+    if (!error.empty()) {
+      script_failed(a, error);
+    } else {
+      arm_form_ = arm;
+      std::snprintf(arm_text_, sizeof arm_text_, "%s", arm.urdf.c_str());
+      std::snprintf(tool_link_text_, sizeof tool_link_text_, "%s", arm.tool_link.c_str());
+      std::snprintf(mount_text_, sizeof mount_text_, "%s", arm.mount.c_str());
+    }
   } else if (v == "template_points") {
     form.template_points = a.args[0];
     form.template_expression.clear();

@@ -373,6 +373,23 @@ ArmForm ConsoleModel::arm_form() const {
   return arm_form_;
 }
 
+std::vector<Eigen::Vector2d> ConsoleModel::template_preview() const {
+  const PlanForm form = this->form();
+  const operation::PlanOptions options = op_.plan_options();
+  if (form.mode != "template" || options.mode != path::PlanMode::kTemplate) return {};
+  double length = form.template_length;
+  if (!(length > 0.0)) {
+    const std::vector<TargetRow> rows = targets();
+    length = rows.size() >= 2 && rows[0].point_V && rows[1].point_V ? (*rows[1].point_V - *rows[0].point_V).norm() : 1.0;
+  }
+  if (!(length > 0.0)) length = 1.0;
+  try {
+    return path::sample_template(options.template_curve, length, length / 200.0);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
 std::string ConsoleModel::mode_explanation() const {
   const std::shared_ptr<const operation::Plan> plan = op_.plan_result();
   if (!plan || !plan->result) return {};

@@ -114,6 +114,27 @@ void Console::draw_panels() {
         if (!form.template_points.empty()) form.template_expression.clear();
         changed = true;
       }
+      // The preview: the template in its plane (x along A1A2, y to the left), axes to scale
+      // apart (the y range is stretched to the box).
+      const std::vector<Eigen::Vector2d> preview = model_.template_preview();
+      if (preview.size() >= 2) {
+        Eigen::AlignedBox2d box;
+        for (const Eigen::Vector2d& p : preview) box.extend(p);
+        const ImVec2 origin = ImGui::GetCursorScreenPos();
+        const ImVec2 size(kPanelWidth - 40.0f, 70.0f);
+        ImGui::InvisibleButton("##template_preview", size);
+        ImDrawList* draw = ImGui::GetWindowDrawList();
+        draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y), IM_COL32(20, 30, 45, 255));
+        const double sx = box.sizes().x() > 0 ? (size.x - 8) / box.sizes().x() : 1.0;
+        const double sy = box.sizes().y() > 0 ? (size.y - 8) / box.sizes().y() : 0.0;
+        auto px = [&](const Eigen::Vector2d& p) {
+          return ImVec2(origin.x + 4 + float((p.x() - box.min().x()) * sx),
+                        origin.y + size.y - 4 - float(sy > 0 ? (p.y() - box.min().y()) * sy : 0.5 * (size.y - 8)));
+        };
+        for (std::size_t i = 0; i + 1 < preview.size(); ++i)
+          draw->AddLine(px(preview[i]), px(preview[i + 1]), imgui_colour(kPathRgb), 1.5f);
+        ImGui::TextDisabled("x 0 .. %.3f m, y %.3f .. %.3f m", box.max().x(), box.min().y(), box.max().y());
+      }
       changed |= ImGui::InputDouble("length (m, 0: |A1A2|)", &form.template_length, 0.01, 0.1, "%.3f");
       changed |= ImGui::Checkbox("skip samples off the surface", &form.skip_off_surface);
     }

@@ -193,6 +193,27 @@ TEST_F(ConsoleModelTest, TheFormCarriesTheCommandLinesTemplateTimingAndArmOption
   EXPECT_EQ(model_.arm_form().mount, arm.mount);
 }
 
+TEST_F(ConsoleModelTest, TheTemplatePreviewIsTheCurveOverTheTargetsDistance) {
+  load();
+  EXPECT_TRUE(model_.template_preview().empty());  // not template mode
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  PlanForm form;
+  form.mode = "template";
+  form.template_expression = "0.1*x + 0.02";
+  ASSERT_EQ(model_.set_form(form), "");
+  const std::vector<Eigen::Vector2d> preview = model_.template_preview();
+  ASSERT_EQ(preview.size(), 201u);
+  const double length = (Vec3(0.9, 0.2, kBottomZ) - Vec3(0.7, -0.2, kBottomZ)).norm();  // |A1A2| on the bottom
+  EXPECT_NEAR(preview.back().x(), length, 1e-6);
+  for (const Eigen::Vector2d& p : preview) EXPECT_NEAR(p.y(), 0.1 * p.x() + 0.02, 1e-12);
+  form.template_length = 0.5;
+  ASSERT_EQ(model_.set_form(form), "");
+  EXPECT_NEAR(model_.template_preview().back().x(), 0.5, 1e-12);
+}
+
 TEST_F(ConsoleModelTest, FormErrorsAreOneLineAndLeaveTheFormAsItWas) {
   PlanForm form;
   form.mode = "template";

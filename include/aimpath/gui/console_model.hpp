@@ -120,6 +120,12 @@ class ConsoleModel {
   /// Discards the check (reach and joint motion).
   std::string set_arm_form(const ArmForm& form);
   ArmForm arm_form() const;
+  /// The template of the form as it will be placed (path::sample_template, Eq. 14), in the
+  /// template plane (x along A_1A_2, y to the left), for the editor's preview: over the form's
+  /// length, else |A_1A_2| of the first two targets' points, else 1 m; 200 steps (the given
+  /// points as they are). Empty outside template mode, or when the template does not
+  /// evaluate (set_form says why).
+  std::vector<Eigen::Vector2d> template_preview() const;
   /// Why the last plan's mode is the one it ran, in words (auto's decision from the plane
   /// fit, or "requested"); empty before a plan.
   std::string mode_explanation() const;
