@@ -602,7 +602,25 @@ bool ConsoleModel::command_async(link::MessageType type, const std::string& name
   return true;
 }
 
-bool ConsoleModel::rearm() { return command_async(link::MessageType::kArm, "arm"); }
+bool ConsoleModel::rearm() {
+  std::lock_guard lock(mutex_);
+  if (!stop_client_) return false;
+  link::ControllerClient* client = stop_client_.get();
+  stoppers_.emplace_back([this, client] {
+    const operation::Result r = op_.rearm(*client);
+    std::optional<link::StatusPayload> status;
+    try {  // the state ARM left, for the panel (no run is supervised in HOLD)
+      link::SendOptions options;
+      options.timeout = std::chrono::milliseconds(1000);
+      status = client->command(link::MessageType::kHeartbeat, options);
+    } catch (const std::exception&) {
+    }
+    std::lock_guard lock(mutex_);
+    if (status) status_ = status;
+    log_.push_back(r.ok() && !r.details.empty() ? "rearm: ok: " + r.details.front().substr(7) : first_line("rearm", r));
+  });
+  return true;
+}
 
 bool ConsoleModel::query_status() {
   // A HEARTBEAT feeds the controller's watchdog: never from here while a run is supervised

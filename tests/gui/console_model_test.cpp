@@ -290,9 +290,10 @@ TEST_F(ConsoleModelTest, ExecuteOnlyWhenValidConnectedAndConfirmed) {
   EXPECT_EQ(model_.controller_status()->state, link::ControllerState::kHold);
   EXPECT_TRUE(model_.can_rearm());
   ASSERT_TRUE(model_.rearm());
-  for (int i = 0; i < 5000 && model_.log().back().rfind("arm: ", 0) != 0; ++i)
+  for (int i = 0; i < 5000 && model_.log().back().rfind("rearm: ", 0) != 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  EXPECT_EQ(model_.log().back(), "arm: ok: controller READY") << model_.log().back();
+  EXPECT_EQ(model_.log().back(), "rearm: ok: controller " + controller.endpoint().to_string() + " in state READY")
+      << model_.log().back();
   EXPECT_EQ(model_.controller_status()->state, link::ControllerState::kReady);
   EXPECT_FALSE(model_.can_rearm());
   ASSERT_TRUE(model_.query_status());

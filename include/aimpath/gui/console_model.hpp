@@ -152,9 +152,10 @@ class ConsoleModel {
   /// (never waits for the worker). Always enabled.
   void stop();
   std::optional<link::StatusPayload> controller_status() const;
-  /// Re-arms the controller after a HOLD (STOP or its watchdog): sends ARM on the STOP
-  /// socket, off the caller's thread; its STATUS reply becomes controller_status() and
-  /// the log says "arm: ...". false when not connected.
+  /// Re-arms the controller after a HOLD (STOP or its watchdog): Operation::rearm on the
+  /// STOP socket, off the caller's thread; the state it leaves becomes controller_status()
+  /// and the log says "rearm: ok: controller HOST:PORT in state S" (or why not). false when
+  /// not connected.
   bool rearm();
   /// Asks the controller for its STATUS (a HEARTBEAT on the STOP socket), as rearm().
   /// false when not connected or while a step runs (a HEARTBEAT feeds the controller's
