@@ -274,7 +274,7 @@ TEST_F(LinkCliTest, WhatTheFileClaimsAboutItselfIsNotBelieved) {
   spit(path("zero.json"), text);
   std::string far = timed_json(50);
   for (std::size_t at = far.find("\"p\":[0."); at != std::string::npos; at = far.find("\"p\":[0.", at + 1))
-    far.replace(at + 5, 1, "3");  // x from 0.6 m to 3.6 m: beyond a 1.1 m arm
+    far[at + 5] = '3';  // x from 0.6 m to 3.6 m: beyond a 1.1 m arm
   spit(path("far.json"), far);
   for (const auto& [file, why] : {std::pair{"zero.json", "sample 0 (t = 0.000 s): q puts the tool"},
                                   std::pair{"far.json", "samples[0]: the controller's arm 'paper_5dof' cannot reach"}}) {
