@@ -2,9 +2,9 @@
 set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link link_checks operation)
 set(_aimpath_core_stages ${AIMPATH_STAGES})
 # After every stage, each optional: the front ends' own libraries, the only targets that
-# link their heavy dependencies (sim: MuJoCo).
+# link their heavy dependencies (sim: MuJoCo; rehearsal: the simulator's scenario runner).
 if(AIMPATH_BUILD_SIM)
-  list(APPEND AIMPATH_STAGES sim)
+  list(APPEND AIMPATH_STAGES sim rehearsal)
 endif()
 set(AIMPATH_STAGES ${AIMPATH_STAGES} PARENT_SCOPE)
 add_subdirectory(common)  # private helpers of the stages, not a stage

@@ -20,7 +20,15 @@
   X(send)                   \
   X(listen)                 \
   X(demo)                   \
+  AIMPATH_SIM_COMMANDS(X)   \
   AIMPATH_GUI_COMMANDS(X)
+
+// The simulator exists only in a build with AIMPATH_BUILD_SIM.
+#ifdef AIMPATH_HAS_SIM
+#define AIMPATH_SIM_COMMANDS(X) X(sim)
+#else
+#define AIMPATH_SIM_COMMANDS(X)
+#endif
 
 // The console exists only in a build with AIMPATH_BUILD_GUI.
 #ifdef AIMPATH_HAS_CONSOLE

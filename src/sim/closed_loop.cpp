@@ -34,7 +34,8 @@ void ClosedLoop::step() {
     if (options_.reaction_feedforward) feedforward = arm_out_.vehicle_wrench_V;
   }
   if (options_.station_keeping_on) {
-    sk_out_ = station_keeping_.update(world_, X_WD_, feedforward, dt);
+    sk_out_ = X_WV_measured_ ? station_keeping_.update(world_, *X_WV_measured_, X_WD_, feedforward, dt)
+                             : station_keeping_.update(world_, X_WD_, feedforward, dt);
     controls_.thrust_command = sk_out_.thrust_command;
   }
   world_.step(controls_);

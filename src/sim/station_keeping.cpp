@@ -29,7 +29,11 @@ StationKeeping::StationKeeping(const World& world, const StationKeepingGains& g)
 }
 
 StationKeepingOutput StationKeeping::update(const World& world, const Iso3& X_WD, const Vec6& ff, double dt) {
-  const Iso3 X = world.X_WV();
+  return update(world, world.X_WV(), X_WD, ff, dt);
+}
+
+StationKeepingOutput StationKeeping::update(const World& world, const Iso3& X, const Iso3& X_WD, const Vec6& ff,
+                                            double dt) {
   const Mat3 R = X.linear();
   const Vec6 nu = world.nu_V();
   const Vec3 e_p_W = X_WD.translation() - X.translation();
@@ -45,7 +49,7 @@ StationKeepingOutput StationKeeping::update(const World& world, const Iso3& X_WD
   wrench += ff;
 
   StationKeepingOutput out;
-  const AllocationResult a = world.allocator().allocate(wrench);
+  const AllocationResult a = world.allocate(wrench);
   out.thrust_command = a.thrust;
   out.wrench_V = wrench;
   out.achieved_V = a.achieved;

@@ -103,7 +103,10 @@ void World::ModelDeleter::operator()(mjModel_* m) const { mj_deleteModel(m); }
 void World::DataDeleter::operator()(mjData_* d) const { mj_deleteData(d); }
 
 World::World(const WorldOptions& options)
-    : options_(options), allocator_(options.thrusters), current_(options.current) {
+    : options_(options),
+      allocator_(options.thrusters),
+      failed_(options.thrusters.size(), false),
+      current_(options.current) {
   install_mujoco_handlers();
   const auto& veh = options_.vehicle;
   require(std::isfinite(veh.mass) && veh.mass > 0.0, "vehicle mass must be finite and > 0");
@@ -239,7 +242,16 @@ World::World(const WorldOptions& options)
     indent.resize(indent.size() - 2);
     x << indent << "</body>\n";
   }
-  x << "    </body>\n  </worldbody>\n  <actuator>\n";
+  x << "    </body>\n";
+  for (const SceneryGeom& g : options_.scenery) {
+    static constexpr const char* kType[] = {"plane", "box", "sphere", "cylinder", "ellipsoid"};
+    require(g.X_WG.matrix().allFinite() && g.size.allFinite() && (g.size.array() >= 0.0).all(),
+            "scenery geom '" + g.name + "': pose and size must be finite, size >= 0");
+    x << "    <geom name=\"" << g.name << "\" type=\"" << kType[static_cast<int>(g.type)] << "\" "
+      << frame(g.X_WG) << " size=\"" << vec(g.size) << "\" rgba=\"" << num(g.rgba[0]) << " " << num(g.rgba[1])
+      << " " << num(g.rgba[2]) << " " << num(g.rgba[3]) << "\" contype=\"0\" conaffinity=\"0\" group=\"1\"/>\n";
+  }
+  x << "  </worldbody>\n  <actuator>\n";
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
     const auto& j = arm_.joints[i];
     x << "    <motor name=\"" << j.name << "\" joint=\"" << j.name << "\"";
@@ -444,7 +456,11 @@ void World::step(const Controls& c) {
   hydrodynamic_forces(d, current_.velocity(d->time), current_.acceleration(d->time), true, xfrc_scratch_.data());
   std::copy(xfrc_scratch_.begin(), xfrc_scratch_.end(), d->xfrc_applied);
   for (Eigen::Index i = 0; i < n_arm; ++i) d->ctrl[i] = c.arm_torque[i];
-  for (Eigen::Index i = 0; i < n_thr; ++i) d->ctrl[n_arm + i] = c.thrust_command[i];
+  for (Eigen::Index i = 0; i < n_thr; ++i) {
+    const bool failed = failed_[static_cast<std::size_t>(i)];
+    d->ctrl[n_arm + i] = failed ? 0.0 : c.thrust_command[i];
+    if (failed) d->act[i] = 0.0;  // a failed thruster stops at once
+  }
 
   // The vehicle's added mass in the mass matrix: ½ νᵀ M_A ν with ν = T q̇, T = diag(R_WVᵀ, 1)
   // for the free joint's (world linear, body angular) velocity, adds Tᵀ M_A T to the
@@ -462,6 +478,47 @@ void World::step(const Controls& c) {
     if (!std::isfinite(d->qvel[i]) || std::abs(d->qvel[i]) > 1e3)
       throw ProcessingError("sim world: the simulation is unstable at t = " + num(d->time) + " s (dof " +
                             std::to_string(i) + ")");
+}
+
+bool World::fail_thruster(std::size_t k) {
+  if (k >= failed_.size())
+    throw InputError("sim world: no thruster " + std::to_string(k) + " (there are " + std::to_string(failed_.size()) +
+                     ", numbered from 0)");
+  failed_[k] = true;
+  std::vector<Thruster> healthy;
+  std::vector<std::size_t> index;
+  for (std::size_t i = 0; i < failed_.size(); ++i)
+    if (!failed_[i]) {
+      healthy.push_back(options_.thrusters[i]);
+      index.push_back(i);
+    }
+  try {
+    healthy_allocator_.emplace(std::move(healthy));
+    healthy_index_ = std::move(index);
+    return true;
+  } catch (const InputError&) {  // the rest span fewer than 6 wrench directions
+    healthy_allocator_.reset();
+    healthy_index_.clear();
+    return false;
+  }
+}
+
+AllocationResult World::allocate(const Vec6& tau_V) const {
+  if (!healthy_allocator_) {
+    AllocationResult r = allocator_.allocate(tau_V);
+    for (std::size_t i = 0; i < failed_.size(); ++i)
+      if (failed_[i]) r.thrust[static_cast<Eigen::Index>(i)] = 0.0;
+    r.achieved = allocator_.matrix() * r.thrust;
+    return r;
+  }
+  const AllocationResult h = healthy_allocator_->allocate(tau_V);
+  AllocationResult r;
+  r.thrust = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(failed_.size()));
+  for (std::size_t k = 0; k < healthy_index_.size(); ++k)
+    r.thrust[static_cast<Eigen::Index>(healthy_index_[k])] = h.thrust[static_cast<Eigen::Index>(k)];
+  r.achieved = h.achieved;
+  r.saturated = h.saturated;
+  return r;
 }
 
 void World::step() {

@@ -29,6 +29,9 @@ class ClosedLoop {
   /// The arm's reference for the next steps; initially its start pose, at rest.
   /// Throws InputError on a size mismatch.
   void set_arm_reference(const ArmReference& reference);
+  /// The vehicle pose the station keeping holds on: the navigation's (nullopt: the true
+  /// pose, the default). Set before each step when it changes.
+  void set_measured_pose(const std::optional<Iso3>& X_WV_measured) { X_WV_measured_ = X_WV_measured; }
   /// One step of the controllers and the physics.
   void step();
 
@@ -46,6 +49,7 @@ class ClosedLoop {
   StationKeeping station_keeping_;
   std::optional<ArmController> arm_;
   Iso3 X_WD_;
+  std::optional<Iso3> X_WV_measured_;
   ArmReference reference_;
   StationKeepingOutput sk_out_;
   ArmDynamics arm_out_;

@@ -36,6 +36,10 @@ class StationKeeping {
   /// to the PID wrench (e.g. ArmDynamics::vehicle_wrench_V). The integral does not grow while
   /// the allocation saturates (anti-windup).
   StationKeepingOutput update(const World& world, const Iso3& X_WD, const Vec6& feedforward_V, double dt);
+  /// The same on the navigation's pose X_WV_measured instead of the true one (the twist is
+  /// still the world's: a DVL measures it far better than the position drifts).
+  StationKeepingOutput update(const World& world, const Iso3& X_WV_measured, const Iso3& X_WD,
+                              const Vec6& feedforward_V, double dt);
   void reset() { integral_.setZero(); }
 
  private:

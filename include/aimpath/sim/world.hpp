@@ -9,7 +9,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,18 @@ struct ArmHydroParams {
   int strips = 4;                  // per link, for the drag integral
 };
 
+/// A fixed piece of the work site as a MuJoCo geom of the world body (no contacts, no mass):
+/// the seabed's mean plane, the pipeline, rocks, fouling. For a renderer and for mj_ray;
+/// the physics does not touch it.
+struct SceneryGeom {
+  enum class Type { kPlane, kBox, kSphere, kCylinder, kEllipsoid };
+  std::string name;
+  Type type = Type::kBox;
+  Iso3 X_WG = Iso3::Identity();  // geom frame in W (a cylinder's axis is its z)
+  Vec3 size = Vec3::Constant(0.1);  // MuJoCo's size: half-extents / radius, half-length / radii
+  std::array<float, 4> rgba{0.5f, 0.5f, 0.5f, 1.0f};
+};
+
 struct WorldOptions {
   VehicleParams vehicle;
   bool with_arm = true;
@@ -56,6 +70,8 @@ struct WorldOptions {
   Iso3 X_WV = Iso3::Identity();  // initial vehicle pose
   CurrentParams current;
   double water_density = kWaterDensity;
+  /// The work site's fixed geometry, added to MuJoCo's world body.
+  std::vector<SceneryGeom> scenery;
 };
 
 /// What the controllers command for one step.
@@ -105,6 +121,16 @@ class World {
   /// Sets the vehicle pose and twist (nu_V as nu_V()), the arm's joints and rates.
   void set_state(const Iso3& X_WV, const Vec6& nu_V, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   void set_current(const CurrentParams& params);
+
+  /// Thruster k fails from now on: it gives no thrust (its command and its first-order
+  /// state are zeroed every step) and allocate() distributes over the others. Returns
+  /// false when the others cannot produce every wrench (the allocation then stays over all
+  /// and the failed one's share is simply lost). Throws InputError for k out of range.
+  bool fail_thruster(std::size_t k);
+  const std::vector<bool>& failed_thrusters() const { return failed_; }
+  /// The thrusts for a body wrench about V in V (ThrustAllocator::allocate over the
+  /// healthy thrusters; a failed one gets 0). One entry per thruster.
+  AllocationResult allocate(const Vec6& tau_V) const;
   const Current& current() const { return current_; }
 
   const WorldOptions& options() const { return options_; }
@@ -142,6 +168,9 @@ class World {
   HydroCoefficients hydro_;
   Ballast ballast_;
   ThrustAllocator allocator_;
+  std::optional<ThrustAllocator> healthy_allocator_;  // over the thrusters not failed
+  std::vector<std::size_t> healthy_index_;            // its columns' thruster indices
+  std::vector<bool> failed_;
   Current current_;
   std::string mjcf_;
   std::unique_ptr<mjModel_, ModelDeleter> model_;
