@@ -33,3 +33,12 @@ add_test(NAME Apps.ReadmeCommands
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands.sh $<TARGET_FILE:aimpath> ${PROJECT_SOURCE_DIR}/README.md)
 # Alone: its listener's 50 ms watchdog must not compete with another test for the CPU.
 set_tests_properties(Apps.ReadmeCommands PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# `aimpath sim` end to end (a build with the simulator).
+if(AIMPATH_BUILD_SIM)
+  aimpath_test(sim_cli_tests
+    SOURCES sim_cli_test.cpp
+    DEPS nlohmann_json::nlohmann_json)
+  target_compile_definitions(sim_cli_tests PRIVATE AIMPATH_CLI="$<TARGET_FILE:aimpath>")
+  add_dependencies(sim_cli_tests aimpath)
+endif()

@@ -202,5 +202,53 @@ TEST(World, LimpArmFallsInItsPlaneAndSettles) {
   expect_no_warnings(w);
 }
 
+
+TEST(World, FailedThrusterGivesNoThrustAndTheOthersAreAllocated) {
+  // Thruster 0 (a horizontal corner) fails: commanded full, it gives nothing, and the other
+  // seven still produce a wrench within their authority exactly (surge 100 N, yaw 20 N·m).
+  WorldOptions o;
+  o.with_arm = false;
+  World world(o);
+  Vec6 tau = Vec6::Zero();
+  tau[0] = 100.0;
+  tau[5] = 20.0;
+  EXPECT_GT(std::abs(world.allocate(tau).thrust[0]), 1.0);  // healthy: it takes a share
+  EXPECT_TRUE(world.fail_thruster(0));
+  const AllocationResult a = world.allocate(tau);
+  EXPECT_EQ(a.thrust[0], 0.0);
+  EXPECT_LT((world.allocator().matrix() * a.thrust - tau).norm(), 1e-9);
+  Controls c;
+  c.arm_torque = Eigen::VectorXd::Zero(0);
+  c.thrust_command = Eigen::VectorXd::Constant(8, 0.0);
+  c.thrust_command[0] = 80.0;
+  for (int i = 0; i < 100; ++i) world.step(c);
+  EXPECT_EQ(world.thrust()[0], 0.0);
+  EXPECT_LT(world.nu_V().norm(), 1e-6);  // nothing pushed the vehicle
+  EXPECT_THROW(world.fail_thruster(8), InputError);
+  // With the four vertical thrusters gone heave is lost: the rest cannot give every wrench.
+  for (std::size_t k = 0; k < world.options().thrusters.size(); ++k)
+    if (world.options().thrusters[k].d_V.z() > 0.5) world.fail_thruster(k);
+  EXPECT_FALSE(world.fail_thruster(1));
+}
+
+TEST(World, SceneryGeomsAreInTheModel) {
+  WorldOptions o;
+  o.with_arm = false;
+  SceneryGeom rock;
+  rock.name = "rock";
+  rock.type = SceneryGeom::Type::kSphere;
+  rock.X_WG.translation() = Vec3(1.0, 0.5, -1.4);
+  rock.size = Vec3(0.1, 0.0, 0.0);
+  o.scenery = {rock};
+  World world(o);
+  const int id = mj_name2id(world.model(), mjOBJ_GEOM, "rock");
+  ASSERT_GE(id, 0);
+  EXPECT_EQ(world.model()->geom_bodyid[id], 0);  // the world body
+  EXPECT_NEAR(world.model()->geom_size[3 * id], 0.1, 1e-12);
+  EXPECT_NEAR(world.model()->geom_pos[3 * id + 2], -1.4, 1e-12);
+  o.scenery[0].size = Vec3(-1, 0, 0);
+  EXPECT_THROW(World{o}, InputError);
+}
+
 }  // namespace
 }  // namespace aimpath::sim
