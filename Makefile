@@ -3,6 +3,7 @@
 
 AIMPATH := build/release/apps/aimpath/aimpath
 OUT ?= out/demo
+SIM_OUT ?= out/sim
 
 all: build
 
@@ -13,8 +14,12 @@ build: deps
 	@test -f build/release/build.ninja || cmake --preset release
 	cmake --build --preset release
 
+# The built-in scene's files (the README's commands run in $(OUT)), then the rehearsal of
+# the default scenario on the simulated vehicle and arm: its metrics, and where its pictures are.
 demo: build
-	$(AIMPATH) demo --out $(OUT)
+	@$(AIMPATH) demo --out $(OUT) > /dev/null
+	@echo "aimpath demo: the built-in scene's scans, meshes and paths in $(OUT)/"
+	$(AIMPATH) sim --out $(SIM_OUT)
 
 test: build
 	ctest --preset release
