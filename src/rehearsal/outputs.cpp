@@ -186,7 +186,7 @@ std::vector<std::pair<std::string, std::string>> rehearsal_files(const Rehearsal
     }
     return px;
   };
-  draw_polyline(view, projected(r.planned_W), {40, 230, 60}, 2);
+  draw_polyline(view, projected(r.planned_W), {0, 220, 255}, 2);
   draw_polyline(view, projected(r.executed_W), {240, 60, 40}, 1);
 
   ViewRegion region;
@@ -216,13 +216,14 @@ std::vector<std::pair<std::string, std::string>> rehearsal_files(const Rehearsal
   for (bool is_top : {true, false}) {
     Image& image = is_top ? top : side;
     draw_polyline(image, pixels(is_top ? hull_top : hull_side, is_top), {230, 230, 230}, 1);
-    draw_polyline(image, pixels(r.planned_W, is_top), {40, 230, 60}, 3);
+    draw_polyline(image, pixels(r.planned_W, is_top), {0, 220, 255}, 3);
     draw_polyline(image, pixels(r.executed_W, is_top), {240, 60, 40}, 1);
   }
   const auto png = [](const Image& image) {
     const std::vector<std::uint8_t> bytes = encode_png(image);
     return std::string(bytes.begin(), bytes.end());
   };
+  if (!r.joints_json.empty()) files.emplace_back("joints.json", r.joints_json);
   files.emplace_back("camera.png", png(view));
   files.emplace_back("top.png", png(top));
   files.emplace_back("side.png", png(side));
@@ -250,8 +251,9 @@ std::string rehearsal_summary(const RehearsalResult& r, const fs::path& dir) {
     << dir.string() << "/\n";
   o << "outcome: " << m.outcome << (m.message.empty() ? "" : " (" + m.message + ")") << "; "
     << (m.pass ? "PASS" : "FAIL") << "\n";
-  o << "plan: " << m.mode << ", " << m.plan_points << " points, " << fixed(m.path_length, 3) << " m, "
-    << m.joint_samples << " joint samples over " << fixed(m.path_duration, 2) << " s\n";
+  if (!m.mode.empty())
+    o << "plan: " << m.mode << ", " << m.plan_points << " points, " << fixed(m.path_length, 3) << " m, "
+      << m.joint_samples << " joint samples over " << fixed(m.path_duration, 2) << " s\n";
   o << "tool: " << fixed(m.tool_rms * 1e3, 2) << " mm RMS, " << fixed(m.tool_max * 1e3, 2)
     << " mm max against the planned path (world); approach " << fixed(m.approach_max_deg, 2) << " deg max; "
     << fixed(m.surface_max * 1e3, 1) << " mm max from the true surface\n";
@@ -268,7 +270,8 @@ std::string rehearsal_summary(const RehearsalResult& r, const fs::path& dir) {
       << (c.pass ? "pass" : "FAIL") << "\n";
   o << "time: " << fixed(m.simulated_s, 1) << " s simulated in " << fixed(m.wall_s, 2) << " s ("
     << fixed(m.real_time_factor, 1) << "x real time; physics " << fixed(m.physics_real_time_factor, 0) << "x)\n";
-  o << "files: metrics.json, log.csv, plot_*.svg, camera.png, top.png, side.png, scan.ply\n";
+  o << "files: metrics.json, log.csv, plot_*.svg, camera.png, top.png, side.png, scan.ply"
+    << (r.joints_json.empty() ? "" : ", joints.json") << "\n";
   return o.str();
 }
 

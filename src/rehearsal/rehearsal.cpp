@@ -151,6 +151,7 @@ class Run {
   Eigen::VectorXd q_cmd_;        // the reference of the last step
   Eigen::VectorXd delta_q_;      // the compensation's correction of the nominal joints
   bool executing_ = false;       // EXECUTE accepted, until DONE or HOLD
+  bool lingering_ = false;       // after the scripted run (realtime): not in the metrics
   double t_execute_ = -1.0;      // when the controller started the run
   link::ControllerState last_state_ = link::ControllerState::kIdle;
   std::optional<double> t_link_loss_;
@@ -270,7 +271,7 @@ void Run::stop_operation(const std::string& why) {
 }
 
 void Run::apply_faults() {
-  if (t_execute_ < 0.0) return;
+  if (t_execute_ < 0.0 || lingering_) return;
   const double tau = loop_->world().time() - t_execute_;
   const double dt = loop_->world().options().timestep;
   for (const Fault& f : options_.faults) {
@@ -301,6 +302,7 @@ void Run::apply_faults() {
 
 void Run::monitor() {
   const double jump = (X_WV_nav_.translation() - X_WV_nav_prev_.translation()).norm();
+  if (lingering_) return;
   if (executing_ && jump > kNavJumpLimit)
     stop_operation("the navigation jumped " + fmt("%.3f", jump) + " m in one step (faster than the vehicle moves)");
   if (executing_) {
@@ -314,19 +316,19 @@ void Run::servo_reference() {
   const link::ControllerState state = controller_->state();
   if (state != last_state_) {
     if (executing_ && state == link::ControllerState::kHold) {
-      result_.metrics.hold_at = loop_->world().time();
+      if (!lingering_) result_.metrics.hold_at = loop_->world().time();
       event("controller HOLD: " + controller_->last_error_message());
     }
     if (executing_ && state == link::ControllerState::kDone) event("controller DONE: the path ran to its end");
     if (state == link::ControllerState::kExecuting && !executing_) {
       executing_ = true;
       t_execute_ = loop_->world().time();
-      result_.metrics.execute_start = t_execute_;
+      if (!lingering_) result_.metrics.execute_start = t_execute_;
       event("controller EXECUTING");
     }
     if (state != link::ControllerState::kExecuting && executing_) {
       executing_ = false;
-      result_.metrics.execute_end = loop_->world().time();
+      if (!lingering_) result_.metrics.execute_end = loop_->world().time();
     }
     last_state_ = state;
   }
@@ -388,7 +390,7 @@ void Run::log_row() {
   Metrics& m = result_.metrics;
   const double drift = (row.X_WV.translation() - loop_->vehicle_setpoint().translation()).norm();
   m.drift_max_run = std::max(m.drift_max_run, drift);
-  if (executing_ && t_execute_ >= 0.0) {
+  if (executing_ && t_execute_ >= 0.0 && !lingering_) {
     const Interpolated planned = setpoint_at(controller_->trajectory(), row.t - t_execute_);
     const Vec3 p_W = X_WV_ref_ * planned.p;
     const Vec3 a_W = X_WV_ref_.linear() * planned.a;
@@ -635,6 +637,7 @@ bool Run::upload() {
       service_controller(std::chrono::milliseconds(1));
   }
   sender.join();
+  if (const auto up = op_.upload_state(); up && r.ok()) result_.joints_json.assign(up->bytes.begin(), up->bytes.end());
   return step_ok(r, "upload");
 }
 
@@ -699,14 +702,11 @@ void Run::linger() {
   say("sim: the controller stays on 127.0.0.1:" + std::to_string(result_.port) + " for " +
       fmt("%.0f", options_.linger_s) + " s (aimpath send ... --to 127.0.0.1:" + std::to_string(result_.port) +
       "); Ctrl-C ends it");
-  // Whatever `aimpath send` executes now drives the arm, as on the vehicle.
-  executing_ = false;
-  t_execute_ = -1.0;
+  // Whatever `aimpath send` executes now drives the arm, as on the vehicle (its setpoints
+  // are in the vehicle frame of the scan, like the scripted run's).
+  lingering_ = true;
   const double t_end = loop_->world().time() + options_.linger_s;
-  while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) {
-    step();
-    if (executing_ == false && controller_->state() == link::ControllerState::kExecuting) t_execute_ = -1.0;
-  }
+  while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) step();
 }
 
 void Run::execute_scenario() {

@@ -144,10 +144,19 @@ Image render_side(const WorkSite& site, const ViewRegion& r, double section_y, d
   for (int x = 0; x < w; ++x) {
     const double px = r.x_min + (x + 0.5) / s;
     const double top = surface_height(site, px, section_y);
+    const double ground = scene::bottom_height(site.ground, px, section_y);
     const Vec3 colour = part_colour(part_at(site, px, section_y));
+    const Vec3 sand = part_colour(SitePart::kBottom);
     for (int y = 0; y < h; ++y) {
       const double pz = r.z_max - (y + 0.5) / s;
-      image.set(x, y, pz > top ? kWater : to_rgb(colour * (pz > top - 0.02 ? 1.0 : 0.6)));
+      // Above the top: water; between the bottom and the top: the pipe or the rock there;
+      // below the bottom: sediment, darker with depth.
+      if (pz > top)
+        image.set(x, y, kWater);
+      else if (pz > ground)
+        image.set(x, y, to_rgb(colour));
+      else
+        image.set(x, y, to_rgb(sand * (pz > ground - 0.02 ? 1.0 : 0.6)));
     }
   }
   return image;

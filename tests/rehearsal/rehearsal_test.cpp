@@ -99,6 +99,20 @@ TEST(Rehearsal, FailedThrusterIsAllocatedAround) {
   EXPECT_TRUE(reported);
 }
 
+TEST(Rehearsal, NavigationJumpIsCaughtAndTheOperationHeld) {
+  // The navigation's position jumps 0.2 m 1 s into the path: faster than the vehicle can
+  // move, so the monitor sends STOP within that step and the controller holds.
+  RehearsalOptions o = short_run(true);
+  o.faults.push_back(parse_fault("nav-jump@1"));
+  const RehearsalResult r = run_rehearsal(o);
+  EXPECT_EQ(r.metrics.outcome, "hold");
+  ASSERT_TRUE(r.metrics.hold_at.has_value());
+  EXPECT_LE(*r.metrics.hold_at - (r.metrics.execute_start + 1.0), 0.005);
+  bool caught = false;
+  for (const Event& e : r.events) caught = caught || e.what.find("the navigation jumped") != std::string::npos;
+  EXPECT_TRUE(caught);
+}
+
 TEST(Rehearsal, FaultsAreParsedOrRefused) {
   EXPECT_EQ(parse_fault("nav-jump@2.5").kind, Fault::Kind::kNavJump);
   EXPECT_DOUBLE_EQ(parse_fault("nav-jump@2.5").t, 2.5);
@@ -117,7 +131,7 @@ TEST(Rehearsal, WritesItsFiles) {
   std::filesystem::remove_all(dir);
   write_rehearsal(r, dir);
   for (const char* f : {"metrics.json", "log.csv", "plot_tool_error.svg", "plot_vehicle.svg", "plot_thrust.svg",
-                        "plot_torque.svg", "camera.png", "top.png", "side.png", "scan.ply"})
+                        "plot_torque.svg", "camera.png", "top.png", "side.png", "scan.ply", "joints.json"})
     EXPECT_TRUE(std::filesystem::is_regular_file(dir / f)) << f;
   std::ifstream in(dir / "metrics.json");
   const nlohmann::json m = nlohmann::json::parse(in);

@@ -143,6 +143,7 @@ struct RehearsalResult {
   std::vector<Vec3> planned_W, executed_W;
   std::vector<OperatorAim> aims;
   PointCloud scan_V;       // the sonar mosaic in V_ref (organized), as the surface was built from
+  std::string joints_json; // the JOINTS.json uploaded to the controller (empty if none was)
   std::uint16_t port = 0;  // where the controller listened
 };
 
@@ -153,7 +154,8 @@ struct RehearsalResult {
 RehearsalResult run_rehearsal(const RehearsalOptions& options);
 
 /// The files of a run but the scan, each (name, contents): metrics.json, log.csv, the
-/// plots (plot_*.svg) and the pictures (camera.png, top.png, side.png).
+/// plots (plot_*.svg), the pictures (camera.png, top.png, side.png) and joints.json (the
+/// document uploaded, when there was one).
 std::vector<std::pair<std::string, std::string>> rehearsal_files(const RehearsalResult& result);
 
 /// metrics.json ("aimpath.sim_metrics/1") and the 100 Hz log as CSV.
