@@ -35,6 +35,17 @@ Rgb to_rgb(const Vec3& c) {
   return out;
 }
 
+// Inside the pipe's cylinder or a rock's sphere.
+bool inside_solid(const WorkSite& site, const Vec3& p) {
+  if (site.ground.pipe) {
+    const scene::Pipe& pipe = *site.ground.pipe;
+    if ((p - pipe.p_V_axis).cross(pipe.axis_direction()).norm() <= pipe.radius) return true;
+  }
+  for (const Rock& rock : site.rocks)
+    if ((p - rock.centre_W).norm() <= rock.radius) return true;
+  return false;
+}
+
 struct Axes {
   Vec3 forward, right, up;
 };
@@ -154,7 +165,7 @@ Image render_side(const WorkSite& site, const ViewRegion& r, double section_y, d
       if (pz > top)
         image.set(x, y, kWater);
       else if (pz > ground)
-        image.set(x, y, to_rgb(colour));
+        image.set(x, y, inside_solid(site, Vec3(px, section_y, pz)) ? to_rgb(colour) : kWater);
       else
         image.set(x, y, to_rgb(sand * (pz > ground - 0.02 ? 1.0 : 0.6)));
     }

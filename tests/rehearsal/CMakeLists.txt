@@ -2,6 +2,7 @@
 add_executable(rehearsal_tests
   scenario_test.cpp
   sensors_test.cpp
+  render_test.cpp
   rehearsal_test.cpp)
 target_compile_options(rehearsal_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(rehearsal_tests PRIVATE AIMPATH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/data/scenarios")
