@@ -73,7 +73,9 @@ std::string metrics_json(const RehearsalResult& r) {
       {"tool", {{"position_rms", m.tool_rms}, {"position_max", m.tool_max},
                 {"approach_rms_deg", m.approach_rms_deg}, {"approach_max_deg", m.approach_max_deg},
                 {"surface_distance_rms", m.surface_rms}, {"surface_distance_max", m.surface_max},
-                {"samples", m.samples}}},
+                {"samples", m.samples},
+                {"uncompensated", {{"position_rms", m.tool_rms_plain}, {"position_max", m.tool_max_plain},
+                                   {"what", "the setpoints' joints exactly, on the vehicle's true pose"}}}}},
       {"vehicle", {{"drift_rms", m.drift_rms}, {"drift_max", m.drift_max}, {"drift_max_run", m.drift_max_run},
                    {"attitude_max_deg", m.attitude_max_deg}}},
       {"thrusters", {{"mean_total", m.thrust_mean}, {"impulse", m.thrust_impulse},
@@ -257,6 +259,8 @@ std::string rehearsal_summary(const RehearsalResult& r, const fs::path& dir) {
   o << "tool: " << fixed(m.tool_rms * 1e3, 2) << " mm RMS, " << fixed(m.tool_max * 1e3, 2)
     << " mm max against the planned path (world); approach " << fixed(m.approach_max_deg, 2) << " deg max; "
     << fixed(m.surface_max * 1e3, 1) << " mm max from the true surface\n";
+  o << "without compensation (the setpoints' joints on the vehicle's true pose): " << fixed(m.tool_rms_plain * 1e3, 2)
+    << " mm RMS, " << fixed(m.tool_max_plain * 1e3, 2) << " mm max\n";
   o << "vehicle: drift " << fixed(m.drift_max * 1e3, 1) << " mm max while working (" << fixed(m.drift_max_run * 1e3, 1)
     << " mm over the run), attitude " << fixed(m.attitude_max_deg, 2) << " deg; thrust " << fixed(m.thrust_mean, 1)
     << " N mean, peak " << fixed(100 * m.thrust_peak_fraction, 0) << " % of a thruster's limit\n";

@@ -150,6 +150,7 @@ class Run {
   Eigen::VectorXd hold_q_;       // the reference when nothing is executing
   Eigen::VectorXd q_cmd_;        // the reference of the last step
   Eigen::VectorXd delta_q_;      // the compensation's correction of the nominal joints
+  Eigen::VectorXd q_nominal_;    // the setpoints' joints now (without the correction)
   bool executing_ = false;       // EXECUTE accepted, until DONE or HOLD
   bool lingering_ = false;       // after the scripted run (realtime): not in the metrics
   double t_execute_ = -1.0;      // when the controller started the run
@@ -159,6 +160,7 @@ class Run {
   // Accumulators.
   std::size_t steps_ = 0;
   double physics_wall_ = 0.0;
+  double sq_tool_plain_ = 0.0;
   double sq_tool_ = 0.0, sq_app_ = 0.0, sq_surf_ = 0.0, sq_drift_ = 0.0;
   double thrust_sum_ = 0.0;
   std::size_t saturated_steps_ = 0;
@@ -349,6 +351,7 @@ void Run::servo_reference() {
       ahead = std::clamp(tau - (sp[i].t - sp.front().t), 0.0, 1.5 * (sp[i + 1].t - sp[i].t));
     }
     const Eigen::VectorXd q_nom = q_i + v * ahead;
+    q_nominal_ = q_nom;
     if (options_.compensation && steps_ % kLogDecimation == 0) {
       // The setpoint's tool pose fixed in the world, seen from where the navigation says
       // the vehicle is now.
@@ -405,6 +408,13 @@ void Run::log_row() {
         m.attitude_max_deg,
         Eigen::AngleAxisd(row.X_WV.linear().transpose() * loop_->vehicle_setpoint().linear()).angle() / kDeg);
     sq_tool_ += row.tool_error * row.tool_error;
+    // The other mode, kinematically: the setpoints' joints exactly, on the true vehicle pose.
+    if (q_nominal_.size() == static_cast<Eigen::Index>(dof_)) {
+      const Iso3 X_WT_nominal = row.X_WV * arm::forward_kinematics(*arm_, X_VB_, q_nominal_);
+      const double e = (X_WT_nominal.translation() - p_W).norm();
+      sq_tool_plain_ += e * e;
+      m.tool_max_plain = std::max(m.tool_max_plain, e);
+    }
     sq_app_ += app * app;
     sq_surf_ += surf * surf;
     sq_drift_ += drift * drift;
@@ -736,6 +746,7 @@ RehearsalResult Run::finish() {
   if (m.samples > 0) {
     const double n = static_cast<double>(m.samples);
     m.tool_rms = std::sqrt(sq_tool_ / n);
+    m.tool_rms_plain = std::sqrt(sq_tool_plain_ / n);
     m.approach_rms_deg = std::sqrt(sq_app_ / n);
     m.surface_rms = std::sqrt(sq_surf_ / n);
     m.drift_rms = std::sqrt(sq_drift_ / n);

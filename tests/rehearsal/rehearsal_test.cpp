@@ -51,6 +51,11 @@ TEST(Rehearsal, CompensationHoldsTheToolWithin10mmInA02Current) {
   EXPECT_LT(on.metrics.tool_rms, off.metrics.tool_rms);
   EXPECT_GT(off.metrics.drift_max, 0.003);  // there was drift to compensate
   EXPECT_TRUE(on.metrics.pass);
+  // The kinematic figure without compensation (the same joints on the moving vehicle) is
+  // the compensated run's counterfactual: larger than what compensation achieved, and close
+  // to what the run without it measured (which adds the servo's own lag).
+  EXPECT_GT(on.metrics.tool_rms_plain, on.metrics.tool_rms);
+  EXPECT_NEAR(off.metrics.tool_rms_plain, off.metrics.tool_rms, 0.5 * off.metrics.tool_rms);
   RecordProperty("tool_rms_mm_on_off", std::to_string(on.metrics.tool_rms * 1e3) + " " +
                                            std::to_string(off.metrics.tool_rms * 1e3));
   // The sonar's returns against the site.

@@ -96,6 +96,9 @@ struct Metrics {
   double approach_rms_deg = 0.0, approach_max_deg = 0.0;
   double surface_rms = 0.0, surface_max = 0.0;       // tool point to the true surface, m
   std::size_t samples = 0;                            // log rows in the figures
+  // Without compensation, kinematically: the tool were the setpoints' joints played exactly
+  // on the vehicle's true pose (what compensation removes; the servo's own error aside).
+  double tool_rms_plain = 0.0, tool_max_plain = 0.0;  // m
   // The vehicle from its setpoint.
   double drift_rms = 0.0, drift_max = 0.0;   // while executing, m
   double drift_max_run = 0.0;                // over the whole run, m
