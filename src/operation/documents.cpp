@@ -86,6 +86,15 @@ std::string accuracy_summary(const path::PlanRequest& request, const path::PlanR
   return line;
 }
 
+std::string noise_free_summary(const path::MeshSurface& surface) {
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "surface: no measurable noise (vertices %.1e of an edge off their faces' planes): used as "
+                "measured, the approach from its faces, edges kept sharp",
+                surface.accuracy.flatness);
+  return line;
+}
+
 std::string timed_json(const motion::TimedTrajectory& timed) { return motion::timed_to_json(timed); }
 
 std::string timed_csv(const motion::TimedTrajectory& timed) { return motion::timed_to_csv(timed); }

@@ -10,6 +10,7 @@
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/mesh_io.hpp"
 #include "aimpath/operation/documents.hpp"
+#include "aimpath/path/targets.hpp"
 
 namespace aimpath::operation {
 
@@ -120,7 +121,19 @@ Result Operation::plan() {
           raw = std::move(meshed.mesh);
         }
         step.phase("preparing the surface (weld, BVH, normals)", 0.35);
-        model.mesh = path::make_mesh_surface(std::move(raw), mesh_options(surface_options, options.orientation));
+        path::MeshSurfaceOptions prepare = mesh_options(surface_options, options.orientation);
+        const bool rays_on_mesh = mode == path::PlanMode::kTransect || mode == path::PlanMode::kTemplate ||
+                                  (mode == path::PlanMode::kAuto && !(model.plane_fit && model.plane_fit->flat));
+        if (rays_on_mesh) {
+          // The targets against the mesh as measured first: a ray that misses is said at
+          // once, before the normals and the smoothing.
+          const std::string what = "the mesh " + std::string(is_mesh ? "of " : "meshed from ") + scan->source +
+                                   " as measured (" + std::to_string(raw.faces.size()) + " faces)";
+          prepare.check_measured = [&indications, what](const raycast::Bvh& measured) {
+            path::require_targets_hit(measured, indications, what);
+          };
+        }
+        model.mesh = path::make_mesh_surface(std::move(raw), prepare);
         model.warnings.clear();
         if (model.mesh->faces_dropped > 0)
           model.warnings.push_back(scan->source + ": " + std::to_string(model.mesh->faces_dropped) +
@@ -166,6 +179,8 @@ Result Operation::plan() {
     out.details.push_back("mode: " + path::to_string(result.mode) + " (" + result.reason + ")");
     out.details.push_back(quality_summary(result));
     if (result.quality.has_accuracy) out.details.push_back(accuracy_summary(request, result));
+    if (result.on_mesh && request.mesh->noise_free && request.orientation == path::Orientation::kSurface)
+      out.details.push_back(noise_free_summary(*request.mesh));
     plan->request = std::move(request);
     plan->result = std::move(result);
 

@@ -2,6 +2,7 @@
 #include "aimpath/path/surface_model.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 #include <limits>
@@ -43,7 +44,121 @@ bool same_direction(const Face& g, std::uint32_t a, std::uint32_t b) {
   return false;
 }
 
+// The faces around each vertex (CSR: around[start[v] .. start[v + 1]]).
+struct VertexFaces {
+  std::vector<std::uint32_t> start, around;
+};
+
+VertexFaces vertex_faces(const TriangleMesh& mesh) {
+  VertexFaces vf;
+  vf.start.assign(mesh.vertices.size() + 1, 0);
+  for (const Face& f : mesh.faces) {
+    for (std::uint32_t v : f) ++vf.start[v + 1];
+  }
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) vf.start[v + 1] += vf.start[v];
+  vf.around.resize(vf.start.back());
+  std::vector<std::uint32_t> fill(vf.start.begin(), vf.start.end() - 1);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (std::uint32_t v : mesh.faces[f]) vf.around[fill[v]++] = static_cast<std::uint32_t>(f);
+  }
+  return vf;
+}
+
+// A group of faces around a vertex is seeded by at most this many of them (a vertex with
+// thousands of faces, a fan, costs a bounded multiple of its faces, not their square).
+constexpr std::size_t kMaxGroupSeeds = 16;
+// Float coordinates are rounded to 2^-24 of their magnitude: residuals within a few such
+// roundings are not noise.
+constexpr double kRoundingUlps = 4.0;
+
+// The flatness of one vertex: the largest, over the groups of its faces (the faces within
+// the crease angle of a seed face; groups of one face measure nothing), of the group's
+// vertices' largest distance from the group's area-weighted plane through v, less the
+// float rounding, per the group's longest edge from v. Negative: nothing measured.
+double vertex_flatness(const TriangleMesh& mesh, const VertexFaces& vf, const std::vector<Vec3>& cross,
+                       std::uint32_t v, double cos_crease) {
+  const Vec3& p = mesh.vertices[v];
+  const std::uint32_t begin = vf.start[v], end = vf.start[v + 1];
+  double worst = -1.0;
+  const std::uint32_t seeds = std::min<std::uint32_t>(end - begin, kMaxGroupSeeds);
+  for (std::uint32_t s = begin; s < begin + seeds; ++s) {
+    const Vec3 seed = cross[vf.around[s]].normalized();
+    Vec3 sum = Vec3::Zero();
+    int members = 0;
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const Vec3& c = cross[vf.around[k]];
+      if (c.dot(seed) >= cos_crease * c.norm()) {
+        sum += c;
+        ++members;
+      }
+    }
+    if (members < 2 || !(sum.squaredNorm() > 0.0)) continue;
+    const Vec3 normal = sum.normalized();
+    double residual = 0.0, length = 0.0, magnitude = p.cwiseAbs().maxCoeff();
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const Vec3& c = cross[vf.around[k]];
+      if (!(c.dot(seed) >= cos_crease * c.norm())) continue;
+      for (std::uint32_t u : mesh.faces[vf.around[k]]) {
+        const Vec3 d = mesh.vertices[u] - p;
+        residual = std::max(residual, std::abs(normal.dot(d)));
+        length = std::max(length, d.norm());
+        magnitude = std::max(magnitude, mesh.vertices[u].cwiseAbs().maxCoeff());
+      }
+    }
+    if (!(length > 0.0)) continue;
+    const double rounding = kRoundingUlps * FLT_EPSILON * magnitude;
+    worst = std::max(worst, std::max(0.0, residual - rounding) / length);
+  }
+  return worst;
+}
+
+double flatness_of(const TriangleMesh& mesh, const VertexFaces& vf, const std::vector<Vec3>& cross,
+                   double crease_angle_deg) {
+  const double cos_crease = std::cos(crease_angle_deg * std::numbers::pi / 180.0);
+  std::vector<double> measured;
+  measured.reserve(mesh.vertices.size());
+  for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v) {
+    const double f = vertex_flatness(mesh, vf, cross, v, cos_crease);
+    if (f >= 0.0) measured.push_back(f);
+  }
+  if (measured.empty()) return 0.0;
+  auto mid = measured.begin() + static_cast<std::ptrdiff_t>(measured.size() / 2);
+  std::nth_element(measured.begin(), mid, measured.end());
+  return *mid;
+}
+
+// Per face corner: the area-weighted normal of the faces around the corner's vertex within
+// the crease angle of the face's own (MeshSurface::corner_normals).
+std::vector<Vec3> crease_normals(const TriangleMesh& mesh, const VertexFaces& vf, const std::vector<Vec3>& cross,
+                                 double crease_angle_deg) {
+  const double cos_crease = std::cos(crease_angle_deg * std::numbers::pi / 180.0);
+  std::vector<Vec3> out(3 * mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Vec3 own = cross[f].normalized();
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = mesh.faces[f][k];
+      Vec3 sum = Vec3::Zero();
+      for (std::uint32_t j = vf.start[v]; j < vf.start[v + 1]; ++j) {
+        const Vec3& c = cross[vf.around[j]];
+        if (c.dot(own) >= cos_crease * c.norm()) sum += c;
+      }
+      out[3 * f + k] = sum.squaredNorm() > 0.0 ? Vec3(sum.normalized()) : own;
+    }
+  }
+  return out;
+}
+
+std::vector<Vec3> face_crosses(const TriangleMesh& mesh) {
+  std::vector<Vec3> cross(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) cross[f] = face_cross(mesh, mesh.faces[f]);
+  return cross;
+}
+
 }  // namespace
+
+double mesh_flatness(const TriangleMesh& mesh, double crease_angle_deg) {
+  return flatness_of(mesh, vertex_faces(mesh), face_crosses(mesh), crease_angle_deg);
+}
 
 struct MeshSurface::Prepared {
   TriangleMesh mesh;
@@ -53,6 +168,10 @@ struct MeshSurface::Prepared {
   SurfaceAccuracy accuracy;
   std::vector<Vec3> face_normals_before;  // of the faces before smoothing moved vertices
   std::vector<Vec3> measured_vertices;    // before smoothing; empty when not smoothed
+  std::optional<raycast::Bvh> measured_bvh;  // over the measured mesh
+  surface::MeshTopology topology;            // of mesh.faces as oriented
+  bool noise_free = false;
+  std::vector<Vec3> corner_normals;
 
   void estimate(const MeshSurfaceOptions& options);
 
@@ -103,7 +222,8 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
   // Consistent winding per connected component (breadth-first over adjacency),
   // then the component's side: a closed object outwards (positive signed volume),
   // an open sheet towards +z, where the sensor looks down from.
-  const surface::MeshTopology topology = surface::build_topology(mesh);
+  prepared.topology = surface::build_topology(mesh);
+  surface::MeshTopology& topology = prepared.topology;
   const std::size_t n_faces = mesh.faces.size();
   std::vector<std::int8_t> flip(n_faces, -1);
   std::vector<std::uint32_t> queue;
@@ -154,11 +274,26 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
   }
   for (std::size_t f = 0; f < n_faces; ++f) {
     if (flip[f]) {
+      // (a, b, c) becomes (a, c, b): edge a–c is the old edge 2, b–a the old edge 0
       std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+      std::swap(topology.neighbour[f][0], topology.neighbour[f][2]);
       ++prepared.flipped;
     }
   }
-  if (options.estimate_normals) prepared.estimate(options);
+  prepared.measured_bvh.emplace(mesh);
+  if (options.check_measured) options.check_measured(*prepared.measured_bvh);
+  if (options.estimate_normals) {
+    const VertexFaces vf = vertex_faces(mesh);
+    const std::vector<Vec3> cross = face_crosses(mesh);
+    const double crease = options.normals.crease_angle_deg;
+    prepared.accuracy.flatness = flatness_of(mesh, vf, cross, crease);
+    prepared.noise_free = options.noise_free_as_measured && prepared.accuracy.flatness <= kNoiseFreeFlatness;
+    if (prepared.noise_free) {
+      prepared.corner_normals = crease_normals(mesh, vf, cross, crease);
+    } else {
+      prepared.estimate(options);
+    }
+  }
   return prepared;
 }
 
@@ -211,14 +346,20 @@ MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
 
 MeshSurface::MeshSurface(Prepared&& prepared)
     : mesh(std::move(prepared.mesh)),
-      bvh(mesh),
+      // the measured mesh's tree is the model's unless smoothing moved the vertices
+      bvh(prepared.measured_vertices.empty() ? std::move(*prepared.measured_bvh) : raycast::Bvh(mesh)),
       vertical(mesh),
-      topology(surface::build_topology(mesh)),
+      topology(std::move(prepared.topology)),
       surface_normals(std::move(prepared.surface_normals)),
-      measured_vertices(std::move(prepared.measured_vertices)),
       accuracy(std::move(prepared.accuracy)),
+      measured_vertices(std::move(prepared.measured_vertices)),
       faces_dropped(prepared.dropped),
       faces_flipped(prepared.flipped) {
+  if (!measured_vertices.empty()) {
+    measured_bvh = std::make_shared<const raycast::Bvh>(std::move(*prepared.measured_bvh));
+  }
+  noise_free = prepared.noise_free;
+  corner_normals = std::move(prepared.corner_normals);
   face_normals.resize(mesh.faces.size());
   mesh.vertex_normals.assign(mesh.vertices.size(), Vec3::Zero());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
@@ -288,6 +429,15 @@ Vec3 smooth_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec
   return length > 0.0 ? Vec3(n / length) : surface.face_normals[triangle];
 }
 
+// The corner normals of a noise-free mesh interpolated at the weights.
+Vec3 corner_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& weights) {
+  const Vec3 w = clamped(weights);
+  const Vec3* c = &surface.corner_normals[3 * static_cast<std::size_t>(triangle)];
+  const Vec3 n = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
+  const double length = n.norm();
+  return length > 0.0 ? Vec3(n / length) : surface.face_normals[triangle];
+}
+
 std::optional<raycast::Hit> vertical_hit(const MeshSurface& surface, double x, double y,
                                          double direction_z) {
   if (!std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
@@ -319,6 +469,9 @@ double interpolate_at(const MeshSurface& surface, std::uint32_t triangle, const 
 Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
                     Orientation orientation) {
   if (orientation == Orientation::kFace) return surface.face_normals[triangle];
+  if (orientation == Orientation::kSurface && !surface.corner_normals.empty()) {
+    return corner_normal(surface, triangle, barycentric(surface, triangle, p_V));
+  }
   return smooth_normal(surface, triangle, barycentric(surface, triangle, p_V),
                        vertex_normals(surface, orientation));
 }
@@ -326,6 +479,9 @@ Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Ve
 Vec3 outward_normal(const MeshSurface& surface, const raycast::Hit& hit,
                     Orientation orientation) {
   if (orientation == Orientation::kFace) return surface.face_normals[hit.triangle];
+  if (orientation == Orientation::kSurface && !surface.corner_normals.empty()) {
+    return corner_normal(surface, hit.triangle, Vec3(hit.w(), hit.u, hit.v));
+  }
   return smooth_normal(surface, hit.triangle, Vec3(hit.w(), hit.u, hit.v),
                        vertex_normals(surface, orientation));
 }

@@ -85,20 +85,63 @@ std::vector<Vec3> targets_on_plane(const Plane& plane, std::span<const Indicatio
   return targets;
 }
 
-raycast::Hit target_on_mesh(const MeshSurface& surface, const Indication& indication,
-                            std::size_t index) {
-  check_indication(indication, index);
+namespace {
+
+raycast::Ray camera_ray(const Indication& indication) {
   raycast::Ray ray;
   ray.origin = indication.origin_V;
   ray.direction = indication.direction_V;
   ray.t_min = 0.0;
-  const std::optional<raycast::Hit> hit = surface.bvh.first_hit(ray);  // Eq. 6–13
-  if (!hit) {
-    throw ProcessingError(name(index) + ": ray misses the mesh (camera at " +
-                          format(indication.origin_V) + ", direction " +
-                          format(indication.direction_V) + ")");
+  return ray;
+}
+
+std::string miss_message(std::size_t index, const Indication& indication, const std::string& surface) {
+  return name(index) + ": ray misses " + surface + " (camera at " + format(indication.origin_V) +
+         ", direction " + format(indication.direction_V) + ")";
+}
+
+std::string extent(const MeshSurface& surface) {
+  const Eigen::AlignedBox3d& b = surface.bounds;
+  std::ostringstream out;
+  out.precision(4);
+  out << surface.mesh.num_faces() << " faces, x " << b.min().x() << ".." << b.max().x() << ", y "
+      << b.min().y() << ".." << b.max().y() << ", z " << b.min().z() << ".." << b.max().z() << " m";
+  return out.str();
+}
+
+}  // namespace
+
+raycast::Hit target_on_mesh(const MeshSurface& surface, const Indication& indication,
+                            std::size_t index) {
+  check_indication(indication, index);
+  const raycast::Ray ray = camera_ray(indication);
+  if (std::optional<raycast::Hit> hit = surface.bvh.first_hit(ray)) return *hit;  // Eq. 6–13
+  if (!surface.measured_bvh) {
+    throw ProcessingError(miss_message(index, indication, "the mesh as measured (" + extent(surface) + ")"));
   }
-  return *hit;
+  // Smoothing moved the vertices (a border may have drawn in): the ray's hit on the scan
+  // as measured, carried to the same place (face and barycentrics) of the model.
+  const std::optional<raycast::Hit> measured = surface.measured_bvh->first_hit(ray);
+  if (!measured) {
+    throw ProcessingError(miss_message(index, indication,
+                                       "both the smoothed model and the mesh as measured (" + extent(surface) + ")"));
+  }
+  raycast::Hit hit = *measured;
+  const Face& f = surface.mesh.faces[hit.triangle];
+  hit.point = hit.w() * surface.mesh.vertices[f[0]] + hit.u * surface.mesh.vertices[f[1]] +
+              hit.v * surface.mesh.vertices[f[2]];
+  hit.t = (hit.point - ray.origin).dot(ray.direction) / ray.direction.squaredNorm();
+  return hit;
+}
+
+void require_targets_hit(const raycast::Bvh& measured, std::span<const Indication> indications,
+                         const std::string& surface) {
+  for (std::size_t i = 0; i < indications.size(); ++i) {
+    check_indication(indications[i], i);
+    if (!measured.first_hit(camera_ray(indications[i]))) {
+      throw ProcessingError(miss_message(i, indications[i], surface));
+    }
+  }
 }
 
 std::vector<raycast::Hit> targets_on_mesh(const MeshSurface& surface,

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -122,6 +123,47 @@ TEST(Operation, TransectEqualsThePlannerCalledDirectlyOnTheSameMesh) {
     EXPECT_EQ(plan->document.trajectory.points[i].a, reference.trajectory.points[i].a) << i;
   }
   EXPECT_FALSE(op.surface()->plane_fit);  // a transect needs no plane
+}
+
+// MeshLab's cube (tests/data/real/cube.ply, [-1, 1]³), as `aimpath plan --surface` gives
+// it: a CAD mesh without noise is planned on as it is, with the default orientation and
+// with --smooth-radius 0: straight down onto the top face, the tool axis is exactly −z
+// and every point on z = 1.
+TEST(Operation, CleanCubePlansOnItsTopFaceAsItIs) {
+  for (const std::optional<double> smooth_radius : {std::optional<double>{}, std::optional<double>{0.0}}) {
+    Operation op;
+    ASSERT_TRUE(op.load_scan(std::string(AIMPATH_REAL_DATA) + "/cube.ply").ok());
+    SurfaceOptions surface;
+    surface.smooth_radius = smooth_radius;
+    op.set_surface_options(surface);
+    op.set_indications({{Vec3(0.5, -0.5, 5.0), -Vec3::UnitZ()}, {Vec3(-0.5, 0.5, 5.0), -Vec3::UnitZ()}});
+    PlanOptions options;
+    options.mode = path::PlanMode::kTransect;
+    op.set_plan_options(options);
+    const Result r = op.plan();
+    ASSERT_TRUE(r.ok()) << r.message;
+    const auto& points = op.plan_result()->document.trajectory.points;
+    ASSERT_GT(points.size(), 2u);
+    for (const auto& p : points) {
+      EXPECT_NEAR(p.p.z(), 1.0, 1e-12);
+      EXPECT_LT((p.a + Vec3::UnitZ()).norm(), 1e-12);
+    }
+    bool said = false;
+    for (const auto& line : r.details) said = said || line.rfind("surface: no measurable noise", 0) == 0;
+    EXPECT_TRUE(said);
+  }
+}
+
+// A ray that misses the scan is reported from the mesh as measured, naming it, before the
+// surface is prepared.
+TEST(Operation, ARayThatMissesIsReportedAgainstTheMeshAsMeasured) {
+  Operation op;
+  prepare(op, path::PlanMode::kTransect);
+  op.add_indication({Vec3(5.0, 5.0, 0.0), -Vec3::UnitZ()});
+  const Result r = op.plan();
+  EXPECT_EQ(r.status, Status::kFailed);
+  EXPECT_NE(r.message.find("target 3: ray misses the mesh meshed from bottom as measured ("), std::string::npos)
+      << r.message;
 }
 
 TEST(Operation, CompletesTheSurfaceModelOnlyAsTheModeNeedsIt) {

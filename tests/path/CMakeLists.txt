@@ -10,4 +10,4 @@ aimpath_test(path_tests
     trajectory_io_test.cpp
     planner_test.cpp
     noisy_surface_test.cpp
-  DEPS aimpath::path aimpath::scene)
+  DEPS aimpath::path aimpath::scene aimpath::io)

@@ -2,9 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "aimpath/path/targets.hpp"
 #include "mesh_builders.hpp"
 
 namespace aimpath::path {
@@ -151,6 +157,148 @@ TEST(MeshSurface, SmoothNormalInterpolatesVertexNormals) {
   const Vec3 radial = Vec3(hit->point.x() - c.x, 0.0, hit->point.z() - c.z).normalized();
   EXPECT_LT((smooth - radial).norm(), (face - radial).norm() + 1e-12);
   EXPECT_LT((smooth - radial).norm(), 0.02);  // ~ facet angle / 2 · (1 − weight) at most
+}
+
+
+// ---- Surfaces without measurable noise are used as measured ----
+
+const std::filesystem::path kReal = AIMPATH_REAL_DATA;
+
+// A downward camera ray above (x, y).
+Indication down_at(double x, double y, double z = 5.0) { return {Vec3(x, y, z), -Vec3::UnitZ()}; }
+
+// MeshLab's cube (tests/data/real/cube.ply): 24 vertices (4 per face, unwelded), 12 faces,
+// the cube [-1, 1]³. Its top face is z = 1 exactly.
+TEST(MeshSurfaceNoiseFree, CubeKeepsItsFacesAndSharpEdges) {
+  const TriangleMesh cube = io::read_mesh(kReal / "cube.ply").mesh;
+  for (const double smooth_radius : {cloud::kSmoothAtNormalRadius, 0.0}) {
+    MeshSurfaceOptions options = mesh_surface_options_for(Orientation::kSurface);
+    options.normals.smooth_radius = smooth_radius;
+    const auto surface = make_mesh_surface(cube, options);
+    EXPECT_TRUE(surface->noise_free);
+    EXPECT_EQ(surface->accuracy.flatness, 0.0);
+    EXPECT_TRUE(surface->measured_vertices.empty());
+    EXPECT_EQ(surface->mesh.num_vertices(), 8u);
+    for (const Vec3& v : surface->mesh.vertices) EXPECT_EQ(v.cwiseAbs(), Vec3::Ones());  // not moved
+    // straight down onto the top face, also a hair from its edges: the top, exactly +z
+    for (const auto& [x, y] : {std::pair{0.3, -0.2}, std::pair{0.999, 0.0}, std::pair{-0.999, 0.999}}) {
+      const raycast::Hit hit = target_on_mesh(*surface, down_at(x, y));
+      EXPECT_EQ(hit.point.z(), 1.0);
+      EXPECT_LT((outward_normal(*surface, hit, Orientation::kSurface) - Vec3::UnitZ()).norm(), kNormalTol);
+    }
+    // a side face seen along −x, near the top edge: exactly +x
+    const raycast::Hit side = target_on_mesh(*surface, {Vec3(5.0, 0.2, 0.999), -Vec3::UnitX()});
+    EXPECT_LT((outward_normal(*surface, side, Orientation::kSurface) - Vec3::UnitX()).norm(), kNormalTol);
+  }
+}
+
+// A tilted plane sampled on a grid, exact but for rounding: used as measured, its normal
+// everywhere the plane's.
+TEST(MeshSurfaceNoiseFree, CleanPlaneIsUsedAsMeasured) {
+  GridSpec g;
+  g.nx = g.ny = 40;
+  const TriangleMesh plane = testing::grid_mesh(g, [](double x, double y) { return -2.0 + 0.3 * x - 0.2 * y; });
+  const auto surface = make_mesh_surface(plane, mesh_surface_options_for(Orientation::kSurface));
+  EXPECT_TRUE(surface->noise_free);
+  EXPECT_LT(surface->accuracy.flatness, 1e-9);
+  EXPECT_TRUE(surface->measured_vertices.empty());
+  // the same vertices (numbered as the faces first use them), unmoved
+  const auto sorted = [](std::vector<Vec3> v) {
+    std::sort(v.begin(), v.end(), [](const Vec3& a, const Vec3& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    return v;
+  };
+  EXPECT_EQ(sorted(surface->mesh.vertices), sorted(plane.vertices));
+  const Vec3 n = Vec3(-0.3, 0.2, 1.0).normalized();
+  for (std::uint32_t f = 0; f < surface->mesh.num_faces(); f += 7) {
+    const Face& face = surface->mesh.faces[f];
+    const Vec3 c = (surface->mesh.vertices[face[0]] + surface->mesh.vertices[face[1]] + surface->mesh.vertices[face[2]]) / 3.0;
+    EXPECT_LT((outward_normal(*surface, f, c, Orientation::kSurface) - n).norm(), 1e-9);
+  }
+}
+
+// The same grid with seeded noise of 2 % of its spacing: measurable, so smoothed as before.
+TEST(MeshSurfaceNoiseFree, NoisySheetIsStillSmoothed) {
+  GridSpec g;
+  g.nx = g.ny = 40;
+  TriangleMesh sheet = testing::grid_mesh(g, [](double, double) { return -2.0; });
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02 / 40.0);
+  for (Vec3& v : sheet.vertices) v.z() += noise(rng);
+  EXPECT_GT(mesh_flatness(sheet), 10.0 * kNoiseFreeFlatness);
+  const auto surface = make_mesh_surface(sheet, mesh_surface_options_for(Orientation::kSurface));
+  EXPECT_FALSE(surface->noise_free);
+  EXPECT_TRUE(surface->corner_normals.empty());
+  EXPECT_FALSE(surface->measured_vertices.empty());
+  EXPECT_FALSE(surface->surface_normals.empty());
+  // the judgement can be turned off, and is of the mesh only: off, a clean plane is
+  // smoothed as the options say
+  MeshSurfaceOptions options = mesh_surface_options_for(Orientation::kSurface);
+  options.noise_free_as_measured = false;
+  const auto clean = make_mesh_surface(testing::grid_mesh(g, [](double, double) { return -2.0; }), options);
+  EXPECT_FALSE(clean->noise_free);
+  EXPECT_FALSE(clean->surface_normals.empty());
+}
+
+// A noisy sheet tilted 40°: smoothing moves its vertices along the normals, so its border
+// moves sideways against the one measured. Every vertical ray that hits the measured mesh
+// (brute force over the measured vertices) finds a target on the model, at the hit's face
+// and barycentrics; some of them need the measured mesh to (the model alone misses).
+TEST(MeshSurfaceNoiseFree, RayThatHitsTheScanHitsTheModel) {
+  GridSpec g;
+  g.nx = g.ny = 30;
+  const double slope = std::tan(40.0 * std::numbers::pi / 180.0);
+  TriangleMesh sheet = testing::grid_mesh(g, [&](double x, double) { return -2.0 + slope * x; });
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.1 / 30.0);
+  for (Vec3& v : sheet.vertices) v.z() += noise(rng);
+  MeshSurfaceOptions options = mesh_surface_options_for(Orientation::kSurface);
+  options.normals.radius = 0.12;
+  const auto surface = make_mesh_surface(sheet, options);
+  ASSERT_FALSE(surface->measured_vertices.empty());
+  ASSERT_TRUE(surface->measured_bvh);
+  TriangleMesh measured = surface->mesh;
+  measured.vertices = surface->measured_vertices;
+  int hits = 0, needed_measured = 0;
+  for (int k = 0; k <= 400; ++k) {
+    for (const double y : {0.013, 0.5, 0.987}) {
+      const double x = (k < 200 ? -0.01 + 0.02 * k / 200.0 : 0.99 + 0.02 * (k - 200) / 200.0);  // across x = 0 and 1
+      raycast::Ray ray;
+      ray.origin = Vec3(x, y, 5.0);
+      ray.direction = -Vec3::UnitZ();
+      const auto truth = raycast::first_hit_brute_force(measured, ray);
+      if (!truth) continue;
+      ++hits;
+      if (!surface->bvh.first_hit(ray)) ++needed_measured;
+      const raycast::Hit hit = target_on_mesh(*surface, down_at(x, y));
+      const Face& f = surface->mesh.faces[hit.triangle];
+      const Vec3 on_model = hit.w() * surface->mesh.vertices[f[0]] + hit.u * surface->mesh.vertices[f[1]] +
+                            hit.v * surface->mesh.vertices[f[2]];
+      EXPECT_LT((hit.point - on_model).norm(), 1e-12);
+    }
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(needed_measured, 0);
+}
+
+// A miss names the surface it tried.
+TEST(MeshSurfaceNoiseFree, MissSaysWhichSurface) {
+  const TriangleMesh cube = io::read_mesh(kReal / "cube.ply").mesh;
+  const auto surface = make_mesh_surface(cube, mesh_surface_options_for(Orientation::kSurface));
+  try {
+    (void)target_on_mesh(*surface, down_at(3.0, 0.0), 1);
+    FAIL() << "a ray beside the cube hit it";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("target 2: ray misses the mesh as measured (12 faces"), std::string::npos)
+        << e.what();
+  }
+  try {
+    require_targets_hit(surface->bvh, std::vector<Indication>{down_at(0.0, 0.0), down_at(0.0, 3.0)}, "the cube");
+    FAIL() << "a ray beside the cube hit it";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("target 2: ray misses the cube"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

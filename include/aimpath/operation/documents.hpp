@@ -31,6 +31,10 @@ std::string quality_summary(const path::PlanResult& result);
 /// deg RMS (max ...)". @pre result.quality.has_accuracy and request.mesh.
 std::string accuracy_summary(const path::PlanRequest& request, const path::PlanResult& result);
 
+/// "surface: no measurable noise (flatness F of the edge lengths): used as measured, the
+/// approach from its faces, edges kept sharp". @pre surface.noise_free.
+std::string noise_free_summary(const path::MeshSurface& surface);
+
 /// TIMED.json of the timed path (motion::timed_to_json) and its CSV.
 std::string timed_json(const motion::TimedTrajectory& timed);
 std::string timed_csv(const motion::TimedTrajectory& timed);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -21,8 +22,17 @@ namespace aimpath::path {
 /// lies on (the paper, §4), the mesh's vertex normals interpolated at the point (kSmooth),
 /// or the normals estimated from the scan at the tool's scale (cloud/normals.hpp) at the
 /// vertices, interpolated at the point (kSurface: on a noisy scan the face normals are
-/// the noise's).
+/// the noise's). On a mesh without measurable noise (MeshSurface::noise_free) kSurface
+/// takes the faces' normals blended across smooth edges only (corner_normals).
 enum class Orientation { kFace, kSmooth, kSurface };
+
+/// A mesh has no measurable noise when the median, over its vertices, of how far the
+/// vertices around one lie off the plane of its faces (each group of faces within the
+/// crease angle of each other taken apart, so a sharp edge is no noise), per length of
+/// its edges, is at most this (float rounding of the coordinates discounted): a CAD
+/// model or a clean plane. A scan's noise is a few percent of its spacing or more; a
+/// surface curved at 1000 spacings also passes.
+inline constexpr double kNoiseFreeFlatness = 1e-3;
 
 struct MeshSurfaceOptions {
   double weld_tolerance = 1e-9;  // metres: vertices closer than this are one vertex
@@ -34,6 +44,14 @@ struct MeshSurfaceOptions {
   /// its local quadratic fit before the BVH is built), threads, edge handling.
   /// The normals are turned to the side of the mesh's oriented vertex normals.
   cloud::NormalOptions normals;
+  /// Judge first whether the mesh has measurable noise (kNoiseFreeFlatness); one that has
+  /// none is used as measured: no normal estimation, no smoothing, whatever the two
+  /// options above say. Off: estimate_normals and normals as given.
+  bool noise_free_as_measured = true;
+  /// Called with the BVH over the measured mesh (welded, cleaned and oriented; the same
+  /// faces as MeshSurface::mesh) before the normals are estimated, e.g. to cast the
+  /// targets' rays while it is cheap; an exception it throws ends the construction.
+  std::function<void(const raycast::Bvh& measured)> check_measured = nullptr;
 };
 
 /// How well the scan determines the surface, per vertex and in total (from the fit
@@ -50,6 +68,8 @@ struct SurfaceAccuracy {
   double noise_median = 0.0;   // median local noise, metres
   std::size_t edge_vertices = 0;  // refitted at an edge (normal-difference rejection)
   double tool_radius = 0.0;    // the footprint the radius was kept above, metres
+  /// The mesh's flatness (kNoiseFreeFlatness's measure; 0 when nothing could be measured).
+  double flatness = 0.0;
 };
 
 /// A prepared mesh surface. Invariants (established by the constructor): vertices welded;
@@ -76,7 +96,18 @@ struct MeshSurface {
   /// as mesh.vertices and the same faces: the scan the quality report judges a path
   /// against. Empty when the vertices were not smoothed (mesh.vertices are as measured).
   std::vector<Vec3> measured_vertices;
+  /// The BVH over the measured mesh when the vertices were smoothed (null otherwise: bvh
+  /// is over the measured mesh): a ray that hits the scan hits the model (target_on_mesh).
+  std::shared_ptr<const raycast::Bvh> measured_bvh;
   double measured_shift = 0.0;       // metres: the farthest smoothing moved a vertex
+  /// No measurable noise (kNoiseFreeFlatness, with noise_free_as_measured): the vertices
+  /// are as measured and, for kSurface, corner_normals give the approach.
+  bool noise_free = false;
+  /// Per face corner (3 × faces, corner k of face f at 3 f + k; empty unless noise_free):
+  /// unit, outward, the area-weighted normals of the faces around the corner's vertex
+  /// within the crease angle (normals.crease_angle_deg) of the face's own: a flat face
+  /// keeps its normal exactly and a sharp edge stays sharp.
+  std::vector<Vec3> corner_normals;
   Eigen::AlignedBox3d bounds;        // of mesh.vertices
   std::size_t faces_dropped = 0;     // degenerate faces removed from the input
   std::size_t faces_flipped = 0;     // faces re-wound to make orientation consistent
@@ -85,6 +116,11 @@ struct MeshSurface {
   struct Prepared;  // the cleaned, oriented mesh and its counts (surface_model.cpp)
   explicit MeshSurface(Prepared&& prepared);
 };
+
+/// How far the mesh's vertices lie off the planes of their faces, per edge length (the
+/// measure of kNoiseFreeFlatness; crease_angle_deg separates the groups of faces), or 0
+/// when no vertex has two faces within the crease angle. @pre faces index vertices.
+double mesh_flatness(const TriangleMesh& mesh, double crease_angle_deg = 25.0);
 
 /// The recommended preparation for planning with `orientation`: for kSurface, normals at
 /// the tool's scale and the vertices smoothed over the normal radius (on the noisy test
@@ -104,8 +140,8 @@ double interpolate_at(const MeshSurface& surface, std::uint32_t triangle, const 
                       const std::vector<double>& values);
 
 /// Outward unit normal at point p_V on face `triangle`: the face normal (kFace) or the
-/// vertex normals (kSmooth: mesh.vertex_normals; kSurface: surface_normals) interpolated
-/// barycentrically at p_V and renormalised.
+/// vertex normals (kSmooth: mesh.vertex_normals; kSurface: surface_normals, or the corner
+/// normals of a noise-free mesh) interpolated barycentrically at p_V and renormalised.
 /// @pre triangle < surface.mesh.num_faces().
 Vec3 outward_normal(const MeshSurface& surface, std::uint32_t triangle, const Vec3& p_V,
                     Orientation orientation);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -49,10 +50,21 @@ Vec3 target_on_plane(const Plane& plane, const Indication& indication, std::size
 std::vector<Vec3> targets_on_plane(const Plane& plane, std::span<const Indication> indications);
 
 /// A_i on the mesh, Eq. 6–13: the nearest hit of the camera axis (t >= 0) with its
-/// triangle and barycentrics. Throws InputError for non-finite numbers or a zero direction,
-/// ProcessingError "target <index+1>: ray misses the mesh" when nothing is hit.
+/// triangle and barycentrics. On a smoothed model (surface.measured_bvh set) a ray that
+/// misses the model but hits the mesh as measured gives the model's point at that hit's
+/// face and barycentrics (a ray that hits the scan always finds a target). Throws
+/// InputError for non-finite numbers or a zero direction, ProcessingError "target
+/// <index+1>: ray misses <the surface tried, its faces and extent> (camera at ...)" when
+/// nothing is hit.
 raycast::Hit target_on_mesh(const MeshSurface& surface, const Indication& indication,
                             std::size_t index = 0);
+
+/// The cheap check before a surface is prepared: every indication's ray hits `measured`
+/// (a BVH over the mesh as measured, MeshSurfaceOptions::check_measured). Throws as
+/// target_on_mesh does, naming `surface` (e.g. "the mesh of scan.ply as measured") as
+/// the surface the ray missed.
+void require_targets_hit(const raycast::Bvh& measured, std::span<const Indication> indications,
+                         const std::string& surface);
 
 /// target_on_mesh for every indication (index i names target i + 1).
 std::vector<raycast::Hit> targets_on_mesh(const MeshSurface& surface,
