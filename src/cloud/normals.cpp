@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <ranges>
 #include <string>
@@ -421,9 +422,9 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   }
   if (!smooth) return out;
 
-  // The optional projection onto a local quadratic.
-  parallel_for(n, options.threads, [&](std::size_t i) {
-    if (!has_fit(i)) return;
+  // The optional projection onto a local quadratic. A point's own projection: its
+  // quadratic's value at it (at an edge, over the neighbours on its side only).
+  const auto project_own = [&](std::size_t i) {
     Fit f;
     f.normal = out.normal[i];
     thread_local Work w;
@@ -444,6 +445,61 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
       // the plane instead: its offset at q (position_sigma is the plane's already)
       out.position[i] = points[i] + (plane_offset[i] - f.normal.dot(points[i])) * f.normal;
     }
+  };
+  if (options.every_point || grid == nullptr || out.smooth_radius < r) {
+    parallel_for(n, options.threads, [&](std::size_t i) {
+      if (has_fit(i)) project_own(i);
+    });
+    return out;
+  }
+  // By default, as the normals: the quadratics are fitted at the seeds (one per r/2
+  // sub-cube) and every other point blends the seeds' quadratics within kBlendRadius · r,
+  // each evaluated at the point (its offset along the seed's normal, weights as the
+  // normals' blend), the variance likewise. A point with fewer than kMinBlendSeeds seeds
+  // that have a quadratic, at an edge, or near a seed whose normal differs from its own by
+  // more than kBlendAgreementMaxDeg is projected onto its own.
+  const Grid seed_grid = grid->lattice(kSeedsPerRadius);
+  const std::vector<std::uint32_t>& seeds = seed_grid.order();
+  std::vector<std::optional<Quadratic>> seed_quadratics(seeds.size());
+  parallel_for(seeds.size(), options.threads, [&](std::size_t k) {
+    const std::size_t i = seeds[k];
+    if (!has_fit(i) || out.edge[i]) return;
+    thread_local Work w;
+    gather(index, points, points[i], out.smooth_radius, options.min_neighbours, w, grid);
+    seed_quadratics[k] = fit_quadratic(points, w, points[i], out.normal[i], std::max(out.noise[i], scan_noise));
+  }, kPilotChunk);
+  const double blend_r = kBlendRadius * r;
+  const double cos_agree = std::cos(kBlendAgreementMaxDeg * kRadPerDeg);
+  parallel_for(n, options.threads, [&](std::size_t i) {
+    if (!has_fit(i)) return;
+    thread_local std::vector<Neighbour> near;
+    bool blended = false;
+    if (!out.edge[i]) {
+      seed_grid.radius_slots(points[i], blend_r, near);
+      double weight_sum = 0.0, variance = 0.0;
+      Vec3 shift = Vec3::Zero();
+      bool usable = near.size() >= kMinBlendSeeds;
+      for (const Neighbour& nb : near) {
+        if (!usable) break;
+        const std::optional<Quadratic>& quad = seed_quadratics[nb.index];
+        if (!quad || std::abs(quad->normal.dot(out.normal[i])) < cos_agree) {
+          usable = false;  // a seed without a quadratic, or a bend
+          break;
+        }
+        const double t = 1.0 - nb.distance_sq / (blend_r * blend_r);
+        const double weight = t * t;
+        const auto [offset, var] = quad->at(points[i]);
+        shift += weight * offset * quad->normal;
+        variance += weight * var;
+        weight_sum += weight;
+      }
+      if (usable && weight_sum > 0.0) {
+        out.position[i] = points[i] + shift / weight_sum;
+        out.position_sigma[i] = std::sqrt(std::max(0.0, variance / weight_sum));
+        blended = true;
+      }
+    }
+    if (!blended) project_own(i);
   });
   return out;
 }

@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <limits>
 #include <string>
-#include <unordered_map>
 #include <utility>
 
 #include "aimpath/core/error.hpp"
@@ -146,45 +145,63 @@ std::size_t weld_vertices(TriangleMesh& mesh, double tolerance) {
       }
     }
   }
-  // Grid hash with cells of size tolerance: a vertex's partner within tolerance lies in
-  // one of the 27 cells around it. The first vertex (by index) of a cluster represents it.
-  struct CellHash {
-    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-      std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ULL;
-      h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
-      h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
-      return static_cast<std::size_t>(h);
-    }
+  // Grid hash with cells of edge 2 × tolerance: a partner within tolerance lies, along
+  // each axis, in the vertex's own cell or the neighbour on the nearer side, so in one of
+  // 8 cells. The table is flat (open addressing, linear probing, at most half full) and
+  // holds per cell its newest representative, whose own position gives the cell's key;
+  // representatives sharing a cell are chained. No allocation per vertex.
+  const double inv = 1.0 / (2.0 * tolerance);
+  const double tol2 = tolerance * tolerance;
+  constexpr double kMaxCell = 4.0e18;  // beyond this the cell index would overflow int64
+  using Cell = std::array<std::int64_t, 3>;
+  const auto cell_of = [inv](const Vec3& p) {
+    return Cell{static_cast<std::int64_t>(std::floor(p.x() * inv)), static_cast<std::int64_t>(std::floor(p.y() * inv)),
+                static_cast<std::int64_t>(std::floor(p.z() * inv))};
   };
-  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> head;  // cell -> first rep
-  head.reserve(n);
+  const auto hash = [](const Cell& c) {
+    std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ULL;
+    h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+    h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
+    return h ^ (h >> 29);
+  };
+  constexpr std::uint32_t kEmpty = UINT32_MAX;
+  std::size_t capacity = 16;
+  while (capacity < 2 * n) capacity *= 2;
+  const std::size_t mask = capacity - 1;
+  std::vector<std::uint32_t> table(capacity, kEmpty);  // slot -> newest representative
   std::vector<std::uint32_t> next_in_cell;  // chain of representatives sharing a cell
   next_in_cell.reserve(n);
   std::vector<std::uint32_t> rep_vertex;  // compact id -> original vertex
+  rep_vertex.reserve(n);
   std::vector<std::uint32_t> new_index(n);
-  const double tol2 = tolerance * tolerance;
-  const double inv = 1.0 / tolerance;
-  constexpr double kMaxCell = 4.0e18;  // beyond this the cell index would overflow int64
+  // The slot of cell c: where its representatives are, or the empty slot it would take.
+  const auto slot_of = [&](const Cell& c) {
+    for (std::size_t i = hash(c) & mask;; i = (i + 1) & mask) {
+      if (table[i] == kEmpty || cell_of(mesh.vertices[rep_vertex[table[i]]]) == c) return i;
+    }
+  };
+  const auto hashable = [](const Vec3& p, const Vec3& scaled) {
+    return p.allFinite() && scaled.cwiseAbs().maxCoeff() < kMaxCell;
+  };
 
   for (std::uint32_t v = 0; v < n; ++v) {
     const Vec3& p = mesh.vertices[v];
     const Vec3 scaled = p * inv;
-    const bool hashable = p.allFinite() && scaled.cwiseAbs().maxCoeff() < kMaxCell;
+    const bool in_grid = hashable(p, scaled);
     std::uint32_t found = UINT32_MAX;
-    std::array<std::int64_t, 3> cell{};
-    if (hashable) {
-      for (int k = 0; k < 3; ++k) cell[k] = static_cast<std::int64_t>(std::floor(scaled[k]));
-      for (std::int64_t dx = -1; dx <= 1 && found == UINT32_MAX; ++dx) {
-        for (std::int64_t dy = -1; dy <= 1 && found == UINT32_MAX; ++dy) {
-          for (std::int64_t dz = -1; dz <= 1 && found == UINT32_MAX; ++dz) {
-            auto it = head.find({cell[0] + dx, cell[1] + dy, cell[2] + dz});
-            if (it == head.end()) continue;
-            for (std::uint32_t r = it->second; r != UINT32_MAX; r = next_in_cell[r]) {
-              if ((mesh.vertices[rep_vertex[r]] - p).squaredNorm() <= tol2) {
-                found = r;
-                break;
-              }
-            }
+    Cell cell{};
+    if (in_grid) {
+      cell = cell_of(p);
+      Cell side{};
+      for (int k = 0; k < 3; ++k) side[k] = scaled[k] - static_cast<double>(cell[k]) < 0.5 ? -1 : 1;
+      for (int corner = 0; corner < 8 && found == UINT32_MAX; ++corner) {
+        const Cell c{cell[0] + ((corner & 1) ? side[0] : 0), cell[1] + ((corner & 2) ? side[1] : 0),
+                     cell[2] + ((corner & 4) ? side[2] : 0)};
+        const std::size_t slot = slot_of(c);
+        for (std::uint32_t r = table[slot]; r != UINT32_MAX; r = next_in_cell[r]) {
+          if ((mesh.vertices[rep_vertex[r]] - p).squaredNorm() <= tol2) {
+            found = r;
+            break;
           }
         }
       }
@@ -196,12 +213,10 @@ std::size_t weld_vertices(TriangleMesh& mesh, double tolerance) {
     const auto r = static_cast<std::uint32_t>(rep_vertex.size());
     rep_vertex.push_back(v);
     next_in_cell.push_back(UINT32_MAX);
-    if (hashable) {
-      auto [it, inserted] = head.try_emplace(cell, r);
-      if (!inserted) {
-        next_in_cell[r] = it->second;
-        it->second = r;
-      }
+    if (in_grid) {
+      const std::size_t slot = slot_of(cell);
+      next_in_cell[r] = table[slot];
+      table[slot] = r;
     }
     new_index[v] = r;
   }

@@ -282,5 +282,32 @@ TEST(Topology, WeldLeavesNonFiniteVerticesAlone) {
   EXPECT_EQ(mesh.vertices.size(), 3u);
 }
 
+// Pairs straddling the weld's cell walls (coordinates at multiples of 2 × tol, the cell
+// edge, ± a fraction of tol) in every direction, against the brute-force rule: a vertex
+// joins the cluster of the first earlier vertex within tol, and clusters here are
+// unambiguous (their members within 0.45 tol of the centre, centres 10 tol apart).
+TEST(Topology, WeldAcrossCellWallsMatchesBruteForce) {
+  constexpr double kTol = 1e-3;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> offset(-0.2 * kTol, 0.2 * kTol);
+  std::uniform_int_distribution<int> cell(-20, 20);
+  TriangleMesh mesh;
+  for (int c = 0; c < 400; ++c) {
+    // a cell corner far from the other clusters (corners 10 cells = 20 tol apart)
+    const Vec3 centre(10 * cell(rng) * 2 * kTol, 10 * cell(rng) * 2 * kTol, 10 * cell(rng) * 2 * kTol);
+    for (int k = 0; k < 3; ++k) mesh.vertices.push_back(centre + Vec3(offset(rng), offset(rng), offset(rng)));
+  }
+  std::shuffle(mesh.vertices.begin(), mesh.vertices.end(), rng);
+  const std::vector<Vec3> input = mesh.vertices;
+  std::vector<Vec3> reps;  // brute force
+  for (const Vec3& p : input) {
+    if (std::none_of(reps.begin(), reps.end(), [&](const Vec3& r) { return (r - p).norm() <= kTol; }))
+      reps.push_back(p);
+  }
+  for (std::uint32_t i = 0; i + 2 < input.size(); i += 3) mesh.faces.push_back({i, i + 1, i + 2});
+  weld_vertices(mesh, kTol);
+  EXPECT_EQ(mesh.vertices, reps);  // the same representatives, in the same order
+}
+
 }  // namespace
 }  // namespace aimpath::surface

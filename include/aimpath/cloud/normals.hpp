@@ -25,6 +25,13 @@
 //   approach 1σ      sqrt(σ_q² Σw²u²/(Σwu²)² + σ_q² Σw²v²/(Σwv²)²), (u, v) in-plane
 //   position 1σ      σ_q for a point not smoothed; for a smoothed one the 1σ of the
 //                    quadratic's value at q (from the weighted least-squares covariance).
+//   smoothing        likewise at the seeds: each seed fits its quadratic (in its own
+//                    frame, over the smoothing radius) and every point blends the seeds'
+//                    quadratics within 0.75 r evaluated at itself (the offset along each
+//                    seed's normal and its variance, the normals' weights); a point at an
+//                    edge, with fewer than 3 such seeds or a seed whose normal is more than
+//                    6.5° from its own, and every point when the smoothing radius is below
+//                    r or with every_point, is projected onto a quadratic of its own.
 //   seeds            the fits above are made at seeds, one point per cube of edge r/2
 //                    that holds any; every other point blends the fits of the seeds within
 //                    0.75 r (weights (1 − d²/(0.75 r)²)², the normals normalized, the
