@@ -1,7 +1,10 @@
 #include "cli_common.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <charconv>
+#include <cstdlib>
 #include <iostream>
 #include <new>
 #include <ostream>
@@ -199,6 +202,110 @@ void write_all(const std::vector<std::pair<std::string, std::string>>& outputs) 
 void print_written(const std::vector<std::pair<std::string, std::string>>& outputs) {
   for (const auto& [file, text] : outputs)
     if (!file.empty()) std::cerr << "wrote " << file << '\n';
+}
+
+// ---- Progress ----
+
+namespace {
+bool quiet_flag = false;
+}  // namespace
+
+void add_quiet_flag(CLI::App& command) {
+  command.add_flag("--quiet,-q", quiet_flag, "No progress on stderr (also: AIMPATH_QUIET=1)");
+}
+
+bool quiet() {
+  const char* env = std::getenv("AIMPATH_QUIET");
+  return quiet_flag || (env != nullptr && *env != '\0' && std::string_view(env) != "0");
+}
+
+ProgressPrinter::ProgressPrinter() : enabled_(!quiet()), terminal_(isatty(STDERR_FILENO) == 1) {
+  if (const char* after = std::getenv("AIMPATH_PROGRESS_AFTER_MS")) {
+    char* end = nullptr;
+    const long ms = std::strtol(after, &end, 10);
+    if (end != after && *end == '\0' && ms >= 0) show_after_ = std::chrono::milliseconds(ms);
+  }
+  if (enabled_) thread_ = std::thread([this] { loop(); });
+}
+
+ProgressPrinter::ProgressPrinter(operation::Operation& op) : ProgressPrinter() {
+  op.set_progress_listener(listener());
+}
+
+ProgressPrinter::~ProgressPrinter() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+    if (progress_.running) {
+      progress_.running = false;
+      draw_locked(true);
+    }
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+std::function<void(const operation::Progress&)> ProgressPrinter::listener() {
+  return [this](const operation::Progress& p) { update(p); };
+}
+
+void ProgressPrinter::update(const operation::Progress& p) {
+  if (!enabled_) return;
+  std::lock_guard lock(mutex_);
+  const bool starts = p.running && (!progress_.running || p.step != progress_.step);
+  if (starts) {
+    step_start_ = std::chrono::steady_clock::now();
+    shown_ = false;
+    shown_phase_.clear();
+  }
+  const bool ends = progress_.running && !p.running;
+  progress_ = p;
+  const bool due = p.running && std::chrono::steady_clock::now() - step_start_ >= show_after_;
+  if (shown_ ? (ends || p.phase != shown_phase_) : due) draw_locked(ends);
+  if (ends) shown_ = false;
+}
+
+void ProgressPrinter::loop() {
+  std::unique_lock lock(mutex_);
+  while (!stop_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(terminal_ ? 100 : 200));
+    if (stop_ || !progress_.running) continue;
+    if (std::chrono::steady_clock::now() - step_start_ < show_after_) continue;
+    if (!shown_ || terminal_) draw_locked(false);
+  }
+}
+
+// Draws the bar (terminal) or prints the phase's line (plain). final: the step ended.
+void ProgressPrinter::draw_locked(bool final) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start_).count();
+  const std::string name = progress_.step.empty() ? "working" : progress_.step;
+  char line[256];
+  if (terminal_) {
+    if (final) {
+      if (bar_drawn_) std::fputs("\r\033[K", stderr);
+      bar_drawn_ = false;
+    } else {
+      constexpr int kWidth = 24;
+      const int filled = static_cast<int>(std::clamp(progress_.fraction, 0.0, 1.0) * kWidth);
+      std::string bar(static_cast<std::size_t>(filled), '=');
+      bar.resize(kWidth, ' ');
+      std::snprintf(line, sizeof line, "\r\033[Kaimpath: %s [%s] %3.0f %% %.1f s %s", name.c_str(), bar.c_str(),
+                    100.0 * progress_.fraction, elapsed, progress_.phase.c_str());
+      std::fputs(line, stderr);
+      bar_drawn_ = true;
+    }
+  } else if (final) {
+    std::snprintf(line, sizeof line, "aimpath: %s: done in %.1f s\n", name.c_str(), elapsed);
+    std::fputs(line, stderr);
+  } else {
+    std::snprintf(line, sizeof line, "aimpath: %s: %s (%.0f %%, %.1f s)\n", name.c_str(),
+                  progress_.phase.empty() ? "working" : progress_.phase.c_str(), 100.0 * progress_.fraction, elapsed);
+    std::fputs(line, stderr);
+  }
+  std::fflush(stderr);
+  shown_ = true;
+  shown_phase_ = progress_.phase;
 }
 
 }  // namespace aimpath::cli

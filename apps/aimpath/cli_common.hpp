@@ -6,8 +6,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
 #include <functional>
 #include <iosfwd>
+#include <mutex>
+#include <thread>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -111,6 +116,50 @@ void write_all(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 /// One line "wrote FILE" on stderr per (file, text) of outputs with a file name.
 void print_written(const std::vector<std::pair<std::string, std::string>>& outputs);
+
+/// Adds `--quiet,-q` (no progress on stderr) to a subcommand; quiet() is then true when it
+/// was given, or when the environment has AIMPATH_QUIET set to anything but "" or "0".
+void add_quiet_flag(CLI::App& command);
+bool quiet();
+
+/// Progress on stderr for steps longer than about a second (kShowAfter, or the environment's
+/// AIMPATH_PROGRESS_AFTER_MS, milliseconds, e.g. 0 to show every step): on a terminal
+/// (isatty) one bar redrawn in place and cleared when the step ends; otherwise one plain
+/// line per phase, "aimpath: plan: meshing the scan (15 %, 1.2 s)", and "aimpath: plan:
+/// done in 3.4 s". Nothing with quiet(). It shows operation::Progress as the operation
+/// stage reports it (attach it with Operation::set_progress_listener(printer.listener()),
+/// or call update() for a stage run directly); the printer outlives the steps it shows.
+class ProgressPrinter {
+ public:
+  static constexpr std::chrono::milliseconds kShowAfter{1000};
+  ProgressPrinter();
+  /// Attaches to op's progress.
+  explicit ProgressPrinter(operation::Operation& op);
+  ~ProgressPrinter();
+  ProgressPrinter(const ProgressPrinter&) = delete;
+  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
+
+  /// Where the step is now (thread-safe).
+  void update(const operation::Progress& progress);
+  std::function<void(const operation::Progress&)> listener();
+
+ private:
+  void loop();
+  void draw_locked(bool final);
+
+  const bool enabled_;
+  const bool terminal_;
+  std::chrono::milliseconds show_after_ = kShowAfter;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  operation::Progress progress_;
+  std::chrono::steady_clock::time_point step_start_{};
+  std::string shown_phase_;  // the phase a plain line was last printed for
+  bool shown_ = false;       // this step has been shown
+  bool bar_drawn_ = false;   // a bar is on the terminal's line
+  std::thread thread_;
+};
 
 /// Writes json to path atomically (indent 2, trailing newline). Throws IoError.
 void write_json_file(const std::string& path, const nlohmann::json& json);

@@ -42,6 +42,7 @@ int run_ik(const IkArgs& args) {
     arm.validation.q_current = arm.solve.q_current;
   }
   operation::Operation op;
+  ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   op.set_arm(std::move(arm));
   require(op.load_timed(args.timed_path));
   const operation::Result solved = require(op.solve());  // not valid: nothing written

@@ -58,11 +58,16 @@ int run_mesh(const MeshArgs& args) {
   io::LoadOptions load;
   if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
 
+  ProgressPrinter progress;  // stderr, for a mesh over a second (--quiet: none)
+  progress.update({"mesh", "reading the cloud", 0.0, true});
   const io::CloudLoad loaded = io::read_cloud(args.cloud_path, load);
   for (const std::string& w : loaded.warnings) warn(w);  // the reader names the file
+  progress.update({"mesh", "meshing", 0.3, true});
   const surface::MeshResult result = mesh_cloud(loaded.cloud, options, args.cloud_path);
+  progress.update({"mesh", "writing the mesh", 0.9, true});
   io::write_ply(args.output_path, result.mesh,
                 args.ascii ? io::PlyEncoding::kAscii : io::PlyEncoding::kBinaryLittleEndian);
+  progress.update({"mesh", "", 1.0, false});
 
   const surface::MeshStats& s = result.stats;
   std::ostringstream summary;

@@ -83,6 +83,7 @@ int run_plan(const PlanArgs& args) {
     options.template_curve = path::read_template_points(args.template_points);
   }
   operation::Operation op;
+  ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   op.set_indications(path::read_targets_json(args.targets_path));
   op.set_plan_options(options);
   operation::SurfaceOptions surface;

@@ -22,6 +22,7 @@ struct ReachArgs {
 
 int run_reach(const ReachArgs& args) {
   operation::Operation op;
+  ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   operation::ArmSetup arm;
   arm.X_VB = parse_mount(args.arm.mount);
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));

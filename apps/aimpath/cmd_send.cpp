@@ -102,7 +102,8 @@ int run_send(const SendArgs& args) {
   run.timeout = std::max(std::chrono::milliseconds(1),
                          timeout - std::chrono::duration_cast<std::chrono::milliseconds>(link::Clock::now() - start));
   int reported_tenths = -1;
-  auto progress = [&](const link::StatusPayload& s) {
+  auto progress = [&](const link::StatusPayload& s) {  // the run's progress (--quiet: none)
+    if (quiet()) return;
     const int tenths = static_cast<int>(std::floor(std::clamp(s.progress, 0.0, 1.0) * 10.0));
     if (tenths == reported_tenths) return;
     reported_tenths = tenths;

@@ -25,6 +25,7 @@ struct SmoothArgs {
 
 int run_smooth(const SmoothArgs& args) {
   operation::Operation op;
+  ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   require(op.load_trajectory(args.trajectory_path));
   operation::MotionOptions options;
   options.smooth.tolerance = args.tolerance;

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
 #undef AIMPATH_MAKE_COMMAND
     std::vector<Command> commands;
     for (CommandFactory make : factories) commands.push_back(make(app));
+    for (const Command& command : commands) add_quiet_flag(*command.app);
 
     // CLI11 reports an unknown first word as "a subcommand is required"; name it instead.
     if (argc > 1 && argv[1][0] != '-') {

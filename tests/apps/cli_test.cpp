@@ -301,6 +301,64 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
   EXPECT_FALSE(fs::exists(path("tiny.json")));
 }
 
+// MeshLab's cube (tests/data/real/cube.ply) with the default orientation: two rays straight
+// down onto its top face give a path on it with the tool axis straight down, also with
+// --smooth-radius 0; the console says the surface was used as measured.
+TEST_F(CliTest, PlanOnACleanCubeUsesItAsItIs) {
+  const std::string cube = std::string(AIMPATH_REAL_DATA) + "/cube.ply";
+  spit(path("targets.json"), R"({"rays": [{"origin": [0.5, -0.5, 5], "direction": [0, 0, -1]},)"
+                             R"( {"origin": [-0.5, 0.5, 5], "direction": [0, 0, -1]}]})");
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{}, std::vector<std::string>{"--smooth-radius", "0"}}) {
+    std::vector<std::string> args = {"plan", "--surface", cube, "--targets", path("targets.json"), "--mode",
+                                     "transect", "-o", path("traj.json"), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Outcome r = run(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("surface: no measurable noise"), std::string::npos) << r.err;
+    const auto doc = nlohmann::json::parse(slurp(path("traj.json")));
+    ASSERT_GT(doc["points"].size(), 2u);
+    for (const auto& p : doc["points"]) {
+      EXPECT_NEAR(p["p"][2].get<double>(), 1.0, 1e-9);
+      EXPECT_NEAR(p["a"][2].get<double>(), -1.0, 1e-9);
+    }
+  }
+}
+
+// Progress on stderr: with AIMPATH_PROGRESS_AFTER_MS=0 every step shows (not a terminal
+// here: one plain line per phase, then "done in"); --quiet and AIMPATH_QUIET=1 silence it.
+TEST_F(CliTest, ProgressLinesAndQuiet) {
+  const std::string cube = std::string(AIMPATH_REAL_DATA) + "/cube.ply";
+  spit(path("targets.json"), R"({"rays": [{"origin": [0.5, -0.5, 5], "direction": [0, 0, -1]},)"
+                             R"( {"origin": [-0.5, 0.5, 5], "direction": [0, 0, -1]}]})");
+  const std::vector<std::string> plan = {"plan", "--surface", cube, "--targets", path("targets.json"),
+                                         "-o", path("traj.json")};
+  ::setenv("AIMPATH_PROGRESS_AFTER_MS", "0", 1);
+  const Outcome shown = run(plan);
+  std::vector<std::string> quiet_args = plan;
+  quiet_args.push_back("--quiet");
+  const Outcome quiet = run(quiet_args);
+  ::setenv("AIMPATH_QUIET", "1", 1);
+  const Outcome quiet_env = run(plan);
+  ::unsetenv("AIMPATH_QUIET");
+  ::unsetenv("AIMPATH_PROGRESS_AFTER_MS");
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_NE(shown.err.find("aimpath: plan: preparing the surface (weld, BVH, normals) (35 %"), std::string::npos)
+      << shown.err;
+  EXPECT_NE(shown.err.find("aimpath: plan: planning the path (90 %"), std::string::npos) << shown.err;
+  EXPECT_NE(shown.err.find("aimpath: plan: done in "), std::string::npos) << shown.err;
+  for (const Outcome* r : {&quiet, &quiet_env}) {
+    ASSERT_EQ(r->exit_code, 0) << r->err;
+    EXPECT_EQ(r->err.find("aimpath: plan: "), std::string::npos) << r->err;
+  }
+  // the same report apart from the progress lines
+  std::string without;
+  std::istringstream lines(shown.err);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("aimpath: plan: ", 0) != 0) without += line + "\n";
+  }
+  EXPECT_EQ(without, quiet.err);
+}
+
 TEST_F(CliTest, MissingFileIsExit4) {
   expect_error(run({"plane", path("none.ply")}), 4, "none.ply");
   expect_error(run({"mesh", path("none.pcd"), "-o", path("m.ply")}), 4, "none.pcd");

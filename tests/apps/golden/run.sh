@@ -11,6 +11,8 @@
 # report is written anew with `run.sh build/release/apps/aimpath/aimpath tests/data/real
 # tests/apps/golden/expected.txt`, and its diff goes into the commit.
 set -uo pipefail
+# Progress lines depend on the machine's speed (a step over a second shows): none here.
+export AIMPATH_QUIET=1
 aimpath=$(realpath "$1") real=$(realpath "$2") report=$(realpath -m "$3") expected=${4:+$(realpath "$4")}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
