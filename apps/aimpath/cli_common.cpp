@@ -235,11 +235,13 @@ ProgressPrinter::ProgressPrinter(operation::Operation& op) : ProgressPrinter() {
 ProgressPrinter::~ProgressPrinter() {
   if (!thread_.joinable()) return;
   {
+    // a step cut short (an error on its way out): its bar goes, no "done" line
     std::lock_guard lock(mutex_);
     stop_ = true;
-    if (progress_.running) {
-      progress_.running = false;
-      draw_locked(true);
+    if (bar_drawn_) {
+      std::fputs("\r\033[K", stderr);
+      std::fflush(stderr);
+      bar_drawn_ = false;
     }
   }
   wake_.notify_all();

@@ -103,9 +103,11 @@ int main(int argc, char** argv) {
   std::printf("bench_plan: %zu points (spacing %.2f mm), %s, %d rounds\n", cloud.points.size(),
               10.0 / std::sqrt(static_cast<double>(points)) * 1e3, binary.c_str(), rounds);
 
-  const std::vector<std::string> mesh = {binary, "mesh", scan, "-o", (dir / "mesh.ply").string()};
+  const std::vector<std::string> mesh = {binary, "mesh", scan, "-o", (dir / "mesh.ply").string(), "--quiet"};
+  // across the pipe, whose steep flank is sampled thinly from above: --bridge-gaps (as the
+  // README's transect) joins where the mesh leaves gaps there; every other setting default
   const std::vector<std::string> plan = {binary, "plan", "--surface", scan, "--targets", targets,
-                                         "-o", (dir / "traj.json").string()};
+                                         "--bridge-gaps", "-o", (dir / "traj.json").string(), "--quiet"};
   std::vector<double> mesh_wall, mesh_cpu, plan_wall, plan_cpu;
   for (int r = 0; r < rounds; ++r) {
     const Run m = run(mesh), p = run(plan);
