@@ -43,7 +43,7 @@ struct MeshSurfaceOptions {
   /// normals.min_radius), smoothing (normals.smooth_radius > 0 moves every vertex onto
   /// its local quadratic fit before the BVH is built), threads, edge handling.
   /// The normals are turned to the side of the mesh's oriented vertex normals.
-  cloud::NormalOptions normals;
+  cloud::NormalOptions normals{};
   /// Judge first whether the mesh has measurable noise (kNoiseFreeFlatness); one that has
   /// none is used as measured: no normal estimation, no smoothing, whatever the two
   /// options above say. Off: estimate_normals and normals as given.
