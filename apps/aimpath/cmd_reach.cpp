@@ -1,6 +1,6 @@
 // aimpath reach: which planned points (TRAJ.json) the arm can reach from where the vehicle
 // is, and by how much it misses the others — the operator's check before execution.
-// Summary on stderr; the report (aimpath.reach/1) on stdout or -o, optional CSV.
+// Summary on stderr; the report (aimpath.reach/1) on stdout or -o, optional CSV and picture.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -18,6 +18,7 @@ struct ReachArgs {
   ArmArgs arm;
   std::string output_path;
   std::string csv_path;
+  std::string svg_path;
 };
 
 int run_reach(const ReachArgs& args) {
@@ -35,6 +36,12 @@ int run_reach(const ReachArgs& args) {
   std::vector<std::pair<std::string, std::string>> outputs;
   if (!args.output_path.empty()) outputs.emplace_back(args.output_path, json);
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, operation::reach_csv(reach));
+  if (!args.svg_path.empty()) {
+    const std::string title = "aimpath reach: " + args.trajectory_path + ", " +
+                              std::to_string(reach.report.reachable) + " of " +
+                              std::to_string(reach.report.points.size()) + " points reachable";
+    outputs.emplace_back(args.svg_path, operation::trajectory_svg(*op.plan_result(), title, &reach));
+  }
   write_all(outputs);  // all or nothing
   if (args.output_path.empty()) std::cout << json << std::flush;
   print_report(reached);
@@ -53,6 +60,8 @@ Command make_reach_command(CLI::App& parent) {
   add_arm_options(app, args->arm);
   app->add_option("-o,--output", args->output_path, "Write the report here instead of stdout");
   app->add_option("--csv", args->csv_path, "Also write the per-point report as CSV");
+  app->add_option("--svg", args->svg_path,
+                  "Also write a picture of the path coloured by reach (top view and profile)");
   return Command{app, [args]() -> int { return run_reach(*args); }};
 }
 

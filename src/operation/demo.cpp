@@ -236,10 +236,11 @@ nlohmann::json plan_operations(Operation& op, const fs::path& dir, const scene::
                               std::to_string(result.trajectory.points.size()) + " points";
     write_all({{(dir / ("targets_" + stem + ".json")).string(), targets.dump(2) + "\n"},
                {(dir / ("traj_" + stem + ".json")).string(), trajectory_json(*plan)},
-               {(dir / ("traj_" + stem + ".csv")).string(), trajectory_csv(*plan)},
-               {(dir / ("traj_" + stem + ".svg")).string(), trajectory_svg(*plan, title)}});
+               {(dir / ("traj_" + stem + ".csv")).string(), trajectory_csv(*plan)}});
 
     nlohmann::json arm_motion = carry_to_the_arm(op, dir, stem);
+    // The picture after the reach check, so that it shows which points the arm reaches.
+    write_all({{(dir / ("traj_" + stem + ".svg")).string(), trajectory_svg(*plan, title, op.reach_result().get())}});
     plans.push_back({{"name", stem},
                      {"motion", arm_motion},
                      {"mode", path::to_string(result.mode)},

@@ -44,11 +44,27 @@ std::string trajectory_json(const Plan& plan) {
 
 std::string trajectory_csv(const Plan& plan) { return path::trajectory_to_csv(plan.document.trajectory); }
 
-std::string trajectory_svg(const Plan& plan, const std::string& title) {
-  const path::PlanRequest& request = *plan.request;
-  const path::PlanResult& result = *plan.result;
+namespace {
+
+path::SvgOptions svg_options(const std::string& title, const Reach* reach) {
   path::SvgOptions svg;
   svg.title = title;
+  if (reach) {
+    path::SvgReach colours;
+    colours.arm = reach->model ? reach->model->name : std::string("the arm");
+    for (const arm::ReachPoint& p : reach->report.points) colours.reachable.push_back(p.reachable);
+    svg.reach = std::move(colours);
+  }
+  return svg;
+}
+
+}  // namespace
+
+std::string trajectory_svg(const Plan& plan, const std::string& title, const Reach* reach) {
+  const path::SvgOptions svg = svg_options(title, reach);
+  if (!plan.request || !plan.result) return path::trajectory_svg(plan.document.trajectory, svg);
+  const path::PlanRequest& request = *plan.request;
+  const path::PlanResult& result = *plan.result;
   return result.on_mesh ? path::trajectory_svg(result.trajectory, *request.mesh, svg)
                         : path::trajectory_svg(result.trajectory, request.plane_fit->plane, svg);
 }

@@ -14,3 +14,7 @@ aimpath_module(path
     planner.cpp
   DEPS aimpath::raycast aimpath::surface
   PRIVATE_DEPS aimpath::common muparser::muparser)
+# The pictures' height raster is a PNG written by stb_image_write (header only, compiled
+# into trajectory_svg.cpp).
+find_path(AIMPATH_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+target_include_directories(aimpath_path SYSTEM PRIVATE ${AIMPATH_STB_INCLUDE_DIR})

@@ -18,9 +18,11 @@ std::string trajectory_json(const Plan& plan);
 /// The plan's points as CSV (path::trajectory_to_csv).
 std::string trajectory_csv(const Plan& plan);
 
-/// A picture of the plan (top view and section profile) on the surface it was planned on.
-/// @pre plan.request and plan.result are set (planned here).
-std::string trajectory_svg(const Plan& plan, const std::string& title);
+/// A picture of the plan (top view and section profile, path::trajectory_svg) on the
+/// surface it was planned on, or of the path alone when it was read from TRAJ.json; with
+/// `reach` (for this plan's points) the path is coloured by which points the arm reaches.
+/// Throws InputError if reach has another point count than the plan.
+std::string trajectory_svg(const Plan& plan, const std::string& title, const Reach* reach = nullptr);
 
 /// "quality: N points, distance to the scan (or plane) max ... mm mean ... mm, angle to the
 /// normal max ... deg mean ... deg" over the points on the surface, and with bridges

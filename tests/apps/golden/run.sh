@@ -48,7 +48,7 @@ step plan-face plan --surface demo/mesh.ply --targets demo/targets_transect.json
   --bridge-gaps --orientation face -o face.json
 step plan-cloud plan --surface demo/scan_organized.ply --targets demo/targets_template.json --mode template \
   --template '0.03*sin(30*x)' --standoff 0.01 -o cloud.json
-step reach reach transect.json -o reach.json --csv reach.csv
+step reach reach transect.json -o reach.json --csv reach.csv --svg reach.svg
 step reach-stdout reach flat.json
 step smooth smooth template.json --speed 0.05 -o timed.json --csv timed.csv
 step smooth-flat smooth flat.json --speed 0.05 --accel 0.2 -o timed_flat.json
