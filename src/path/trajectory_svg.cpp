@@ -462,8 +462,10 @@ std::string render(const Trajectory& trajectory, const Box2& box, const SurfaceV
   // Top view: no surface hatched, then the surface over it.
   svg << "<defs><clipPath id=\"top\"><rect x=\"" << num(top_x0) << "\" y=\"" << num(top_y0)
       << "\" width=\"" << num(top_w) << "\" height=\"" << num(top_h) << "\"/></clipPath></defs>\n";
-  svg << "<rect x=\"" << num(top_x0) << "\" y=\"" << num(top_y0) << "\" width=\"" << num(top_w)
-      << "\" height=\"" << num(top_h) << "\" fill=\"url(#nosurface)\"/>\n";
+  if (surface.height_at || !surface.polygons.empty()) {  // the path alone: no surface to miss
+    svg << "<rect x=\"" << num(top_x0) << "\" y=\"" << num(top_y0) << "\" width=\"" << num(top_w)
+        << "\" height=\"" << num(top_h) << "\" fill=\"url(#nosurface)\"/>\n";
+  }
   svg << "<g id=\"surface\" clip-path=\"url(#top)\" stroke-width=\"0.3\">\n";
   for (const auto& poly : surface.polygons) {
     const std::string c = colour((poly.z - z_lo) / z_span);

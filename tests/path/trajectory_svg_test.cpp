@@ -332,7 +332,9 @@ TEST(TrajectorySvg, ProfileIsDrawnAgainstHorizontalDistance) {
   const double px_per_m = (xs.back() - xs.front()) / (h_expected.back() - h_expected.front());
   for (std::size_t i = 0; i < xs.size(); ++i) {
     EXPECT_NEAR(xs[i], xs.front() + h_expected[i] * px_per_m, 0.011) << "point " << i;
-    if (i > 0) EXPECT_GE(xs[i], xs[i - 1]) << "point " << i;
+    if (i > 0) {
+      EXPECT_GE(xs[i], xs[i - 1]) << "point " << i;
+    }
   }
   // One scale for h and z (no exaggeration needed for a 0.2 m wall over 1 m): the wall is
   // 0.2 m tall in the picture too, and it goes up.
