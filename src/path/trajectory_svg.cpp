@@ -601,7 +601,7 @@ std::string render(const Trajectory& trajectory, const Box2& box, const SurfaceV
   }
   svg << "</g>\n";
   svg << "<text x=\"" << num(prof_x0 + prof_w / 2) << "\" y=\"" << num(prof_y0 + prof_h + 30)
-      << "\">h (m)</text><text x=\"" << num(prof_x0 - 48) << "\" y=\"" << num(prof_y0 - 2) << "\">z (m)</text>\n";
+      << "\">h (m)</text><text x=\"" << num(prof_x0 - 48) << "\" y=\"" << num(prof_y0 - 12) << "\">z (m)</text>\n";
   for (const auto& g : ground) {
     svg << "<polygon class=\"ground\" fill=\"#c8b48c\" stroke=\"#7a6440\" points=\"";
     svg << num(px(g.front().x())) << ',' << num(prof_y0 + prof_h) << ' ';
