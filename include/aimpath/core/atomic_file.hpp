@@ -1,6 +1,9 @@
-// Writing output without ever leaving a partial file: write to a temporary file in the
-// same folder, flush, then rename over the target. On any failure the temporary file is
-// removed and the target (if it existed) is left as it was.
+// Writing output without ever leaving a partial file: write to a hidden temporary file in
+// the same folder, flush, then rename over the target. On any failure the temporary file
+// is removed and the target (if it existed) is left as it was. A symbolic link stays a
+// link (the file it names is replaced); an existing file that is not a regular file (a
+// device such as /dev/null, a pipe) is never replaced: the bytes are made in memory and
+// then written into it as it is.
 #pragma once
 
 #include <filesystem>
@@ -11,7 +14,9 @@
 namespace aimpath {
 
 /// Calls write(stream) on a temporary file next to path, then renames it to path.
-/// Throws IoError (naming the path) when the file cannot be created, written or renamed;
+/// Throws IoError (naming the path and why: the folder is missing or not writable, the
+/// path is a folder, a name is longer than 255 bytes, the path longer than 4095, a link
+/// loop, the disk or device is full) when the file cannot be created, written or renamed;
 /// exceptions thrown by write propagate after the temporary file is removed.
 void write_file_atomic(const std::filesystem::path& path,
                        const std::function<void(std::ostream&)>& write, bool binary = true);
