@@ -44,7 +44,7 @@ struct Destination {
 };
 
 Destination resolve(const fs::path& path) {
-  const std::string name = printable(path.native());
+  const std::string name = shown_path(path);
   if (path.empty()) throw IoError("an empty output file name");
   if (path.filename().empty() || path.filename() == "." || path.filename() == "..")
     throw IoError(name + ": is a folder, not a file");
@@ -79,11 +79,11 @@ std::string creation_problem(const fs::path& path) {
   const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   struct stat st {};
   if (::stat(folder.c_str(), &st) != 0)
-    return errno == ENOENT ? "cannot create file: the folder " + quote(folder.native(), 200) + " does not exist"
+    return errno == ENOENT ? "cannot create file: the folder '" + shown_path(folder) + "' does not exist"
                            : "cannot create file: " + path_problem(folder, errno);
-  if (!S_ISDIR(st.st_mode)) return "cannot create file: " + quote(folder.native(), 200) + " is not a folder";
+  if (!S_ISDIR(st.st_mode)) return "cannot create file: '" + shown_path(folder) + "' is not a folder";
   if (::access(folder.c_str(), W_OK) != 0)
-    return "cannot create file: the folder " + quote(folder.native(), 200) + " is not writable";
+    return "cannot create file: the folder '" + shown_path(folder) + "' is not writable";
   return "cannot create file";
 }
 
@@ -106,7 +106,7 @@ int write_all_fd(int fd, std::string_view bytes) {
 class StagedFile {
  public:
   StagedFile(const fs::path& path, const std::function<void(std::ostream&)>& write, bool binary)
-      : name_(printable(path.native())) {
+      : name_(shown_path(path)) {
     const Destination destination = resolve(path);
     path_ = destination.path;
     if (destination.special) {

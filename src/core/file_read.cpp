@@ -44,10 +44,18 @@ std::string path_problem(const std::filesystem::path& path, int err) {
   }
 }
 
-std::string shown_path(const std::filesystem::path& path) { return quote(path.native(), 200); }
+std::string shown_path(const std::filesystem::path& path) {
+  std::string text = printable(path.native());
+  if (text.size() <= 200) return text;
+  const auto continuation = [&](std::size_t i) { return (static_cast<unsigned char>(text[i]) & 0xC0u) == 0x80u; };
+  std::size_t head = 60, tail = text.size() - 120;
+  while (head > 0 && continuation(head)) --head;
+  while (tail < text.size() && continuation(tail)) ++tail;
+  return text.substr(0, head) + "..." + text.substr(tail);
+}
 
 std::string read_file_bytes(const std::filesystem::path& path, std::size_t max_bytes, bool* complete) {
-  const std::string name = printable(path.native());
+  const std::string name = shown_path(path);
   Fd file;
   file.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (file.fd < 0) throw IoError(name + ": " + path_problem(path, errno));

@@ -23,7 +23,8 @@ inline constexpr std::size_t kMaxStreamBytes = std::size_t{1} << 30;
 /// folder", or strerror(err).
 std::string path_problem(const std::filesystem::path& path, int err);
 
-/// The quoted path for messages (quote(): cut and escaped).
+/// A path as a message names it: printable() and, when over 200 bytes, its first 60 and
+/// last 120 bytes around "..." (whole characters).
 std::string shown_path(const std::filesystem::path& path);
 
 /// A file's bytes (at most max_bytes of them; *complete, when given, says whether that was
