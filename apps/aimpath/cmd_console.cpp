@@ -22,7 +22,8 @@ Command make_console_command(CLI::App& parent) {
                   "Play these actions, one a line (docs/console.md):\n" + gui::script_verbs());
   app->add_option("--screenshot", options->screenshot,
                   "With --script: when it has played, write the window as PNG (and its view "
-                  "matrices as .view.json beside it) and exit");
+                  "matrices as .view.json beside it) and exit")
+      ->check(output_file());
   app->add_flag("--frame-stats", options->frame_stats, "Report frame times on stderr at exit");
   app->add_option("--max-display-triangles", options->max_display_faces,
                   "Level of detail of the 3D view: draw at most this many triangles")
@@ -31,6 +32,8 @@ Command make_console_command(CLI::App& parent) {
   return Command{app, [options]() -> int {
                    if (!options->screenshot.empty() && options->script.empty())
                      throw UsageError("console: --screenshot needs --script");
+                   check_outputs({{"--surface", options->surface}, {"--script", options->script}},
+                                 {{"--screenshot", options->screenshot}});
                    options->report = [](const std::string& line) {
                      std::cerr << "aimpath: console: " << line << "\n" << std::flush;
                    };

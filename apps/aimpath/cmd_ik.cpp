@@ -28,6 +28,8 @@ struct IkArgs {
 };
 
 int run_ik(const IkArgs& args) {
+  check_outputs({{"timed", args.timed_path}, {"--arm", args.arm.urdf_path}},
+                {{"-o", args.output_path}, {"--csv", args.csv_path}});
   operation::ArmSetup arm;
   arm.X_VB = parse_mount(args.arm.mount);
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));
@@ -75,8 +77,8 @@ Command make_ik_command(CLI::App& parent) {
   app->add_flag("--slow-down", args->slow_down,
                 "Time the path under the joint velocity and acceleration limits: the requested speed "
                 "wherever the arm allows, slower only where it must; stderr says where and which limit");
-  app->add_option("-o,--output", args->output_path, "JOINTS.json to write")->required();
-  app->add_option("--csv", args->csv_path, "Also write the joint samples as CSV (MATLAB/Simulink)");
+  app->add_option("-o,--output", args->output_path, "JOINTS.json to write")->required()->check(output_file());
+  app->add_option("--csv", args->csv_path, "Also write the joint samples as CSV (MATLAB/Simulink)")->check(output_file());
   return Command{app, [args]() -> int { return run_ik(*args); }};
 }
 

@@ -43,6 +43,7 @@ struct ListenArgs {
 constexpr auto kLinger = std::chrono::milliseconds(300);
 
 int run_listen(const ListenArgs& args) {
+  check_outputs({{"--arm", args.arm.urdf_path}}, {{"-o", args.output_path}});
   link::ControllerOptions options;
   options.watchdog = std::chrono::milliseconds(static_cast<long long>(args.watchdog_ms));
   if (!args.stream_to.empty()) {
@@ -177,7 +178,8 @@ Command make_listen_command(CLI::App& parent) {
                 "Exit 0 after the first accepted trajectory (and its execution, if EXECUTE follows at once)");
   app->add_option("-o,--output", args->output_path,
                   "Store each accepted document here (atomically), before the sender is told it was accepted; one "
-                  "that cannot be stored is refused");
+                  "that cannot be stored is refused")
+      ->check(output_file());
   app->add_option("--watchdog-ms", args->watchdog_ms,
                   "Heartbeat timeout while executing, ms (then HOLD until re-armed; at most 60000)")
       ->capture_default_str()

@@ -21,6 +21,8 @@ struct ReachArgs {
 };
 
 int run_reach(const ReachArgs& args) {
+  check_outputs({{"trajectory", args.trajectory_path}, {"--arm", args.arm.urdf_path}},
+                {{"-o", args.output_path}, {"--csv", args.csv_path}});
   operation::Operation op;
   ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   operation::ArmSetup arm;
@@ -51,8 +53,8 @@ Command make_reach_command(CLI::App& parent) {
       "reach", "Which planned points the arm can reach from where the vehicle is, and the miss of the others");
   app->add_option("trajectory", args->trajectory_path, "TRAJ.json from `aimpath plan`")->required();
   add_arm_options(app, args->arm);
-  app->add_option("-o,--output", args->output_path, "Write the report here instead of stdout");
-  app->add_option("--csv", args->csv_path, "Also write the per-point report as CSV");
+  app->add_option("-o,--output", args->output_path, "Write the report here instead of stdout")->check(output_file());
+  app->add_option("--csv", args->csv_path, "Also write the per-point report as CSV")->check(output_file());
   return Command{app, [args]() -> int { return run_reach(*args); }};
 }
 

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/file_read.hpp"
 #include "aimpath/link/document.hpp"
 #include "aimpath/operation/operation.hpp"
 #include "aimpath/link/sender.hpp"
@@ -44,13 +45,8 @@ constexpr double kUploadBudgetS = 5.0;  // the upload's default deadline
 constexpr double kRunMarginS = 5.0;     // --execute: beyond the trajectory's length
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IoError(path + ": is a directory, not a trajectory document");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open for reading");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError(path + ": read failed");
-  return bytes;
+  const std::string text = read_file_bytes(path);
+  return std::vector<std::uint8_t>(text.begin(), text.end());
 }
 
 int run_send(const SendArgs& args) {

@@ -24,6 +24,7 @@ struct SmoothArgs {
 };
 
 int run_smooth(const SmoothArgs& args) {
+  check_outputs({{"trajectory", args.trajectory_path}}, {{"-o", args.output_path}, {"--csv", args.csv_path}});
   operation::Operation op;
   ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   require(op.load_trajectory(args.trajectory_path));
@@ -68,8 +69,8 @@ Command make_smooth_command(CLI::App& parent) {
                   "Largest distance between the spline and the planned path, metres")
       ->capture_default_str()
       ->check(positive_finite());
-  app->add_option("-o,--output", args->output_path, "TIMED.json to write")->required();
-  app->add_option("--csv", args->csv_path, "Also write the samples as CSV (MATLAB/Simulink)");
+  app->add_option("-o,--output", args->output_path, "TIMED.json to write")->required()->check(output_file());
+  app->add_option("--csv", args->csv_path, "Also write the samples as CSV (MATLAB/Simulink)")->check(output_file());
   return Command{app, [args]() -> int { return run_smooth(*args); }};
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "aimpath/core/error.hpp"
 #include "cli_common.hpp"
 
 // The commands, in pipeline order, as `aimpath --help` lists them. Adding a command: one X(name)
@@ -45,7 +46,7 @@ AIMPATH_COMMANDS(AIMPATH_DECLARE_COMMAND)
 
 int main(int argc, char** argv) {
   using namespace aimpath::cli;
-  return run_guarded([&]() -> int {
+  const int code = run_guarded([&]() -> int {
     CLI::App app{"aimpath: from seabed scans to manipulator tool paths (vehicle frame: "
                  "x forward, y left, z up; metres)",
                  "aimpath"};
@@ -73,8 +74,19 @@ int main(int argc, char** argv) {
     } catch (const CLI::Success& e) {  // --help, --version: printed on stdout, exit 0
       return app.exit(e);
     }
-    for (const Command& command : commands)
-      if (command.app->parsed()) return command.run();
+    for (const Command& command : commands) {
+      if (!command.app->parsed()) continue;
+      const int code = command.run();
+      // What went to stdout must have arrived (a full disk, a closed pipe): else exit 4.
+      if (!flush_stdout()) throw aimpath::IoError("stdout: write failed");
+      return code;
+    }
     throw UsageError("no command given (see --help)");
   });
+  // Output written on the way to an error, or by --help, is checked too.
+  if (!flush_stdout() && code == kExitOk) {
+    print_error("stdout: write failed");
+    return kExitIo;
+  }
+  return code;
 }

@@ -12,6 +12,8 @@
 
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/file_read.hpp"
+#include "aimpath/core/quote.hpp"
 
 namespace aimpath::arm {
 namespace {
@@ -129,10 +131,23 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
     std::string what = parser_error.empty() ? "not a valid URDF robot" : parser_error;
     for (char& c : what)
       if (c == '\n' || c == '\r') c = ' ';
-    throw InputError(name + ": " + what);
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw InputError(name + ": " + printable(what));
   }
   const urdf::LinkConstSharedPtr root = model->getRoot();
   if (!root) throw InputError(name + ": no root link");
+  // Names end up in JSON documents and messages: they must be text.
+  if (!valid_utf8(model->getName()))
+    throw InputError(name + ": robot name " + quote(model->getName()) + " is not valid UTF-8");
+  {
+    std::vector<urdf::LinkSharedPtr> links;
+    model->getLinks(links);
+    for (const auto& l : links)
+      if (!valid_utf8(l->name)) throw InputError(name + ": link name " + quote(l->name) + " is not valid UTF-8");
+    for (const auto& [joint_name, joint] : model->joints_)
+      if (!valid_utf8(joint_name))
+        throw InputError(name + ": joint name " + quote(joint_name) + " is not valid UTF-8");
+  }
 
   // The tip: the requested link, or the only leaf.
   std::string tip = options.tool_link;
@@ -144,14 +159,14 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
       if (l->child_joints.empty()) leaves.push_back(l->name);
     if (leaves.size() != 1) {
       std::string list;
-      for (const auto& l : leaves) list += (list.empty() ? "" : ", ") + l;
+      for (const auto& l : leaves) list += (list.empty() ? "" : ", ") + quote(l);
       throw InputError(name + ": not a serial chain: " + std::to_string(leaves.size()) +
                        " leaf links (" + list + "); name the tool link");
     }
     tip = leaves[0];
   }
   urdf::LinkConstSharedPtr link = model->getLink(tip);
-  if (!link) throw InputError(name + ": tool link '" + tip + "' not found");
+  if (!link) throw InputError(name + ": tool link " + quote(tip) + " not found");
 
   // Walk from the tip to the root, then build the chain base → tip.
   std::vector<urdf::JointConstSharedPtr> chain;
@@ -168,7 +183,7 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
   arm.tool_link = tip;
   Iso3 pending = Iso3::Identity();  // fixed transforms since the last movable joint
   for (const auto& j : chain) {
-    const std::string where = name + ": joint '" + j->name + "'";
+    const std::string where = name + ": joint " + quote(j->name);
     const Iso3 X = to_iso(j->parent_to_joint_origin_transform);
     if (j->type == urdf::Joint::FIXED) {
       pending = pending * X;
@@ -202,17 +217,12 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
   }
   arm.X_LT = pending;
   if (arm.joints.size() > 16) throw InputError(name + ": more than 16 movable joints in the chain");
-  if (arm.joints.empty()) throw InputError(name + ": no movable joint between '" + root->name + "' and '" + tip + "'");
+  if (arm.joints.empty()) throw InputError(name + ": no movable joint between " + quote(root->name) + " and " + quote(tip));
   return arm;
 }
 
 ArmModel load_urdf(const std::filesystem::path& path, const UrdfOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw IoError(path.string() + ": read error");
-  return parse_urdf(text.str(), path.string(), options);
+  return parse_urdf(read_file_bytes(path), shown_path(path), options);
 }
 
 Iso3 mount_pose(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {

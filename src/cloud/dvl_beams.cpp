@@ -39,7 +39,7 @@ std::vector<DvlBeam> parse_dvl_json(std::string_view text, std::string_view sour
 }
 
 std::vector<DvlBeam> read_dvl_json(const std::filesystem::path& path) {
-  return parse_dvl_json(jsonio::read_text_file(path), path.string());
+  return parse_dvl_json(jsonio::read_text_file(path), shown_path(path));
 }
 
 }  // namespace aimpath::cloud

@@ -61,14 +61,18 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
   if (!doc.is_object()) r.fail("", "expected a JSON object");
   const std::string format = r.string(r.member(doc, "format", ""), "format");
   if (format != kTimedFormat)
-    r.fail("format", "expected \"" + std::string(kTimedFormat) + "\", found \"" + format + "\"");
+    r.fail("format", "expected \"" + std::string(kTimedFormat) + "\", found " + quote(format));
   const std::string frame = r.string(r.member(doc, "frame", ""), "frame");
-  if (frame != "vehicle") r.fail("frame", "expected \"vehicle\", found \"" + frame + "\"");
+  if (frame != "vehicle") r.fail("frame", "expected \"vehicle\", found " + quote(frame));
   TimedTrajectory out;
   out.timing.speed = r.number(r.member(doc, "speed", ""), "speed");
   out.timing.accel = r.number(r.member(doc, "accel", ""), "accel");
   out.timing.rate = r.number(r.member(doc, "rate_hz", ""), "rate_hz");
-  if (out.timing.rate <= 0.0) r.fail("rate_hz", "expected > 0");
+  if (!(out.timing.rate > 0.0 && out.timing.rate <= kMaxRate))
+    r.fail("rate_hz", "expected a rate > 0 and at most " + std::to_string(static_cast<int>(kMaxRate)) +
+                          " Hz, found " + jsonio::shown_number(out.timing.rate));
+  if (!(out.timing.speed > 0.0)) r.fail("speed", "expected > 0, found " + jsonio::shown_number(out.timing.speed));
+  if (!(out.timing.accel > 0.0)) r.fail("accel", "expected > 0, found " + jsonio::shown_number(out.timing.accel));
   if (doc.contains("tolerance_m")) out.tolerance = r.number(doc["tolerance_m"], "tolerance_m");
   if (doc.contains("length_m")) out.length = r.number(doc["length_m"], "length_m");
   if (doc.contains("max_deviation_m")) out.max_deviation = r.number(doc["max_deviation_m"], "max_deviation_m");
@@ -85,7 +89,7 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
     TimedSample s;
     s.t = r.number(r.member(j, "t", w), w + ".t");
     s.s = j.contains("s") ? r.number(j["s"], w + ".s") : 0.0;
-    s.p = r.vec3(r.member(j, "p", w), w + ".p");
+    s.p = r.position(r.member(j, "p", w), w + ".p");
     s.v = j.contains("v") ? r.vec3(j["v"], w + ".v") : Vec3::Zero();
     s.a = r.vec3(r.member(j, "a", w), w + ".a");
     s.n = r.vec3(r.member(j, "n", w), w + ".n");
@@ -101,7 +105,7 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
 }
 
 TimedTrajectory read_timed_json(const std::filesystem::path& path) {
-  return parse_timed_json(jsonio::read_text_file(path), path.string());
+  return parse_timed_json(jsonio::read_text_file(path), shown_path(path));
 }
 
 std::string timed_to_csv(const TimedTrajectory& timed) {

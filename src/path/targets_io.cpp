@@ -30,7 +30,7 @@ std::vector<Indication> parse_targets_json(std::string_view text, std::string_vi
       const std::string where = "rays[" + std::to_string(i) + "]";
       reader.expect_object(rays[i], where);
       Indication indication;
-      indication.origin_V = reader.vec3(reader.member(rays[i], "origin", where), where + ".origin");
+      indication.origin_V = reader.position(reader.member(rays[i], "origin", where), where + ".origin");
       indication.direction_V =
           reader.vec3(reader.member(rays[i], "direction", where), where + ".direction");
       if (indication.direction_V.squaredNorm() == 0.0) {
@@ -42,7 +42,7 @@ std::vector<Indication> parse_targets_json(std::string_view text, std::string_vi
     const auto& camera = doc["camera"];
     reader.expect_object(camera, "camera");
     const Vec3 position =
-        reader.vec3(reader.member(camera, "position", "camera"), "camera.position");
+        reader.position(reader.member(camera, "position", "camera"), "camera.position");
     const auto& angles = reader.member(camera, "pan_tilt_deg", "camera");
     reader.expect_array(angles, "camera.pan_tilt_deg");
     for (std::size_t i = 0; i < angles.size(); ++i) {
@@ -59,7 +59,7 @@ std::vector<Indication> parse_targets_json(std::string_view text, std::string_vi
 }
 
 std::vector<Indication> read_targets_json(const std::filesystem::path& path) {
-  return parse_targets_json(jsonio::read_text_file(path), path.string());
+  return parse_targets_json(jsonio::read_text_file(path), shown_path(path));
 }
 
 }  // namespace aimpath::path

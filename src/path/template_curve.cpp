@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string_view>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/file_read.hpp"
+#include "aimpath/core/quote.hpp"
 
 namespace aimpath::path {
 namespace {
@@ -24,7 +27,6 @@ constexpr double kMinHorizontalFraction = 1e-9;
 // |m_z| below this: the plane is (nearly) vertical and a ray along z runs parallel to it.
 constexpr double kMinPlaneNormalZ = 1e-9;
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
 
 // Evaluates f at the given x values; rethrows muParser errors as InputError.
 class ExpressionEvaluator {
@@ -50,7 +52,7 @@ class ExpressionEvaluator {
  private:
   [[noreturn]] void throw_input_error(const mu::Parser::exception_type& e) const {
     std::ostringstream msg;
-    msg << "template expression " << quoted(expression_);
+    msg << "template expression " << quote(expression_);
     // muParser reports the end of the expression as one or two past its last character.
     if (e.GetPos() >= 0) {
       msg << ": position "
@@ -109,11 +111,10 @@ void validate_template_expression(const std::string& expression) {
 }
 
 TemplateCurve read_template_points(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open for reading");
+  std::istringstream in(read_file_bytes(path));
   TemplateCurve curve;
   curve.source = path.filename().string();
-  const std::string name = path.string();
+  const std::string name = shown_path(path);
   std::string line;
   std::size_t line_no = 0;
   bool seen_row = false;
@@ -141,7 +142,7 @@ TemplateCurve read_template_points(const std::filesystem::path& path) {
     if (!x_ok || !y_ok) {
       const std::string_view bad = x_ok ? fields[1] : fields[0];
       throw InputError(name + ":" + std::to_string(line_no) + ": " + (x_ok ? "y" : "x") +
-                       ": expected a finite number, found \"" + std::string(bad) + "\"");
+                       ": expected a finite number, found " + quote(bad));
     }
     curve.points.emplace_back(x, y);
   }
@@ -201,7 +202,7 @@ std::vector<Vec2> sample_template(const TemplateCurve& curve, double length, dou
     if (!std::isfinite(y)) {
       std::ostringstream msg;
       msg.precision(17);
-      msg << "template expression " << quoted(curve.expression) << ": sample " << j
+      msg << "template expression " << quote(curve.expression) << ": sample " << j
           << " (x = " << xs[j] << " m): f(x) is not finite";
       throw InputError(msg.str());
     }
@@ -293,6 +294,19 @@ TemplatePlan plan_template_impl(std::span<const Vec3> targets_V, const TemplateC
                      std::to_string(*options.length));
   }
   if (!curve.expression.empty()) validate_template_expression(curve.expression);
+  // The size of the result before any of it is made (many targets, or a tiny step).
+  if ((options.step > 0.0 && std::isfinite(options.step)) || curve.expression.empty()) {
+    double estimate = 0.0;
+    for (std::size_t i = 0; i + 1 < targets_V.size(); ++i) {
+      const double length = options.length.value_or(default_template_length(targets_V[i], targets_V[i + 1]));
+      estimate += curve.expression.empty() ? static_cast<double>(curve.points.size())
+                                           : std::floor(length / options.step) + 2.0;
+    }
+    char what[128];
+    std::snprintf(what, sizeof what, "template: %zu targets (%zu segments) at a step of %.3g m", targets_V.size(),
+                  targets_V.size() - 1, options.step);
+    check_point_count(estimate, what, "give fewer targets or a larger step");
+  }
   TemplatePlan plan;
   plan.trajectory.mode = Mode::kTemplate;
   plan.trajectory.targets.assign(targets_V.begin(), targets_V.end());

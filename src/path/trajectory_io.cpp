@@ -177,7 +177,7 @@ TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view
   const auto& targets = reader.member(doc, "targets", "");
   reader.expect_array(targets, "targets");
   for (std::size_t i = 0; i < targets.size(); ++i) {
-    trajectory.targets.push_back(reader.vec3(targets[i], "targets[" + std::to_string(i) + "]"));
+    trajectory.targets.push_back(reader.position(targets[i], "targets[" + std::to_string(i) + "]"));
   }
 
   const auto& points = reader.member(doc, "points", "");
@@ -188,7 +188,7 @@ TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view
     const auto& j = points[i];
     reader.expect_object(j, where);
     TrajectoryPoint pt;
-    pt.p = reader.vec3(reader.member(j, "p", where), where + ".p");
+    pt.p = reader.position(reader.member(j, "p", where), where + ".p");
     pt.a = reader.vec3(reader.member(j, "a", where), where + ".a");
     pt.n = reader.vec3(reader.member(j, "n", where), where + ".n");
     pt.o = reader.vec3(reader.member(j, "o", where), where + ".o");
@@ -238,7 +238,7 @@ TrajectoryDocument parse_trajectory_json(std::string_view text, std::string_view
 }
 
 TrajectoryDocument read_trajectory_json(const std::filesystem::path& path) {
-  return parse_trajectory_json(jsonio::read_text_file(path), path.string());
+  return parse_trajectory_json(jsonio::read_text_file(path), shown_path(path));
 }
 
 std::string_view trajectory_csv_header() {

@@ -68,8 +68,11 @@ class CliFixture : public ::testing::Test {
     fs::path out, err;
   };
   // Starts the aimpath binary with args; stdout and stderr go to files named after tag.
-  Process start(const std::vector<std::string>& args, const std::string& tag = "run") {
+  // stdout_to, when given, replaces the stdout file (e.g. /dev/full).
+  Process start(const std::vector<std::string>& args, const std::string& tag = "run",
+                const char* stdout_to = nullptr) {
     Process p{-1, dir_ / ("." + tag + ".stdout"), dir_ / ("." + tag + ".stderr")};
+    if (stdout_to) p.out = stdout_to;
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, p.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -102,9 +105,10 @@ class CliFixture : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    result.out = slurp(p.out);
+    const bool own_stdout = p.out.parent_path() == dir_;
+    result.out = own_stdout ? slurp(p.out) : std::string();
     result.err = slurp(p.err);
-    fs::remove(p.out);
+    if (own_stdout) fs::remove(p.out);
     fs::remove(p.err);
     return result;
   }

@@ -189,7 +189,7 @@ TEST_F(LinkCliTest, BadInputsHaveTheirExitCodes) {
   expect_error(run({"send", path("broken.json"), "--to", "127.0.0.1:9"}), 3, "broken.json");
   expect_error(run({"send", path("missing.json"), "--to", "127.0.0.1:9"}), 4, "missing.json");
   fs::create_directories(path("folder.json"));
-  expect_error(run({"send", path("folder.json"), "--to", "127.0.0.1:9"}), 4, "folder.json: is a directory");
+  expect_error(run({"send", path("folder.json"), "--to", "127.0.0.1:9"}), 4, "folder.json: is a folder, not a file");
   spit(path("timed.json"), timed_json(3));
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1"}), 2, "--to");
   expect_error(run({"send", path("timed.json"), "--to", "127.0.0.1:70000"}), 2, "--to");

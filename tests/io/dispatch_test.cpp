@@ -41,7 +41,7 @@ TEST(Dispatch, MissingFolderOrUnreadableFileIsAnIoError) {
   const auto locked = write_file(dir / "locked.xyz", "1 2 3\n");
   ::chmod(locked.c_str(), 0);
   if (::geteuid() != 0) {  // root reads anything
-    expect_error<IoError>([&] { read_cloud(locked); }, {"locked.xyz", "cannot open"});
+    expect_error<IoError>([&] { read_cloud(locked); }, {"locked.xyz", "permission denied"});
   }
 }
 

@@ -122,7 +122,7 @@ TEST(TemplateSample, BadArgumentsThrowInputError) {
 
 TEST(TemplateExpression, MissingParenthesisNamesExpressionAndPosition) {
   const auto msg = input_error_message([] { validate_template_expression("sin(x"); });
-  EXPECT_THAT(msg, HasSubstr("\"sin(x\""));
+  EXPECT_THAT(msg, HasSubstr("'sin(x'"));
   EXPECT_THAT(msg, HasSubstr("position 5"));  // the end of the expression
   EXPECT_THAT(msg, HasSubstr("parenthesis"));
 }
@@ -181,10 +181,10 @@ TEST(TemplatePointsCsv, BadRowsNameFileAndLine) {
     const char* expected;
   };
   const Case cases[] = {
-      {"x,y\n0,0\n0.1,abc\n", ":3: y: expected a finite number, found \"abc\""},
+      {"x,y\n0,0\n0.1,abc\n", ":3: y: expected a finite number, found 'abc'"},
       {"0,0\n1\n", ":2: expected 2 fields (x, y), found 1"},
       {"0,0\n1,2,3\n", ":2: expected 2 fields (x, y), found 3"},
-      {"0,0\n1,\n", ":2: y: expected a finite number, found \"\""},
+      {"0,0\n1,\n", ":2: y: expected a finite number, found ''"},
       {"0,0\nnan,1\n", ":2: x: expected a finite number"},
       {"0,0\n1,inf\n", ":2: y: expected a finite number"},
       {"0,0\n0x1,1\n", ":2: x: expected a finite number"},

@@ -171,8 +171,8 @@ TEST(TrajectoryJson, MalformedFilesNameTheJsonPath) {
     std::string from, to, expected;
   };
   const Case cases[] = {
-      {"\"aimpath.trajectory/1\"", "\"aimpath.trajectory/2\"", "t.json: format: expected \"aimpath.trajectory/1\", found \"aimpath.trajectory/2\""},
-      {"\"frame\": \"vehicle\"", "\"frame\": \"ned\"", "t.json: frame: expected \"vehicle\", found \"ned\""},
+      {"\"aimpath.trajectory/1\"", "\"aimpath.trajectory/2\"", "t.json: format: expected \"aimpath.trajectory/1\", found 'aimpath.trajectory/2'"},
+      {"\"frame\": \"vehicle\"", "\"frame\": \"ned\"", "t.json: frame: expected \"vehicle\", found 'ned'"},
       {"\"frame\": \"vehicle\"", "\"frame_\": \"vehicle\"", "t.json: missing \"frame\""},
       {"\"mode\": \"transect\"", "\"mode\": \"zigzag\"", "t.json: mode: expected flat, transect or template"},
       {"\"kind\": \"mesh\"", "\"kind\": \"nurbs\"", "t.json: surface.kind: expected \"plane\" or \"mesh\""},
@@ -294,7 +294,7 @@ TEST(TargetsJson, MalformedFilesNameTheJsonPath) {
       {R"({"camera":[1,2]})", "targets.json: camera: expected an object"},
       {R"({"points":[]})", "targets.json: expected exactly one of \"rays\" or \"camera\""},
       {R"({"rays":[],"camera":{}})", "targets.json: expected exactly one of"},
-      {R"({"frame":"ned","rays":[]})", "targets.json: frame: expected \"vehicle\", found \"ned\""},
+      {R"({"frame":"ned","rays":[]})", "targets.json: frame: expected \"vehicle\", found 'ned'"},
       {R"({"format":"aimpath.trajectory/1","rays":[]})", "targets.json: format: expected \"aimpath.targets/1\""},
       {R"([1,2,3])", "targets.json: expected an object, found an array of 3"},
       {R"({"rays":[{"origin":[0,0,0],"direction":[0,0,-1]})", "targets.json: byte"},

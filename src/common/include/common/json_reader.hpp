@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <filesystem>
 #include <fstream>
@@ -18,18 +19,26 @@
 #include <string_view>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/file_read.hpp"
+#include "aimpath/core/quote.hpp"
 #include "aimpath/core/types.hpp"
 #include "common/json_rules.hpp"
 
 namespace aimpath::jsonio {
 
-inline std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw IoError(path.string() + ": read error");
-  return text.str();
+inline std::string read_text_file(const std::filesystem::path& path) { return read_file_bytes(path); }
+
+// nlohmann's message without its "[json.exception.…] " tag, the text it quotes from the
+// input ("last read: '…'", "number overflow parsing '…'") cut and escaped.
+inline std::string parser_message(std::string what) {
+  const auto close = what.find("] ");
+  if (close != std::string::npos) what = what.substr(close + 2);
+  const auto open = what.find('\'');
+  const auto last = what.rfind('\'');
+  if (open != std::string::npos && last > open)
+    what = what.substr(0, open) + quote(std::string_view(what).substr(open + 1, last - open - 1)) +
+           what.substr(last + 1);
+  return printable(what);
 }
 
 // What a JSON value is, for "expected …, found …" messages.
@@ -55,15 +64,9 @@ class JsonReader {
       return nlohmann::json::parse(text.begin(), text.end());
     } catch (const nlohmann::json::parse_error& e) {
       // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 5: …".
-      std::string what = e.what();
-      const auto close = what.find("] ");
-      if (close != std::string::npos) what = what.substr(close + 2);
-      fail_at_byte(name_, e.byte, what);
+      fail_at_byte(name_, e.byte, parser_message(e.what()));
     } catch (const nlohmann::json::exception& e) {  // e.g. a number out of double range
-      std::string what = e.what();
-      const auto close = what.find("] ");
-      if (close != std::string::npos) what = what.substr(close + 2);
-      fail("", what);
+      fail("", parser_message(e.what()));
     }
   }
 
@@ -109,6 +112,19 @@ class JsonReader {
     return {v[0], v[1], v[2]};
   }
 
+  // A position in V: three finite numbers, each within ±kMaxPositionM.
+  Vec3 position(const nlohmann::json& j, const std::string& where) const {
+    const Vec3 v = vec3(j, where);
+    for (int k = 0; k < 3; ++k)
+      if (!(std::abs(v[k]) <= kMaxPositionM)) {
+        char what[160];
+        std::snprintf(what, sizeof what, "%c = %.6g m is farther than %.0f m from the vehicle", "xyz"[k], v[k],
+                      kMaxPositionM);
+        fail(where, what);
+      }
+    return v;
+  }
+
   std::string string(const nlohmann::json& j, const std::string& where) const {
     if (!j.is_string()) fail(where, expected("a string", kind_of(j)));
     return j.get<std::string>();
@@ -137,13 +153,13 @@ class JsonReader {
       if (required) fail("", missing("format") + ": expected \"" + tag + "\"");
     } else if (!format->is_string() || format->get<std::string>() != tag) {
       fail("format", std::string("expected \"") + tag + "\", found " +
-                         (format->is_string() ? "\"" + format->get<std::string>() + "\""
+                         (format->is_string() ? quote(format->get<std::string>())
                                               : kind_of(*format)));
     }
     const auto frame = doc.find("frame");
     if (frame != doc.end() && (!frame->is_string() || frame->get<std::string>() != "vehicle")) {
       fail("frame", "expected \"vehicle\", found " +
-                        (frame->is_string() ? "\"" + frame->get<std::string>() + "\""
+                        (frame->is_string() ? quote(frame->get<std::string>())
                                             : kind_of(*frame)));
     }
   }

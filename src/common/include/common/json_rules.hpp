@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <string_view>
 
@@ -20,6 +21,12 @@ inline constexpr double kUnitTolerance = 1e-6;
 /// Deepest nesting the link's scanner follows: it recurses, and hostile input must not
 /// make it recurse without bound (nlohmann's DOM parser keeps an explicit stack).
 inline constexpr int kMaxDepth = 64;
+
+/// Positions in our documents (tool points, camera origins, in the vehicle frame) lie
+/// within this many metres of the vehicle on every axis: farther is no tool point, and the
+/// arithmetic that follows (splines, timing) would lose its millimetres (at 1e18 m a double
+/// holds no digit below 100 m).
+inline constexpr double kMaxPositionM = 1e5;
 
 inline bool is_unit_length(double norm) { return std::abs(norm - 1.0) <= kUnitTolerance; }
 
@@ -50,6 +57,12 @@ inline std::string element_path(const std::string& where, std::size_t i) {
 inline std::string array_of(std::size_t n) { return "an array of " + std::to_string(n); }
 inline std::string expected(std::string_view what, std::string_view found) {
   return "expected " + std::string(what) + ", found " + std::string(found);
+}
+/// A number as a message shows it: 6 significant digits.
+inline std::string shown_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
 }
 inline std::string missing(std::string_view key) { return "missing \"" + std::string(key) + "\""; }
 inline std::string numbers_text(std::size_t n) { return std::to_string(n) + " numbers"; }
