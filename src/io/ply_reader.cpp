@@ -176,6 +176,10 @@ void check_fits(const FileBuffer& file, const PlyHeader& h) {
     std::uint64_t per = 0;
     for (const auto& p : e.props)
       per += h.encoding == PlyEncoding::kAscii ? 2 : scalar_size(p.is_list ? p.count_type : p.type);
+    // Items with no properties hold nothing, so nothing bounds their count: refused.
+    if (per == 0 && e.count > 0)
+      fail(file, line_place(e.line),
+           "element " + shown(e.name) + " declares " + std::to_string(e.count) + " items but no properties");
     if (per == 0) continue;
     if (e.count > (left + 1) / per || need + e.count * per > left + 1)
       fail(file, byte_place(h.body_offset),

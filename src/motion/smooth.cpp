@@ -11,7 +11,11 @@ namespace aimpath::motion {
 namespace {
 
 // Points closer than this are one point (duplicates, zero-length segments).
-constexpr double kMergeDistance = 1e-6;
+constexpr double kMergeDistance = kMinTolerance;
+
+// The most knots and fitting data points the refinement may make before it gives up.
+constexpr std::size_t kMaxKnots = 200'000;
+constexpr std::size_t kMaxFitPoints = 4'000'000;
 // |a| must be 1 within this (the planner writes unit vectors to the last bit).
 constexpr double kUnitTolerance = 1e-6;
 
@@ -89,6 +93,12 @@ PathPose SmoothPath::evaluate(double u) const {
 SmoothPath smooth_path(const path::Trajectory& trajectory, const SmoothOptions& options) {
   if (!std::isfinite(options.tolerance) || options.tolerance <= 0.0)
     throw InputError("smoothing tolerance must be finite and > 0");
+  if (options.tolerance < kMinTolerance) {
+    std::ostringstream msg;
+    msg << "smoothing tolerance " << options.tolerance << " m: below " << kMinTolerance
+        << " m, finer than the path's coordinates are known";
+    throw InputError(msg.str());
+  }
   const auto& pts = trajectory.points;
   if (pts.empty()) throw InputError("trajectory has no points");
   for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -159,6 +169,15 @@ SmoothPath smooth_path(const path::Trajectory& trajectory, const SmoothOptions& 
       break;
     }
     if (round == options.max_refinements) break;
+    // Each round may double the spans and the fitting data: bound them, so that a bound
+    // that cannot be met (coordinates too large for the tolerance) fails instead of
+    // growing for 60 rounds.
+    if (knots.size() > kMaxKnots || D.size() > kMaxFitPoints) {
+      std::ostringstream msg;
+      msg << "smoothing: cannot keep the spline within " << tol * 1e3 << " mm of the path with " << kMaxKnots
+          << " knots (deviation " << max_dev * 1e3 << " mm after " << round << " refinements)";
+      throw ProcessingError(msg.str());
+    }
     // Mark the knot spans holding a violation; split each at its middle.
     const std::vector<double>& k = knots;
     std::vector<char> marked(k.size(), 0);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <string>
 
 #include "aimpath/core/error.hpp"
@@ -11,10 +13,16 @@
 namespace aimpath::motion {
 namespace {
 
-constexpr double kMaxSamples = 1e7;
+constexpr double kMaxSamples = kMaxTimedSamples;
 // Arc-length table step: fine enough that the speed profile resolves curves (1 mm), and
 // at least 4 table steps per controller step.
 constexpr double kMaxTableStep = 1e-3;
+
+std::string shown(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
 
 void check_positive(double v, const char* what) {
   if (!std::isfinite(v) || v <= 0.0) throw InputError(std::string(what) + " must be finite and > 0");
@@ -58,6 +66,7 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
   check_positive(options.speed, "speed");
   check_positive(options.accel, "acceleration");
   check_positive(options.rate, "rate");
+  if (options.rate > kMaxRate) throw InputError("rate " + shown(options.rate) + " Hz: above " + shown(kMaxRate) + " Hz");
   TimedTrajectory out;
   out.timing = options;
   out.tolerance = path.tolerance;
@@ -103,11 +112,16 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
   for (std::size_t j = 1; j <= M; ++j) {
     const double ds = ss[j] - ss[j - 1];
     const double vs = vv[j] + vv[j - 1];
-    tt[j] = tt[j - 1] + (ds > 0.0 && vs > 0.0 ? 2.0 * ds / vs : 0.0);
+    // Never 0 for a step with length: speeds that underflow to 0 (an acceleration of
+    // 1e-300 m/s²) take forever, and the sample count below refuses that.
+    tt[j] = tt[j - 1] + (ds > 0.0 ? (vs > 0.0 ? 2.0 * ds / vs : std::numeric_limits<double>::infinity()) : 0.0);
   }
   const double T = tt[M];
   out.length = ss[M];
-  if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
+  if (!(T * options.rate <= kMaxSamples))
+    throw InputError("timing: at speed " + shown(V) + " m/s and acceleration " + shown(A) + " m/s^2 the " +
+                     shown(ss[M]) + " m path takes " + shown(T) + " s: more than " + shown(kMaxSamples) +
+                     " samples at " + shown(options.rate) + " Hz");
 
   const std::size_t K = static_cast<std::size_t>(std::floor(T * options.rate));
   out.samples.reserve(K + 2);
@@ -144,6 +158,10 @@ TimedTrajectory time_scale(const TimedTrajectory& timed, double k) {
   const auto& in = timed.samples;
   const double T = in.back().t / k;
   const double rate = timed.timing.rate;
+  if (!(rate > 0.0 && rate <= kMaxRate)) throw InputError("rate " + shown(rate) + " Hz: not in (0, " + shown(kMaxRate) + "]");
+  if (!(T * rate <= kMaxSamples))
+    throw InputError("time scale " + shown(k) + ": " + shown(T) + " s at " + shown(rate) + " Hz is more than " +
+                     shown(kMaxSamples) + " samples");
   const std::size_t K = static_cast<std::size_t>(std::floor(T * rate));
   // Orientation as sign-aligned quaternion components with Catmull-Rom tangents: C¹, so
   // the angular velocity does not jump at the old samples (a piecewise slerp would, and

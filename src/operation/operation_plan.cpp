@@ -27,6 +27,15 @@ PointCloud cloud_of(const std::vector<Vec3>& points) {
   return cloud;
 }
 
+// The box of the scan's finite points (vertices of a mesh) in V.
+Eigen::AlignedBox3d scan_bounds(const Scan& scan) {
+  Eigen::AlignedBox3d box;
+  const std::vector<Vec3>& points = scan.mesh ? scan.mesh->vertices : scan.cloud->points;
+  for (const Vec3& p : points)
+    if (p.allFinite()) box.extend(p);
+  return box;
+}
+
 // The planner's recommended preparation for the orientation, with the user's overrides.
 path::MeshSurfaceOptions mesh_options(const SurfaceOptions& options, path::Orientation orientation) {
   path::MeshSurfaceOptions out = path::mesh_surface_options_for(orientation);
@@ -167,6 +176,7 @@ Result Operation::plan() {
     request.template_curve = options.template_curve;
     request.template_length = options.template_length;
     request.skip_off_surface = options.skip_off_surface;
+    if (scan) request.scan_bounds_V = scan_bounds(*scan);
     path::PlanResult result = path::plan(request);
 
     auto plan = std::make_shared<Plan>();

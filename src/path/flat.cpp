@@ -1,6 +1,8 @@
 #include "aimpath/path/flat.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "aimpath/core/error.hpp"
@@ -44,6 +46,19 @@ Trajectory plan_flat(const Plane& plane, std::span<const Vec3> targets_V,
   const Vec3& a = plane.m;
   const auto& A = trajectory.targets;
   auto& points = trajectory.points;
+  // The size of the result before any of it is made: a step of 1e-7 m (or 1e-308) must be
+  // refused, not allocated (or, overflowing the count, silently ignored).
+  double estimate = 1.0;
+  for (std::size_t i = 0; i + 1 < A.size(); ++i)
+    estimate += options.step > 0.0 ? std::max(1.0, std::ceil((A[i + 1] - A[i]).norm() / options.step)) : 1.0;
+  if (options.step > 0.0) {
+    char what[96];
+    std::snprintf(what, sizeof what, "flat: step %.3g m over %zu targets", options.step, A.size());
+    check_point_count(estimate, what, "give a larger step");
+  } else {
+    check_point_count(estimate, "flat: " + std::to_string(A.size()) + " targets", "give fewer targets");
+  }
+  points.reserve(static_cast<std::size_t>(estimate));
   for (std::size_t i = 0; i + 1 < A.size(); ++i) {
     const Vec3 chord = A[i + 1] - A[i];
     const double length = chord.norm();

@@ -1,5 +1,6 @@
 #include "aimpath/path/planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <span>
@@ -49,6 +50,27 @@ const Plane& require_plane(const PlanRequest& request, const char* mode) {
 const MeshSurface& require_mesh(const PlanRequest& request, const char* mode) {
   if (!request.mesh) throw InputError(std::string("plan: ") + mode + " mode needs a mesh surface");
   return *request.mesh;
+}
+
+// Targets on the plane, each within reach of the scan it was fitted to.
+std::vector<Vec3> plane_targets(const PlanRequest& request, const Plane& plane,
+                                std::span<const Indication> indications) {
+  std::vector<Vec3> targets = targets_on_plane(plane, indications);
+  if (!request.scan_bounds_V || request.scan_bounds_V->isEmpty()) return targets;
+  const Eigen::AlignedBox3d& box = *request.scan_bounds_V;
+  const double allowed = std::max(kMinOutsideScan, box.diagonal().norm());
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const double outside = box.exteriorDistance(targets[i]);
+    if (outside > allowed) {
+      char what[256];
+      std::snprintf(what, sizeof what,
+                    "target %zu: meets the fitted plane at (%.3f, %.3f, %.3f), %.3f m outside the scan "
+                    "(at most %.3f m: the scan's size); the plane is not measured there",
+                    i + 1, targets[i].x(), targets[i].y(), targets[i].z(), outside, allowed);
+      throw ProcessingError(what);
+    }
+  }
+  return targets;
 }
 
 std::vector<Vec3> hit_points(const std::vector<raycast::Hit>& hits) {
@@ -116,7 +138,7 @@ PlanResult plan(const PlanRequest& request) {
   switch (mode) {
     case PlanMode::kFlat: {
       const Plane& plane = require_plane(request, "flat");
-      const auto targets = targets_on_plane(plane, indications);
+      const auto targets = plane_targets(request, plane, indications);
       FlatOptions options;
       options.step = request.step;
       result.trajectory = plan_flat(plane, targets, options);
@@ -147,7 +169,7 @@ PlanResult plan(const PlanRequest& request) {
         result.on_mesh = true;
       } else {
         const Plane& plane = require_plane(request, "template");
-        const auto targets = targets_on_plane(plane, indications);
+        const auto targets = plane_targets(request, plane, indications);
         planned = plan_template(plane, targets, request.template_curve, options);
       }
       result.trajectory = std::move(planned.trajectory);

@@ -1,6 +1,7 @@
 #include "aimpath/path/trajectory.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "aimpath/core/error.hpp"
@@ -23,6 +24,14 @@ Vec3 any_orthogonal(const Vec3& a) {
 }
 
 }  // namespace
+
+void check_point_count(double points, std::string_view what, std::string_view advice) {
+  if (points <= static_cast<double>(kMaxTrajectoryPoints)) return;
+  char count[32];
+  std::snprintf(count, sizeof count, "%.3g", points);
+  throw InputError(std::string(what) + " gives " + count + " points, more than the " +
+                   std::to_string(kMaxTrajectoryPoints) + " a trajectory may hold (" + std::string(advice) + ")");
+}
 
 std::string to_string(Mode mode) {
   switch (mode) {

@@ -467,6 +467,9 @@ Trajectory plan_transect(const MeshSurface& surface, std::span<const raycast::Hi
     std::vector<TrajectoryPoint> points = walker.run(targets[i], targets[i + 1]);
     if (i + 2 < targets.size()) points.pop_back();  // A_{i+1} starts the next segment
     trajectory.points.insert(trajectory.points.end(), points.begin(), points.end());
+    check_point_count(static_cast<double>(trajectory.points.size()),
+                      "transect: segments 1 to " + std::to_string(i + 1) + " of " + std::to_string(targets.size() - 1),
+                      "give fewer targets");
   }
   assign_approach(surface, options.orientation, trajectory.points);
   complete_frames(trajectory);

@@ -14,6 +14,10 @@
 
 namespace aimpath::motion {
 
+/// The finest smoothing tolerance accepted, metres: points closer than this are merged as
+/// one, so no finer bound has a meaning.
+inline constexpr double kMinTolerance = 1e-6;
+
 struct SmoothOptions {
   double tolerance = 2e-3;   // metres: bound on the distance between spline and polyline
   int max_refinements = 60;  // knot-insertion rounds before giving up
@@ -61,8 +65,9 @@ struct SmoothPath {
 /// every polyline segment (distance to that segment, an upper bound of the distance to the
 /// polyline); knots are inserted, and the polyline subdivided where a knot span holds too
 /// few points, until it holds. Throws InputError for an empty trajectory, non-finite or
-/// non-unit values (point index 0-based), a tolerance not finite and > 0; ProcessingError
-/// if the bound is not met after options.max_refinements rounds.
+/// non-unit values (point index 0-based), a tolerance not finite or below kMinTolerance;
+/// ProcessingError if the bound is not met after options.max_refinements rounds or within
+/// 200000 knots.
 SmoothPath smooth_path(const path::Trajectory& trajectory, const SmoothOptions& options = {});
 
 /// The rotation R_VT = [n o a] of a trajectory point as a quaternion.

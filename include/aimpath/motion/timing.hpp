@@ -12,6 +12,13 @@
 
 namespace aimpath::motion {
 
+/// The fastest controller rate accepted, Hz (samples 0.1 ms apart): a rate above it is a
+/// typo, and would make millions of samples of a short path.
+inline constexpr double kMaxRate = 1e4;
+
+/// The most samples a timed trajectory may hold (at 100 Hz, 28 hours).
+inline constexpr double kMaxTimedSamples = 1e7;
+
 struct TimingOptions {
   double speed = 0.05;  // m/s, the cruise tool speed
   double accel = 0.1;   // m/s², bound on the magnitude of the tool's acceleration vector

@@ -17,7 +17,8 @@ struct FlatOptions {
 /// every `step` metres (the last interval shorter), its end points kept exactly; the shared
 /// A_{i+1} appears once, with segment i + 1 (the last point keeps segment s − 2).
 /// Throws InputError for fewer than 2 targets, non-finite targets, a non-unit m or a
-/// negative / non-finite step; ProcessingError "segment i: targets i and i+1 coincide".
+/// negative / non-finite step, and before allocating for more than kMaxTrajectoryPoints
+/// points (a step far too small for the path); ProcessingError "segment i: targets i and i+1 coincide".
 Trajectory plan_flat(const Plane& plane, std::span<const Vec3> targets_V,
                      const FlatOptions& options = {});
 

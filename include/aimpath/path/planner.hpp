@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "aimpath/path/quality.hpp"
 #include "aimpath/path/surface_model.hpp"
 #include "aimpath/path/targets.hpp"
@@ -43,7 +45,15 @@ struct PlanRequest {
   TemplateCurve template_curve;  // template mode: an expression or points
   std::optional<double> template_length;  // default |A_1A_2|
   bool skip_off_surface = false;          // template: leave out samples off the mesh
+  // The scan's bounding box in V (the points measured). When given, a target on the fitted
+  // plane (flat, template without a mesh) farther outside it than kMaxOutsideScan allows is
+  // refused: the plane is an extrapolation there (a ray nearly parallel to the bottom).
+  std::optional<Eigen::AlignedBox3d> scan_bounds_V;
 };
+
+/// How far outside the scan's bounding box a target on the fitted plane may lie: the box's
+/// diagonal, and at least this many metres.
+inline constexpr double kMinOutsideScan = 1.0;
 
 struct PlanResult {
   Trajectory trajectory;  // after the standoff
@@ -61,7 +71,8 @@ inline constexpr double kDefaultTemplateStep = 0.01;
 
 /// Plans the request. kAuto: flat when plane_fit says flat, else transect. Targets come
 /// from the indications on the surface the mode uses (Eq. 5 on the plane, Eq. 13 on the
-/// mesh). Throws InputError for a missing surface the mode needs, no indications, a negative
+/// mesh). Throws ProcessingError for a target on the plane too far outside scan_bounds_V
+/// (named, with its distance); InputError for a missing surface the mode needs, no indications, a negative
 /// or non-finite step/standoff, or bad template input; ProcessingError as the modes do
 /// (a ray that misses, a gap, a template point off the mesh), naming the item.
 PlanResult plan(const PlanRequest& request);

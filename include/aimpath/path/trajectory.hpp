@@ -33,6 +33,15 @@ struct Trajectory {
   std::vector<TrajectoryPoint> points;
 };
 
+/// The most points a trajectory may hold (every mode): at 1 cm steps, 10 km of path. More
+/// is a typo in a step or a flood of targets; a TRAJ.json of that size is ~0.5 GB.
+inline constexpr std::size_t kMaxTrajectoryPoints = 1'000'000;
+
+/// Throws InputError "<what> gives <points> points, more than the 1000000 a trajectory may
+/// hold (<advice>)" when points > kMaxTrajectoryPoints; points may be an estimate made
+/// before anything is allocated (it may be inf or nan: both refused).
+void check_point_count(double points, std::string_view what, std::string_view advice);
+
 /// "flat", "transect", "template".
 std::string to_string(Mode mode);
 
