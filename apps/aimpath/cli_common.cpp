@@ -5,13 +5,20 @@
 #include <cmath>
 #include <charconv>
 #include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <system_error>
 #include <iostream>
 #include <new>
 #include <ostream>
 
 #include "aimpath/core/atomic_file.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/quote.hpp"
+#include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "aimpath/surface/level.hpp"
 
 namespace aimpath::cli {
 namespace {
@@ -66,12 +73,65 @@ std::string one_line(std::string_view message) {
   return out;
 }
 
+namespace {
+
+// A message as it reaches the terminal: one line, printable, and cut if it is long (what
+// it quotes was cut by quote(); this is the last defence for text that was not).
+std::string terminal_line(std::string_view message) {
+  constexpr std::size_t kMaxMessageBytes = 2000;
+  std::string line = printable(one_line(message));
+  if (line.size() > kMaxMessageBytes) line = line.substr(0, kMaxMessageBytes) + "... (cut)";
+  return line;
+}
+
+}  // namespace
+
 void print_error(std::string_view message) {
-  std::cerr << "aimpath: " << one_line(message) << std::endl;
+  std::cerr << "aimpath: " << terminal_line(message) << std::endl;
 }
 
 void warn(std::string_view message) {
-  std::cerr << "aimpath: warning: " << one_line(message) << std::endl;
+  std::cerr << "aimpath: warning: " << terminal_line(message) << std::endl;
+}
+
+const CLI::Validator& output_file() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        if (text.empty()) return "expected a file name to write, got ''";
+        return {};
+      },
+      "FILE", "output_file");
+  return validator;
+}
+
+void check_outputs(std::initializer_list<NamedFile> inputs, std::initializer_list<NamedFile> outputs) {
+  namespace fs = std::filesystem;
+  const auto same = [](std::string_view a, std::string_view b) {
+    std::error_code ec;
+    if (fs::equivalent(fs::path(a), fs::path(b), ec) && !ec) return true;
+    // Files not there yet: the same name once resolved.
+    const fs::path ca = fs::weakly_canonical(fs::path(a), ec);
+    if (ec) return false;
+    const fs::path cb = fs::weakly_canonical(fs::path(b), ec);
+    return !ec && ca == cb;
+  };
+  const auto named = [](const NamedFile& f) { return std::string(f.option) + " " + quote(f.path, 200); };
+  for (auto out = outputs.begin(); out != outputs.end(); ++out) {
+    if (out->path.empty()) continue;
+    for (const NamedFile& in : inputs)
+      if (!in.path.empty() && same(in.path, out->path))
+        throw UsageError(named(*out) + " is the input " + named(in) + ": write the output to another file");
+    for (auto other = outputs.begin(); other != out; ++other)
+      if (!other->path.empty() && same(other->path, out->path))
+        throw UsageError(named(*out) + " is the same file as " + named(*other));
+  }
+}
+
+bool flush_stdout() {
+  std::cout.flush();
+  const bool cpp_ok = !std::cout.fail();
+  const bool c_ok = std::fflush(stdout) == 0 && !std::ferror(stdout);
+  return cpp_ok && c_ok;
 }
 
 int exit_code(operation::Status status) {
@@ -178,6 +238,24 @@ Iso3 parse_transform_option(std::string_view text) {
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
+}
+
+std::optional<Iso3> scan_transform(const std::string& transform, bool level, const std::string& scan_path) {
+  std::optional<Iso3> X_VS;
+  if (!transform.empty()) X_VS = parse_transform_option(transform);
+  if (!level) return X_VS;
+  io::LoadOptions load;
+  load.X_VS = X_VS;
+  PointCloud cloud;
+  if (io::is_mesh_file(scan_path)) {
+    cloud.points = io::read_mesh(scan_path, load).mesh.vertices;
+    cloud.width = cloud.points.size();
+    cloud.sensor_V = X_VS ? Vec3(X_VS->translation()) : Vec3::Zero();
+  } else {
+    cloud = io::read_cloud(scan_path, load).cloud;
+  }
+  const Iso3 L = surface::level_transform(cloud);
+  return X_VS ? L * *X_VS : L;
 }
 
 nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }

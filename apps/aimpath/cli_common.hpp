@@ -10,6 +10,8 @@
 #include <condition_variable>
 #include <cstdio>
 #include <functional>
+#include <optional>
+#include <initializer_list>
 #include <iosfwd>
 #include <mutex>
 #include <thread>
@@ -92,6 +94,24 @@ int run_guarded(const std::function<int()>& body);
 /// CLI11 validator: a finite number > 0 (rejects nan and inf, which CLI11 parses).
 const CLI::Validator& positive_finite();
 
+/// CLI11 validator for a file to write: a name, not '' (CLI11 takes "-o ''" as given).
+const CLI::Validator& output_file();
+
+/// A file a command names: the option (or positional) and the path given; an empty path is
+/// an option not given.
+struct NamedFile {
+  std::string_view option;
+  std::string_view path;
+};
+
+/// Throws UsageError naming both when an output is one of the inputs (the same file by
+/// device and inode, however spelled) or two outputs are the same file: nothing the user
+/// gave is overwritten by the command that reads it. Call before anything is read.
+void check_outputs(std::initializer_list<NamedFile> inputs, std::initializer_list<NamedFile> outputs);
+
+/// Flushes stdout (C++ and C streams); false if anything written there was lost.
+bool flush_stdout();
+
 /// Parses "x,y,z" (three finite numbers, commas and/or spaces). Throws UsageError naming
 /// option on anything else.
 Vec3 parse_vec3(std::string_view text, std::string_view option);
@@ -100,9 +120,26 @@ Vec3 parse_vec3(std::string_view text, std::string_view option);
 /// Throws UsageError naming option otherwise.
 std::pair<std::size_t, double> parse_outlier_spec(std::string_view text, std::string_view option);
 
-/// The --transform value (ned | frd | identity | 16 numbers) as X_VS; a bad value is a
+/// The --help text of --transform.
+inline constexpr const char* kTransformHelp =
+    "Frame of the file, its pose X_VS in the vehicle frame: identity | ned | frd | optical (camera optical "
+    "frame, REP-103: z forward, x right, y down) | \"x y z roll pitch yaw\" (m, deg; as --mount) | 16 numbers "
+    "(row-major 4x4)";
+
+/// The --transform value (a name, 6 or 16 numbers: io::parse_load_transform) as X_VS; a bad value is a
 /// usage error (UsageError naming --transform), not an input-file error.
 Iso3 parse_transform_option(std::string_view text);
+
+/// The --help text of --level.
+inline constexpr const char* kLevelHelp =
+    "Level the scan: after --transform, rotate it about the vehicle origin so that its fitted plane's normal "
+    "(on the sensor's side) is +z";
+
+/// X_VS for a scan file: --transform (empty: identity) and, with level, then the rotation
+/// that levels the scan so transformed (surface::level_transform of its RANSAC plane; the
+/// file is read once for it). Empty when neither is given. A bad --transform is a
+/// UsageError; the file's errors and the plane fit's propagate.
+std::optional<Iso3> scan_transform(const std::string& transform, bool level, const std::string& scan_path);
 
 /// A vector as a JSON array [x, y, z].
 nlohmann::json to_json(const Vec3& v);

@@ -23,6 +23,7 @@ struct MeshArgs {
   std::string output_path;
   MesherArgs mesher;
   std::string transform;
+  bool level = false;
   bool ascii = false;
   bool json = false;
 };
@@ -50,6 +51,7 @@ bool has_ply_extension(const std::string& path) {
 }
 
 int run_mesh(const MeshArgs& args) {
+  check_outputs({{"CLOUD", args.cloud_path}}, {{"-o", args.output_path}});
   if (!has_ply_extension(args.output_path))
     throw UsageError("--output: meshes are written as PLY; give a .ply file name, got '" +
                      args.output_path + "'");
@@ -57,6 +59,7 @@ int run_mesh(const MeshArgs& args) {
   const surface::MeshOptions options = mesher_options(args.mesher);
   io::LoadOptions load;
   if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
+  load.X_VS = scan_transform(args.transform, args.level, args.cloud_path);
 
   ProgressPrinter progress;  // stderr, for a mesh over a second (--quiet: none)
   progress.update({"mesh", "reading the cloud", 0.0, true});
@@ -110,10 +113,11 @@ Command make_mesh_command(CLI::App& parent) {
                   "Point cloud (.ply .pcd .xyz .csv .txt, or a mesh's vertices)")
       ->required();
   app->add_option("-o,--output", args->output_path, "Output mesh (.ply), written atomically")
-      ->required();
+      ->required()
+      ->check(output_file());
   add_mesher_options(app, args->mesher);
-  app->add_option("--transform", args->transform,
-                  "Frame of the file: ned | frd | identity | 16 numbers (row-major 4x4 X_VS)");
+  app->add_option("--transform", args->transform, kTransformHelp);
+  app->add_flag("--level", args->level, kLevelHelp);
   app->add_flag("--ascii", args->ascii, "Write ASCII PLY (default binary little-endian)");
   app->add_flag("--json", args->json, "Also print the summary as JSON on stdout");
   return Command{app, [args]() -> int { return run_mesh(*args); }};

@@ -41,6 +41,8 @@ struct PlanArgs {
   double flat_rms = surface::PlaneFitOptions{}.flat_rms;
   MesherArgs mesher;  // for a cloud SURFACE
   std::string transform;
+  bool level = false;
+  std::string targets_frame = "vehicle";
   std::string output_path;
   std::string csv_path;
   std::string svg_path;
@@ -53,6 +55,9 @@ path::Orientation parse_orientation(const std::string& text) {
 }
 
 int run_plan(const PlanArgs& args) {
+  check_outputs({{"--surface", args.surface_path}, {"--targets", args.targets_path},
+                 {"--template-points", args.template_points}},
+                {{"-o", args.output_path}, {"--csv", args.csv_path}, {"--svg", args.svg_path}});
   const path::PlanMode mode = *path::plan_mode_from_string(args.mode);
   const bool has_template = !args.template_expression.empty() || !args.template_points.empty();
   if (mode == path::PlanMode::kTemplate && !has_template)
@@ -82,9 +87,17 @@ int run_plan(const PlanArgs& args) {
   } else if (!args.template_points.empty()) {
     options.template_curve = path::read_template_points(args.template_points);
   }
+  io::LoadOptions load;
+  if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
+  if (args.targets_frame == "scan" && args.transform.empty() && !args.level)
+    throw UsageError("plan: --targets-frame scan moves the targets with the scan; give --transform or --level");
+  std::vector<path::Indication> indications = path::read_targets_json(args.targets_path);
+  load.X_VS = scan_transform(args.transform, args.level, args.surface_path);
+  if (args.targets_frame == "scan")
+    for (path::Indication& indication : indications) indication = path::to_vehicle_frame(*load.X_VS, indication);
   operation::Operation op;
   ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
-  op.set_indications(path::read_targets_json(args.targets_path));
+  op.set_indications(std::move(indications));
   op.set_plan_options(options);
   operation::SurfaceOptions surface;
   surface.mesher = mesher;
@@ -93,8 +106,6 @@ int run_plan(const PlanArgs& args) {
   surface.smooth_radius = args.smooth_radius;
   surface.tool_radius = args.tool_radius;
   op.set_surface_options(surface);
-  io::LoadOptions load;
-  if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
   require(op.load_scan(args.surface_path, load));
   const operation::Result planned = require(op.plan());
   const operation::Plan& plan = *op.plan_result();
@@ -179,11 +190,16 @@ Command make_plan_command(CLI::App& parent) {
       ->capture_default_str()
       ->check(positive_finite());
   add_mesher_options(app, args->mesher);
-  app->add_option("--transform", args->transform,
-                  "Frame of the surface file: ned | frd | identity | 16 numbers (row-major 4x4 X_VS)");
-  app->add_option("-o,--output", args->output_path, "TRAJ.json to write")->required();
-  app->add_option("--csv", args->csv_path, "Also write the points as CSV (MATLAB/Simulink)");
-  app->add_option("--svg", args->svg_path, "Also write a picture (top view and section profile)");
+  app->add_option("--transform", args->transform, kTransformHelp);
+  app->add_flag("--level", args->level, kLevelHelp);
+  app->add_option("--targets-frame", args->targets_frame,
+                  "Frame of the TARGETS.json rays: vehicle, or scan (the surface file's frame: moved by "
+                  "--transform and --level with the scan)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"vehicle", "scan"}));
+  app->add_option("-o,--output", args->output_path, "TRAJ.json to write")->required()->check(output_file());
+  app->add_option("--csv", args->csv_path, "Also write the points as CSV (MATLAB/Simulink)")->check(output_file());
+  app->add_option("--svg", args->svg_path, "Also write a picture (top view and section profile)")->check(output_file());
   return Command{app, [args]() -> int { return run_plan(*args); }};
 }
 

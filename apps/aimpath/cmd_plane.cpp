@@ -20,6 +20,7 @@ struct PlaneArgs {
   std::string cloud_path;
   std::string dvl_path;
   std::string transform;
+  bool level = false;
   std::optional<double> threshold;
   std::uint64_t seed = 1;
   double flat_rms = 0.01;
@@ -63,7 +64,7 @@ int run_plane(const PlaneArgs& args) {
     out["residuals"] = fit.residuals;
   } else {
     io::LoadOptions load;
-    if (!args.transform.empty()) load.X_VS = parse_transform_option(args.transform);
+    load.X_VS = scan_transform(args.transform, args.level, args.cloud_path);
     const io::CloudLoad loaded = io::read_cloud(args.cloud_path, load);
     for (const std::string& w : loaded.warnings) warn(w);  // the reader names the file
     surface::PlaneFitOptions options;
@@ -94,10 +95,9 @@ Command make_plane_command(CLI::App& parent) {
                               "DVL beams JSON instead of a cloud (plane through the bottom points, "
                               "with per-beam residuals)");
   cloud->excludes(dvl);
-  auto* transform = app->add_option("--transform", args->transform,
-                                    "Frame of the file: ned | frd | identity | 16 numbers "
-                                    "(row-major 4x4 X_VS, p_V = X_VS p_S)");
+  auto* transform = app->add_option("--transform", args->transform, kTransformHelp);
   transform->excludes(dvl);
+  app->add_flag("--level", args->level, kLevelHelp)->excludes(dvl);
   auto* threshold = app->add_option("--threshold", args->threshold,
                                     "RANSAC inlier distance, metres (default: from a robust noise estimate)")
                         ->check(positive_finite());

@@ -42,6 +42,7 @@ struct RawData {
   std::vector<std::uint32_t> corners;
   std::vector<std::size_t> starts{0};
   std::vector<std::string> warnings;
+  Vec3 sensor_S = Vec3::Zero();  // the sensor's origin in S (PCD VIEWPOINT), else S's origin
 
   std::size_t num_polygons() const { return starts.size() - 1; }
 };

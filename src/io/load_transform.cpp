@@ -1,5 +1,7 @@
 #include "aimpath/io/load_transform.hpp"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -41,12 +43,45 @@ Iso3 rigid_from_row_major(const std::array<double, 16>& m, std::string_view what
   return X;
 }
 
-Iso3 parse_rigid_matrix(std::string_view text, std::string_view what) {
+Iso3 pose_from_xyz_rpy_deg(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {
+  constexpr double d = M_PI / 180.0;
+  Iso3 X = Iso3::Identity();
+  X.translation() = Vec3(x, y, z);
+  X.linear() = (Eigen::AngleAxisd(yaw_deg * d, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * d, Vec3::UnitY()) *
+                Eigen::AngleAxisd(roll_deg * d, Vec3::UnitX()))
+                   .toRotationMatrix();
+  return X;
+}
+
+namespace {
+
+std::vector<std::string_view> number_tokens(const std::string& s) {
+  std::vector<std::string_view> tok;
+  detail::split_blanks(s, tok);
+  return tok;
+}
+
+std::string with_blanks(std::string_view text) {
   std::string s(text);
   for (char& c : s)
     if (c == ',' || c == ';' || c == '\n') c = ' ';
-  std::vector<std::string_view> tok;
-  detail::split_blanks(s, tok);
+  return s;
+}
+
+Iso3 parse_xyz_rpy(const std::vector<std::string_view>& tok, std::string_view what) {
+  static constexpr const char* kNames[] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  double v[6];
+  for (std::size_t i = 0; i < 6; ++i)
+    if (!detail::parse_double(tok[i], v[i]) || !std::isfinite(v[i]))
+      bad(what, std::string(kNames[i]) + ": " + detail::shown(tok[i]) + " is not a finite number");
+  return pose_from_xyz_rpy_deg(v[0], v[1], v[2], v[3], v[4], v[5]);
+}
+
+}  // namespace
+
+Iso3 parse_rigid_matrix(std::string_view text, std::string_view what) {
+  const std::string s = with_blanks(text);
+  const std::vector<std::string_view> tok = number_tokens(s);
   if (tok.size() != 16)
     bad(what, "expected 16 numbers (a row-major 4x4 matrix), found " + std::to_string(tok.size()));
   std::array<double, 16> m{};
@@ -65,8 +100,17 @@ Iso3 named_frame_conversion(std::string_view name, std::string_view what) {
     X.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
     return X;
   }
+  if (n == "optical") {
+    // Camera optical (REP-103: z forward, x right, y down) to x forward, y left, z up.
+    Iso3 X = Iso3::Identity();
+    X.linear() << 0.0, 0.0, 1.0,  //
+        -1.0, 0.0, 0.0,           //
+        0.0, -1.0, 0.0;
+    return X;
+  }
   bad(what, "unknown frame conversion " + detail::shown(name) +
-                " (known: identity, ned, frd, or 16 numbers of a row-major 4x4 matrix)");
+                " (known: identity, ned, frd, optical, \"x y z roll pitch yaw\" (m, deg) or 16 numbers of a "
+                "row-major 4x4 matrix)");
 }
 
 Iso3 parse_load_transform(std::string_view spec, std::string_view what) {
@@ -74,7 +118,14 @@ Iso3 parse_load_transform(std::string_view spec, std::string_view what) {
   const bool looks_numeric =
       !s.empty() && (std::isdigit(static_cast<unsigned char>(s.front())) || s.front() == '-' ||
                      s.front() == '+' || s.front() == '.');
-  return looks_numeric ? parse_rigid_matrix(s, what) : named_frame_conversion(s, what);
+  if (!looks_numeric) return named_frame_conversion(s, what);
+  const std::string blanks = with_blanks(s);
+  const std::vector<std::string_view> tok = number_tokens(blanks);
+  if (tok.size() == 6) return parse_xyz_rpy(tok, what);
+  if (tok.size() != 16)
+    bad(what, "expected 6 numbers \"x y z roll pitch yaw\" (m, deg) or 16 (a row-major 4x4 matrix), found " +
+                  std::to_string(tok.size()));
+  return parse_rigid_matrix(s, what);
 }
 
 }  // namespace aimpath::io

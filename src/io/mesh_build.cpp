@@ -65,10 +65,12 @@ CloudLoad finish_cloud(const FileBuffer& file, RawData&& raw, const LoadOptions&
                            std::to_string(out.points_read) + " points of the organized " +
                            std::to_string(cloud.width) + "x" + std::to_string(cloud.height) +
                            " grid are invalid (NaN or Inf), kept in place as NaN");
+  cloud.sensor_V = raw.sensor_S;
   if (options.X_VS) {
     const Iso3& X_VS = *options.X_VS;
     for (Vec3& p : cloud.points)
       if (finite(p)) p = X_VS * p;
+    cloud.sensor_V = X_VS * raw.sensor_S;
   }
   return out;
 }

@@ -1,9 +1,10 @@
 // PCD reader (PCL's format, v0.5–0.7): ascii, binary (point by point) and
 // binary_compressed (LZF over the fields stored one after another: all x, then all y, …).
-// Fields other than x, y, z are skipped; VIEWPOINT is ignored.
+// Fields other than x, y, z are skipped; VIEWPOINT's translation is the sensor's origin.
 #include <liblzf/lzf.h>
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -36,6 +37,7 @@ struct PcdHeader {
   std::array<int, 3> xyz{-1, -1, -1};
   std::size_t point_size = 0;   // bytes of one point, all fields
   std::size_t point_values = 0; // values of one point (ascii)
+  Vec3 viewpoint = Vec3::Zero();  // VIEWPOINT's translation: the sensor's origin in S
 };
 
 std::optional<Scalar> scalar_of(char type, std::size_t size) {
@@ -80,7 +82,15 @@ PcdHeader parse_header(const FileBuffer& file) {
     const std::string place = line_place(lines.line_no());
     header_line = lines.line_no();
     const std::string_view key = tok[0];
-    if (key == "VERSION" || key == "VIEWPOINT") {
+    if (key == "VERSION") {
+      continue;
+    } else if (key == "VIEWPOINT") {
+      // tx ty tz qw qx qy qz: the sensor's pose in the file's frame; its origin is kept.
+      if (tok.size() != 8) fail(file, place, "VIEWPOINT: expected 7 numbers (tx ty tz qw qx qy qz), found " +
+                                                 std::to_string(tok.size() - 1));
+      for (int k = 0; k < 3; ++k)
+        if (!parse_double(tok[static_cast<std::size_t>(k) + 1], h.viewpoint[k]) || !std::isfinite(h.viewpoint[k]))
+          fail(file, place, "VIEWPOINT: " + shown(tok[static_cast<std::size_t>(k) + 1]) + " is not a finite number");
       continue;
     } else if (key == "FIELDS" || key == "COLUMNS") {
       for (std::size_t i = 1; i < tok.size(); ++i) h.fields.push_back({std::string(tok[i])});
@@ -191,6 +201,7 @@ void extract_binary(const PcdHeader& h, const char* data, bool soa, RawData& raw
 RawData read_pcd(const FileBuffer& file) {
   const PcdHeader h = parse_header(file);
   RawData raw;
+  raw.sensor_S = h.viewpoint;
   const std::uint64_t left = file.bytes.size() - h.body_offset;
   const std::string body_place = byte_place(h.body_offset);
   const std::string n_points = std::to_string(h.points);

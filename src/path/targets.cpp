@@ -35,6 +35,10 @@ void check_indication(const Indication& indication, std::size_t index) {
 
 }  // namespace
 
+Indication to_vehicle_frame(const Iso3& X_VS, const Indication& indication_S) {
+  return {X_VS * indication_S.origin_V, X_VS.linear() * indication_S.direction_V};
+}
+
 Vec3 pan_tilt_direction(double pan_rad, double tilt_rad) {
   return {std::cos(tilt_rad) * std::cos(pan_rad), std::cos(tilt_rad) * std::sin(pan_rad),
           -std::sin(tilt_rad)};

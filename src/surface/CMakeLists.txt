@@ -2,6 +2,7 @@
 aimpath_module(surface
   SOURCES
     plane_fit.cpp
+    level.cpp
     dvl_plane.cpp
     topology.cpp
     mesh_ops.cpp

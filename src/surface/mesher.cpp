@@ -35,12 +35,12 @@ std::size_t count_finite(const PointCloud& cloud) {
   return n;
 }
 
-MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options) {
+MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options, const Vec3& sensor_V) {
   MeshMethod method = options.method;
   if (method == MeshMethod::kAuto) method = cloud.organized() ? MeshMethod::kOrganized : MeshMethod::kDelaunay;
   if (method == MeshMethod::kOrganized) {
     OrganizedMeshOptions organized;
-    organized.p_VS = options.p_VS;
+    organized.p_VS = options.p_VS.value_or(sensor_V);
     organized.discontinuity_k = options.discontinuity_k;
     organized.max_edge = options.max_edge;
     organized.compute_boundary_loops = options.compute_boundary_loops;
@@ -64,7 +64,7 @@ MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options) {
   if (options.voxel_size && options.method == MeshMethod::kOrganized) {
     throw InputError("--voxel: voxel downsampling makes the cloud unorganized; use --method delaunay or auto");
   }
-  if (!options.voxel_size && options.outlier_k == 0) return mesh_clean(cloud, options);
+  if (!options.voxel_size && options.outlier_k == 0) return mesh_clean(cloud, options, cloud.sensor_V);
 
   // Outlier removal first: downsampling would average an outlier into a voxel centroid.
   const std::size_t finite_in = count_finite(cloud);
@@ -85,7 +85,7 @@ MeshResult build_mesh(const PointCloud& cloud, const MeshOptions& options) {
     source = &cleaned;
   }
 
-  MeshResult result = mesh_clean(*source, options);
+  MeshResult result = mesh_clean(*source, options, cloud.sensor_V);
   MeshStats& stats = result.stats;
   stats.points_in = cloud.size();
   stats.points_invalid = cloud.size() - finite_in;

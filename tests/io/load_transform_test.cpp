@@ -140,5 +140,60 @@ TEST(LoadTransform, MeshNormalsAreRotatedNotTranslated) {
   }
 }
 
+// REP-103 camera optical frame: z forward, x right, y down; the vehicle: x forward, y left,
+// z up. A point 2 m in front of the camera, 1 m right and 0.5 m down.
+TEST(LoadTransform, OpticalFrameIsZForwardXRightYDown) {
+  const Iso3 X = parse_load_transform("Optical", "--transform");
+  EXPECT_EQ(X * Vec3(1.0, 0.5, 2.0), Vec3(2.0, -1.0, -0.5));
+  EXPECT_DOUBLE_EQ(X.linear().determinant(), 1.0);
+  EXPECT_EQ(X.translation(), Vec3::Zero());
+}
+
+// "x y z roll pitch yaw", metres and degrees, R = Rz(yaw) Ry(pitch) Rx(roll) as --mount.
+TEST(LoadTransform, SixNumbersArePositionAndRollPitchYawInDegrees) {
+  const Vec3 p(1.0, 2.0, 3.0);
+  EXPECT_TRUE((parse_load_transform("0 0 0 0 0 90", "T") * p).isApprox(Vec3(-2.0, 1.0, 3.0), 1e-15));
+  EXPECT_TRUE((parse_load_transform("0 0 0 90 0 0", "T") * p).isApprox(Vec3(1.0, -3.0, 2.0), 1e-15));
+  EXPECT_TRUE((parse_load_transform("0 0 0 0 90 0", "T") * p).isApprox(Vec3(3.0, 2.0, -1.0), 1e-15));
+  EXPECT_EQ(parse_load_transform("0.5,-1,2 0 0 0", "T") * Vec3::Zero(), Vec3(0.5, -1.0, 2.0));
+  // Fixed axes: roll first, then pitch, then yaw; the same as the 4x4 written out.
+  const Iso3 X = parse_load_transform("0.3 0 -0.9 30 -20 45", "T");
+  const Iso3 by_hand = pose_from_xyz_rpy_deg(0.3, 0.0, -0.9, 30.0, -20.0, 45.0);
+  EXPECT_TRUE(X.isApprox(by_hand, 1e-15));
+  const Mat3 R = (Eigen::AngleAxisd(M_PI / 4, Vec3::UnitZ()) * Eigen::AngleAxisd(-M_PI / 9, Vec3::UnitY()) *
+                  Eigen::AngleAxisd(M_PI / 6, Vec3::UnitX()))
+                     .toRotationMatrix();
+  EXPECT_TRUE(X.linear().isApprox(R, 1e-15));
+  expect_error<InputError>([] { parse_load_transform("0 0 0 0 0 nan", "--transform"); },
+                           {"--transform", "yaw", "not a finite number"});
+  expect_error<InputError>([] { parse_load_transform("1 2 3 4 5", "--transform"); },
+                           {"--transform", "expected 6 numbers", "or 16", "found 5"});
+}
+
+// The sensor's origin is where the file says (PCD VIEWPOINT) and moves with the points.
+TEST(LoadTransform, SensorOriginMovesWithTheCloud) {
+  test::ScratchDir dir;
+  const auto file = write_file(dir / "v.pcd",
+                               "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+                               "HEIGHT 1\nVIEWPOINT 1 2 3 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 5\n1 0 5\n");
+  EXPECT_EQ(read_cloud(file).cloud.sensor_V, Vec3(1, 2, 3));
+  LoadOptions options;
+  options.X_VS = parse_load_transform("optical", "T");
+  const CloudLoad moved = read_cloud(file, options);
+  EXPECT_EQ(moved.cloud.sensor_V, Vec3(3, -1, -2));
+  EXPECT_EQ(moved.cloud.points[0], Vec3(5, 0, 0));
+  // A file without a viewpoint: the sensor at the origin of its frame.
+  const auto plain = write_file(dir / "p.xyz", "0 0 5\n1 0 5\n0 1 5\n");
+  options.X_VS = parse_load_transform("0.3 0 -0.9 180 0 0", "T");
+  EXPECT_TRUE(read_cloud(plain, options).cloud.sensor_V.isApprox(Vec3(0.3, 0, -0.9), 1e-15));
+  expect_error<InputError>(
+      [&] {
+        read_cloud(write_file(dir / "bad.pcd",
+                              "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                              "HEIGHT 1\nVIEWPOINT 0 0 nan 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 5\n"));
+      },
+      {"bad.pcd", "line 8", "VIEWPOINT: 'nan' is not a finite number"});
+}
+
 }  // namespace
 }  // namespace aimpath::io

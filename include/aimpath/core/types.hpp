@@ -27,6 +27,10 @@ struct PointCloud {
   std::vector<Vec3> points;  // p_V
   std::size_t width = 0;
   std::size_t height = 1;
+  // Where the sensor that measured the points was, in V: the origin of the file's frame
+  // (or a PCD's VIEWPOINT), moved by the load transform with the points. The organized
+  // mesher's default sensor position.
+  Vec3 sensor_V = Vec3::Zero();
 
   bool organized() const { return height > 1; }
   std::size_t size() const { return points.size(); }

@@ -24,6 +24,10 @@ struct Indication {
   Vec3 direction_V = -Vec3::UnitZ();  // d_i: need not be unit
 };
 
+/// An indication given in a frame S (a scan's own frame), brought into V by X_VS: the
+/// origin moved, the direction rotated (P_V = X_VS·P_S, d_V = R_VS·d_S).
+Indication to_vehicle_frame(const Iso3& X_VS, const Indication& indication_S);
+
 /// Unit camera direction for pan p (about +z from +x) and tilt t (positive downwards):
 /// (cos t·cos p, cos t·sin p, −sin t). Radians.
 Vec3 pan_tilt_direction(double pan_rad, double tilt_rad);

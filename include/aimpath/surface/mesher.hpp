@@ -22,8 +22,9 @@ struct MeshOptions {
   /// Delaunay: direction the sensor looks along (default down).
   Vec3 view_V = -Vec3::UnitZ();
   double max_edge_factor = 3.0;
-  /// Organized: sensor origin and depth-discontinuity factor (see OrganizedMeshOptions).
-  Vec3 p_VS = Vec3::Zero();
+  /// Organized: sensor origin (unset: the cloud's sensor_V, where its file put it) and
+  /// depth-discontinuity factor (see OrganizedMeshOptions).
+  std::optional<Vec3> p_VS;
   double discontinuity_k = 5.0;
   bool compute_boundary_loops = true;
   /// Optional clean-up before meshing (cloud stage). Voxel downsampling (cube edge,
