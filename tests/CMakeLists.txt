@@ -1,5 +1,5 @@
 # One GoogleTest executable per stage, mirroring src/, and the command's end-to-end tests.
-foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps architecture)
+foreach(stage IN LISTS AIMPATH_STAGES ITEMS apps architecture fuzz)
   add_subdirectory(${stage})
 endforeach()
 if(AIMPATH_BUILD_GUI)

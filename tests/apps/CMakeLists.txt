@@ -7,6 +7,15 @@ target_compile_definitions(apps_tests PRIVATE
   AIMPATH_VERSION="${PROJECT_VERSION}")
 add_dependencies(apps_tests aimpath)
 
+# Hostile input end to end: outputs, bounds, silent wrong answers, exit codes, quoting.
+aimpath_test(hostile_cli_tests
+  SOURCES hostile_cli_test.cpp
+  DEPS nlohmann_json::nlohmann_json aimpath::core)
+target_compile_definitions(hostile_cli_tests PRIVATE
+  AIMPATH_CLI="$<TARGET_FILE:aimpath>"
+  AIMPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(hostile_cli_tests aimpath)
+
 # `aimpath smooth`, `aimpath ik`, `aimpath reach` end to end.
 aimpath_test(motion_cli_tests
   SOURCES motion_cli_test.cpp
