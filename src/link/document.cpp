@@ -128,9 +128,14 @@ double norm3(const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[
 void read_timed(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
   const std::string frame = top.string("frame");
   if (frame != "vehicle") scan.fail("frame", "expected \"vehicle\", found \"" + frame + "\"");
+  // The motion stage's reader's rules (motion/timed_io.cpp): the two judge alike.
   out.speed_mps = top.number("speed");
-  top.number("accel");
-  if (!(top.number("rate_hz") > 0.0)) scan.fail("rate_hz", "expected > 0");
+  if (!(out.speed_mps > 0.0)) scan.fail("speed", "expected > 0, found " + jsonio::shown_number(out.speed_mps));
+  const double accel = top.number("accel");
+  if (!(accel > 0.0)) scan.fail("accel", "expected > 0, found " + jsonio::shown_number(accel));
+  const double rate = top.number("rate_hz");
+  if (!(rate > 0.0 && rate <= jsonio::kMaxRateHz))
+    scan.fail("rate_hz", "expected a rate > 0 and at most 10000 Hz, found " + jsonio::shown_number(rate));
   for (const char* optional : {"tolerance_m", "length_m", "max_deviation_m", "max_approach_deviation_deg"})
     if (top.has(optional)) top.number(optional);
   top.at("samples");
@@ -155,6 +160,10 @@ void read_timed(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
     auto w = [&] { return sample_path(i); };  // built only on failure
     if (!has_t) scan.fail(w(), jsonio::missing("t"));
     if (!has_p) scan.fail(w(), jsonio::missing("p"));
+    for (int k = 0; k < 3; ++k)
+      if (!(std::abs(p[static_cast<std::size_t>(k)]) <= jsonio::kMaxPositionM))
+        scan.fail(w() + ".p", std::string(1, "xyz"[k]) + " = " + jsonio::shown_number(p[static_cast<std::size_t>(k)]) +
+                                  " m is farther than 100000 m from the vehicle");
     if (!has_a) scan.fail(w(), jsonio::missing("a"));
     if (!has_n) scan.fail(w(), jsonio::missing("n"));
     if (!out.setpoints.empty() && !(t > out.setpoints.back().t))

@@ -55,6 +55,8 @@ std::string timed_to_json(const TimedTrajectory& timed) {
   return text + "\n";
 }
 
+static_assert(kMaxRate == jsonio::kMaxRateHz, "the link's reader and this one judge rate_hz alike");
+
 TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
   const jsonio::JsonReader r(name);
   const nlohmann::json doc = r.parse(text);

@@ -129,7 +129,7 @@ TEST(TemplateExpression, MissingParenthesisNamesExpressionAndPosition) {
 
 TEST(TemplateExpression, UnknownFunctionNamesTokenAndPosition) {
   const auto msg = input_error_message([] { validate_template_expression("foo(x)"); });
-  EXPECT_THAT(msg, HasSubstr("\"foo(x)\""));
+  EXPECT_THAT(msg, HasSubstr("'foo(x)'"));
   EXPECT_THAT(msg, HasSubstr("position 0"));
   EXPECT_THAT(msg, HasSubstr("foo"));
 }

@@ -28,6 +28,9 @@ inline constexpr int kMaxDepth = 64;
 /// holds no digit below 100 m).
 inline constexpr double kMaxPositionM = 1e5;
 
+/// A TIMED document's rate_hz is at most this (motion::kMaxRate): samples 0.1 ms apart.
+inline constexpr double kMaxRateHz = 1e4;
+
 inline bool is_unit_length(double norm) { return std::abs(norm - 1.0) <= kUnitTolerance; }
 
 /// "<name>: <where>: <what>" ("<name>: <what>" when where is empty).
