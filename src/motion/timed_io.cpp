@@ -28,7 +28,7 @@ std::string timed_to_json(const TimedTrajectory& timed) {
   for (const TimedSample& s : timed.samples) {
     samples.push_back({{"t", s.t}, {"s", s.s}, {"p", to_json(s.p)}, {"v", to_json(s.v)},
                        {"a", to_json(s.a)}, {"n", to_json(s.n)}, {"o", to_json(s.o)},
-                       {"speed", s.speed}});
+                       {"speed", s.speed}, {"phase", to_string(s.phase)}});
   }
   // One sample per line: readable, and a file of 10⁵ samples stays a few MB.
   nlohmann::json doc = {{"format", std::string(kTimedFormat)},
@@ -36,6 +36,7 @@ std::string timed_to_json(const TimedTrajectory& timed) {
                         {"speed", timed.timing.speed},
                         {"accel", timed.timing.accel},
                         {"rate_hz", timed.timing.rate},
+                        {"jerk", timed.timing.jerk},
                         {"tolerance_m", timed.tolerance},
                         {"duration_s", timed.duration()},
                         {"length_m", timed.length},
@@ -69,6 +70,8 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
   out.timing.accel = r.number(r.member(doc, "accel", ""), "accel");
   out.timing.rate = r.number(r.member(doc, "rate_hz", ""), "rate_hz");
   if (out.timing.rate <= 0.0) r.fail("rate_hz", "expected > 0");
+  if (doc.contains("jerk")) out.timing.jerk = r.number(doc["jerk"], "jerk");
+  if (out.timing.jerk < 0.0) r.fail("jerk", "expected >= 0");
   if (doc.contains("tolerance_m")) out.tolerance = r.number(doc["tolerance_m"], "tolerance_m");
   if (doc.contains("length_m")) out.length = r.number(doc["length_m"], "length_m");
   if (doc.contains("max_deviation_m")) out.max_deviation = r.number(doc["max_deviation_m"], "max_deviation_m");
@@ -91,6 +94,12 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
     s.n = r.vec3(r.member(j, "n", w), w + ".n");
     s.o = j.contains("o") ? r.vec3(j["o"], w + ".o") : Vec3(s.a.cross(s.n));
     s.speed = j.contains("speed") ? r.number(j["speed"], w + ".speed") : s.v.norm();
+    if (j.contains("phase")) {
+      const std::string name = r.string(j["phase"], w + ".phase");
+      const std::optional<Phase> phase = parse_phase(name);
+      if (!phase) r.fail(w + ".phase", "expected \"transit\", \"approach\", \"path\" or \"retreat\", found \"" + name + "\"");
+      s.phase = *phase;
+    }
     if (!jsonio::is_unit_length(s.a.norm())) r.fail(w + ".a", std::string(jsonio::kNotUnit));
     if (!jsonio::is_unit_length(s.n.norm())) r.fail(w + ".n", std::string(jsonio::kNotUnit));
     if (!out.samples.empty() && !(s.t > out.samples.back().t))
@@ -108,12 +117,12 @@ std::string timed_to_csv(const TimedTrajectory& timed) {
   check_finite(timed);
   std::ostringstream out;
   out.precision(17);
-  out << "t,s,px,py,pz,vx,vy,vz,ax,ay,az,nx,ny,nz,ox,oy,oz,speed\n";
+  out << "t,s,px,py,pz,vx,vy,vz,ax,ay,az,nx,ny,nz,ox,oy,oz,speed,phase\n";
   for (const TimedSample& s : timed.samples) {
     out << s.t << ',' << s.s;
     for (const Vec3* v : {&s.p, &s.v, &s.a, &s.n, &s.o})
       out << ',' << v->x() << ',' << v->y() << ',' << v->z();
-    out << ',' << s.speed << '\n';
+    out << ',' << s.speed << ',' << to_string(s.phase) << '\n';
   }
   return out.str();
 }

@@ -39,6 +39,22 @@ double next_v2(double x0, double k0, double k1, double ds, double A) {
 
 }  // namespace
 
+const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::kTransit: return "transit";
+    case Phase::kApproach: return "approach";
+    case Phase::kPath: return "path";
+    case Phase::kRetreat: return "retreat";
+  }
+  return "path";
+}
+
+std::optional<Phase> parse_phase(std::string_view name) {
+  for (const Phase p : {Phase::kTransit, Phase::kApproach, Phase::kPath, Phase::kRetreat})
+    if (name == to_string(p)) return p;
+  return std::nullopt;
+}
+
 TimedSample sample_at(const SmoothPath& path, double u, double s, double t, double speed) {
   const PathPose pose = path.evaluate(u);
   TimedSample out;
@@ -54,28 +70,76 @@ TimedSample sample_at(const SmoothPath& path, double u, double s, double t, doub
   return out;
 }
 
-TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) {
-  check_positive(options.speed, "speed");
-  check_positive(options.accel, "acceleration");
-  check_positive(options.rate, "rate");
-  TimedTrajectory out;
-  out.timing = options;
-  out.tolerance = path.tolerance;
-  out.max_deviation = path.max_deviation;
-  out.max_approach_deviation = path.max_approach_deviation;
-  if (path.single || path.u_max() <= 0.0) {
-    out.samples.push_back(sample_at(path, 0.0, 0.0, 0.0, 0.0));
-    return out;
+namespace {
+
+// The speed profile on the arc-length table: u, s, curvature and v at the entries, with
+// constant tangential acceleration between them, and the times t at the entries.
+struct Profile {
+  std::size_t M = 0;
+  std::vector<double> uu, ss, vv, kk, tt;
+
+  double T() const { return tt[M]; }
+  // The table step holding time t (tt[j] <= t < tt[j+1], clamped).
+  std::size_t step_at(double t) const {
+    const auto it = std::upper_bound(tt.begin(), tt.end(), t);
+    const std::size_t j = it == tt.begin() ? 0 : static_cast<std::size_t>(it - tt.begin()) - 1;
+    return std::min(j, M - 1);
   }
+  double accel(std::size_t j) const {
+    const double ds = ss[j + 1] - ss[j];
+    return ds > 0.0 ? (vv[j + 1] * vv[j + 1] - vv[j] * vv[j]) / (2.0 * ds) : 0.0;
+  }
+  // Arc length and speed at time t (before 0: at rest at the start; after T: at the end).
+  void at(double t, double& s, double& v) const {
+    if (t <= 0.0) {
+      s = 0.0;
+      v = 0.0;
+      return;
+    }
+    if (t >= T()) {
+      s = ss[M];
+      v = 0.0;
+      return;
+    }
+    const std::size_t j = step_at(t);
+    const double acc = accel(j);
+    const double tau = std::clamp(t - tt[j], 0.0, tt[j + 1] - tt[j]);
+    s = std::min(ss[j + 1], ss[j] + vv[j] * tau + 0.5 * acc * tau * tau);
+    v = std::max(0.0, vv[j] + acc * tau);
+  }
+  // u at arc length s, linear in the table step.
+  double u_at(double s) const {
+    const auto it = std::upper_bound(ss.begin(), ss.end(), s);
+    const std::size_t j = std::min(M - 1, it == ss.begin() ? 0 : static_cast<std::size_t>(it - ss.begin()) - 1);
+    const double ds = ss[j + 1] - ss[j];
+    const double f = ds > 0.0 ? std::clamp((s - ss[j]) / ds, 0.0, 1.0) : 0.0;
+    return uu[j] + f * (uu[j + 1] - uu[j]);
+  }
+  double kappa_at(double s) const {
+    const auto it = std::upper_bound(ss.begin(), ss.end(), s);
+    const std::size_t j = std::min(M - 1, it == ss.begin() ? 0 : static_cast<std::size_t>(it - ss.begin()) - 1);
+    return std::max(kk[j], kk[j + 1]);
+  }
+};
+
+Profile speed_profile(const SmoothPath& path, double V, double A, double rate) {
   const double U = path.u_max();
-  const double V = options.speed, A = options.accel;
-  const double step = std::min(kMaxTableStep, 0.25 * V / options.rate);
+  const double step = std::min(kMaxTableStep, 0.25 * V / rate);
   const double count = std::ceil(U / step);
   if (count > 4.0 * kMaxSamples) throw ProcessingError("timing: the path is too long for the controller rate");
-  const std::size_t M = std::max<std::size_t>(2, static_cast<std::size_t>(count));
+  Profile pr;
+  const std::size_t M = pr.M = std::max<std::size_t>(2, static_cast<std::size_t>(count));
+  auto& uu = pr.uu;
+  auto& ss = pr.ss;
+  auto& vv = pr.vv;
+  auto& kk = pr.kk;
+  auto& tt = pr.tt;
+  uu.resize(M + 1);
+  ss.resize(M + 1);
+  vv.resize(M + 1);
+  kk.resize(M + 1);
 
   // Table of u, s, speed limit.
-  std::vector<double> uu(M + 1), ss(M + 1), vv(M + 1), kk(M + 1);
   Vec3 prev = Vec3::Zero();
   for (std::size_t j = 0; j <= M; ++j) {
     const double u = U * double(j) / double(M);
@@ -99,12 +163,120 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
     vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j - 1] * vv[j - 1], kk[j - 1], kk[j], ss[j] - ss[j - 1], A)));
   for (std::size_t j = M; j-- > 0;)
     vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j + 1] * vv[j + 1], kk[j + 1], kk[j], ss[j + 1] - ss[j], A)));
-  std::vector<double> tt(M + 1, 0.0);
+  tt.assign(M + 1, 0.0);
   for (std::size_t j = 1; j <= M; ++j) {
     const double ds = ss[j] - ss[j - 1];
     const double vs = vv[j] + vv[j - 1];
     tt[j] = tt[j - 1] + (ds > 0.0 && vs > 0.0 ? 2.0 * ds / vs : 0.0);
   }
+  return pr;
+}
+
+// The jerk-limited motion: the profile's s(t) averaged over a window of τ = 2A/J,
+// s_J(t) = (1/τ) ∫_{t−τ}^{t} s(t') dt' (at rest before 0, at the end after T). Its speed,
+// acceleration and jerk are (s(t) − s(t−τ))/τ, (v(t) − v(t−τ))/τ, (a(t) − a(t−τ))/τ: the
+// speed and the tangential acceleration stay within the profile's bounds, the jerk within
+// 2A/τ = J, and it starts and ends at rest with no acceleration; it takes τ longer.
+struct Averaged {
+  const Profile& pr;
+  double tau;
+  std::vector<double> cum;  // ∫_0^{tt[j]} s dt at the entries
+
+  Averaged(const Profile& p, double window) : pr(p), tau(window), cum(p.M + 1, 0.0) {
+    for (std::size_t j = 0; j < pr.M; ++j) {
+      const double h = pr.tt[j + 1] - pr.tt[j];
+      cum[j + 1] = cum[j] + pr.ss[j] * h + 0.5 * pr.vv[j] * h * h + pr.accel(j) * h * h * h / 6.0;
+    }
+  }
+  double integral(double t) const {  // ∫_0^t s dt'
+    if (t <= 0.0) return 0.0;
+    if (t >= pr.T()) return cum[pr.M] + pr.ss[pr.M] * (t - pr.T());
+    const std::size_t j = pr.step_at(t);
+    const double h = std::clamp(t - pr.tt[j], 0.0, pr.tt[j + 1] - pr.tt[j]);
+    return cum[j] + pr.ss[j] * h + 0.5 * pr.vv[j] * h * h + pr.accel(j) * h * h * h / 6.0;
+  }
+  double T() const { return pr.T() + tau; }
+  void at(double t, double& s, double& v, double& a) const {
+    s = std::clamp((integral(t) - integral(t - tau)) / tau, 0.0, pr.ss[pr.M]);
+    double s1, v1, s0, v0;
+    pr.at(t, s1, v1);
+    pr.at(t - tau, s0, v0);
+    v = std::max(0.0, (s1 - s0) / tau);
+    a = (v1 - v0) / tau;
+  }
+};
+
+// Checks of the jerk-limited motion's |p̈| on a time grid this much finer than the rate.
+constexpr int kJerkCheckSubsteps = 4;
+constexpr int kJerkRounds = 8;
+
+}  // namespace
+
+TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) {
+  check_positive(options.speed, "speed");
+  check_positive(options.accel, "acceleration");
+  check_positive(options.rate, "rate");
+  if (!std::isfinite(options.jerk) || options.jerk < 0.0) throw InputError("jerk must be finite and >= 0 (0: none)");
+  TimedTrajectory out;
+  out.timing = options;
+  out.tolerance = path.tolerance;
+  out.max_deviation = path.max_deviation;
+  out.max_approach_deviation = path.max_approach_deviation;
+  if (path.single || path.u_max() <= 0.0) {
+    out.samples.push_back(sample_at(path, 0.0, 0.0, 0.0, 0.0));
+    return out;
+  }
+  const double U = path.u_max();
+  const double V = options.speed, A = options.accel;
+
+  if (options.jerk > 0.0) {
+    // The acceleration bound of the averaged profile's base is lowered until the averaged
+    // motion's |p̈| (its tangential acceleration, and v²κ where it is then) holds A.
+    double A_base = A;
+    for (int round = 0;; ++round) {
+      const Profile pr = speed_profile(path, V, A_base, options.rate);
+      const Averaged av(pr, 2.0 * A_base / options.jerk);
+      const double T = av.T();
+      if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
+      double worst = 0.0;
+      const double h = 1.0 / (options.rate * kJerkCheckSubsteps);
+      const std::size_t checks = static_cast<std::size_t>(std::ceil(T / h));
+      for (std::size_t k = 0; k <= checks; ++k) {
+        double s, v, a;
+        av.at(std::min(T, double(k) * h), s, v, a);
+        worst = std::max(worst, std::hypot(a, v * v * pr.kappa_at(s)) / A);
+      }
+      if (worst > 1.0 + 1e-9 && round + 1 < kJerkRounds) {
+        A_base /= worst * 1.001;
+        continue;
+      }
+      if (worst > 1.0 + 1e-3)
+        throw ProcessingError("timing: the jerk limit and the acceleration bound cannot both be met on this path");
+      out.length = pr.ss[pr.M];
+      const std::size_t K = static_cast<std::size_t>(std::floor(T * options.rate));
+      out.samples.reserve(K + 2);
+      for (std::size_t k = 0; k <= K; ++k) {
+        const double t = double(k) / options.rate;
+        if (t > T) break;
+        double s, v, a;
+        av.at(t, s, v, a);
+        out.samples.push_back(sample_at(path, pr.u_at(s), s, t, v));
+      }
+      if (T - out.samples.back().t > 1e-9) {
+        out.samples.push_back(sample_at(path, U, pr.ss[pr.M], T, 0.0));
+      } else {
+        out.samples.back() = sample_at(path, U, pr.ss[pr.M], out.samples.back().t, 0.0);
+      }
+      return out;
+    }
+  }
+
+  const Profile pr = speed_profile(path, V, A, options.rate);
+  const std::size_t M = pr.M;
+  const auto& uu = pr.uu;
+  const auto& ss = pr.ss;
+  const auto& vv = pr.vv;
+  const auto& tt = pr.tt;
   const double T = tt[M];
   out.length = ss[M];
   if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
@@ -139,6 +311,7 @@ TimedTrajectory time_scale(const TimedTrajectory& timed, double k) {
   TimedTrajectory out = timed;
   out.timing.speed *= k;
   out.timing.accel *= k * k;
+  out.timing.jerk *= k * k * k;
   if (k == 1.0 || timed.samples.size() == 1) return out;
   out.samples.clear();
   const auto& in = timed.samples;
@@ -174,6 +347,7 @@ TimedTrajectory time_scale(const TimedTrajectory& timed, double k) {
     s.p = h00 * a.p + h10 * h * a.v + h01 * b.p + h11 * h * b.v;
     s.s = a.s + x * (b.s - a.s);
     s.speed = k * (a.speed + x * (b.speed - a.speed));
+    s.phase = a.phase;
     const Vec3 va = a.v, vb = b.v;
     s.v = k * (va + x * (vb - va));
     const Eigen::Vector4d qv = h00 * Q[j] + h10 * h * dQ[j] + h01 * Q[j + 1] + h11 * h * dQ[j + 1];

@@ -328,6 +328,67 @@ TEST(TimingTest, TimeScaleSlowsDownAndKeepsThePath) {
   EXPECT_THROW(time_scale(t, 1.5), InputError);
 }
 
+// The jerk limit against finite differences of the samples: on a straight pass the
+// tool's jerk vector is d³s/dt³ along the line, so the third differences of p bound it;
+// on corners d³s/dt³ by third differences of s, and |p̈| by second differences of p. The
+// S-curve of a trapezoid takes 2A/J longer on the straight pass, exactly.
+TEST(TimingTest, JerkLimitHoldsByFiniteDifferences) {
+  TimingOptions o;
+  o.speed = 0.1;
+  o.accel = 0.2;
+  o.jerk = 1.0;
+  {
+    const std::vector<Vec3> p = {Vec3(0, 0, -1.5), Vec3(0.5, 0, -1.5)};
+    const SmoothPath s = smooth_path(polyline(p));
+    const TimedTrajectory t = time_path(s, o);
+    TimingOptions plain = o;
+    plain.jerk = 0.0;
+    const TimedTrajectory trapezoid = time_path(s, plain);
+    EXPECT_NEAR(t.duration(), trapezoid.duration() + 2.0 * o.accel / o.jerk, 1e-3);
+    EXPECT_EQ(t.samples.front().speed, 0.0);
+    EXPECT_EQ(t.samples.back().speed, 0.0);
+    double j_max = 0.0, a_max = 0.0;
+    const double h = 1.0 / o.rate;
+    // Uniform samples only (the last step may be shorter).
+    for (std::size_t i = 3; i + 1 < t.samples.size(); ++i) {
+      const Vec3 d3 = t.samples[i].p - 3.0 * t.samples[i - 1].p + 3.0 * t.samples[i - 2].p - t.samples[i - 3].p;
+      const Vec3 d2 = t.samples[i].p - 2.0 * t.samples[i - 1].p + t.samples[i - 2].p;
+      j_max = std::max(j_max, d3.norm() / (h * h * h));
+      a_max = std::max(a_max, d2.norm() / (h * h));
+      EXPECT_LE(t.samples[i].speed, o.speed * (1 + 1e-12));
+    }
+    // Third differences average the jerk over 3 steps: within J, up to rounding of
+    // positions ~1e-12 m amplified by 8/h³ (1e-5 m/s³).
+    EXPECT_LE(j_max, o.jerk * (1 + 1e-6) + 1e-4);
+    // The window 2A/J holds a sign change of the acceleration within it; a trapezoid's
+    // ramps (0 to A) reach half the bound.
+    EXPECT_GT(j_max, 0.45 * o.jerk);
+    EXPECT_LE(a_max, o.accel * (1 + 1e-6));
+    // At rest with no acceleration at the start: the first steps move as J t³/6.
+    EXPECT_LE(t.samples[1].s, o.jerk * h * h * h / 6.0 * (1 + 1e-6) + 1e-12);
+  }
+  {
+    const std::vector<Vec3> p = {Vec3(0, 0, -1.5), Vec3(0.2, 0, -1.5), Vec3(0.2, 0.2, -1.5), Vec3(0.35, 0.05, -1.5),
+                                 Vec3(0.5, 0.2, -1.5), Vec3(0.5, 0.0, -1.5)};
+    const SmoothPath s = smooth_path(polyline(p));
+    o.accel = 0.1;
+    const TimedTrajectory t = time_path(s, o);
+    const double h = 1.0 / o.rate;
+    constexpr double kFiniteDifference = 0.05;  // as AccelerationMagnitudeWithinTheLimitInCorners
+    for (std::size_t i = 3; i + 1 < t.samples.size(); ++i) {
+      const double d3 = t.samples[i].s - 3.0 * t.samples[i - 1].s + 3.0 * t.samples[i - 2].s - t.samples[i - 3].s;
+      EXPECT_LE(std::abs(d3) / (h * h * h), o.jerk * (1 + 1e-6) + 1e-4) << i;
+      const Vec3 d2 = t.samples[i].p - 2.0 * t.samples[i - 1].p + t.samples[i - 2].p;
+      EXPECT_LE(d2.norm() / (h * h), o.accel * (1 + kFiniteDifference)) << i;
+    }
+  }
+  TimingOptions bad = o;
+  bad.jerk = -1.0;
+  EXPECT_THROW(time_path(smooth_path(polyline({Vec3(0, 0, 0), Vec3(1, 0, 0)})), bad), InputError);
+  bad.jerk = NAN;
+  EXPECT_THROW(time_path(smooth_path(polyline({Vec3(0, 0, 0), Vec3(1, 0, 0)})), bad), InputError);
+}
+
 TEST(TimingTest, RejectsBadOptions) {
   const SmoothPath s = smooth_path(polyline({Vec3(0, 0, 0), Vec3(1, 0, 0)}));
   for (double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
@@ -345,17 +406,25 @@ TEST(TimingTest, RejectsBadOptions) {
 
 TEST(TimedIoTest, RoundTripAndMalformed) {
   const SmoothPath s = smooth_path(polyline(circle_path(0.1, 30)));
-  const TimedTrajectory t = time_path(s, {});
+  TimingOptions with_jerk;
+  with_jerk.jerk = 0.7;
+  TimedTrajectory t = time_path(s, with_jerk);
+  // Phases round trip (the samples of a whole motion name theirs).
+  for (std::size_t i = 0; i < t.samples.size(); ++i)
+    t.samples[i].phase = i < 5 ? Phase::kApproach : i + 5 >= t.samples.size() ? Phase::kRetreat : Phase::kPath;
   const TimedTrajectory back = parse_timed_json(timed_to_json(t), "timed.json");
   ASSERT_EQ(back.samples.size(), t.samples.size());
   for (std::size_t i = 0; i < t.samples.size(); ++i) {
     EXPECT_EQ(back.samples[i].t, t.samples[i].t);
     EXPECT_EQ(back.samples[i].p, t.samples[i].p);
     EXPECT_EQ(back.samples[i].a, t.samples[i].a);
+    EXPECT_EQ(back.samples[i].phase, t.samples[i].phase);
   }
   EXPECT_EQ(back.timing.rate, t.timing.rate);
+  EXPECT_EQ(back.timing.jerk, 0.7);
   const std::string csv = timed_to_csv(t);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,s,px,py,pz,vx,vy,vz,ax,ay,az,nx,ny,nz,ox,oy,oz,speed");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,s,px,py,pz,vx,vy,vz,ax,ay,az,nx,ny,nz,ox,oy,oz,speed,phase");
+  EXPECT_NE(csv.find(",approach\n"), std::string::npos);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(t.samples.size() + 1));
 
   auto message = [](const std::string& text) {
@@ -372,6 +441,9 @@ TEST(TimedIoTest, RoundTripAndMalformed) {
   EXPECT_NE(message(head + "[]}").find("no samples"), std::string::npos);
   const std::string s0 = R"({"t":0,"p":[0,0,0],"a":[0,0,-1],"n":[1,0,0]})";
   EXPECT_EQ(message(head + "[" + s0 + "]}"), "no error");
+  EXPECT_NE(message(head + R"([{"t":0,"p":[0,0,0],"a":[0,0,-1],"n":[1,0,0],"phase":"hover"}]})")
+                .find("samples[0].phase: expected \"transit\", \"approach\", \"path\" or \"retreat\", found \"hover\""),
+            std::string::npos);
   EXPECT_NE(message(head + "[" + s0 + "," + s0 + "]}").find("samples[1].t: time not strictly increasing"),
             std::string::npos);
   EXPECT_NE(message(head + R"([{"t":0,"p":[0,0],"a":[0,0,-1],"n":[1,0,0]}]})").find("samples[0].p"),

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -17,7 +19,20 @@ struct TimingOptions {
   double accel = 0.1;   // m/s², bound on the magnitude of the tool's acceleration vector
                         // |p̈| = sqrt((dv/dt)² + (v²κ)²), tangential and centripetal together
   double rate = 100.0;  // Hz, the controller's sample rate
+  double jerk = 0.0;    // m/s³, bound on the tangential jerk d³s/dt³; 0 = none
 };
+
+/// The part of the operation's motion a sample belongs to: the joint-space move from where
+/// the arm is to the start of the approach (and back), the straight approach along a from
+/// the standoff down to the path's first point, the path itself, and the retreat back
+/// along a from its last point.
+enum class Phase { kTransit, kApproach, kPath, kRetreat };
+
+/// "transit", "approach", "path", "retreat".
+const char* to_string(Phase phase);
+
+/// The phase named by to_string; nullopt for any other text.
+std::optional<Phase> parse_phase(std::string_view name);
 
 /// One controller sample of the tool (vehicle frame V).
 struct TimedSample {
@@ -29,6 +44,7 @@ struct TimedSample {
   Vec3 n = Vec3::UnitX();         // direction of travel
   Vec3 o = Vec3::UnitY() * -1.0;  // a × n
   double speed = 0.0;             // m/s, |v|
+  Phase phase = Phase::kPath;
 };
 
 /// A timed tool trajectory and what it was made with.
@@ -47,9 +63,14 @@ struct TimedTrajectory {
 /// is not on the grid (then the last step is shorter than 1/rate). Speed starts and ends at
 /// 0, never exceeds options.speed, and (dv/dt)² + (v²κ)² <= accel² (κ the spline's
 /// curvature) on a 1 mm arc-length table, dv/dt constant between its entries; a straight
-/// path is the exact trapezoid. A single-point path gives one sample at t = 0.
-/// Throws InputError if speed, accel or rate is not finite and > 0; ProcessingError if the
-/// path would need more than 10⁷ samples.
+/// path is the exact trapezoid. With a jerk limit J the motion is that profile averaged
+/// over a window of τ = 2A/J (the S-curve of a trapezoid: τ longer, the speed within the
+/// profile's, the tangential acceleration within A and its rate d³s/dt³ within J, at rest
+/// with no acceleration at both ends); the profile's acceleration bound is lowered (at
+/// most 8 rounds) until |p̈| holds A on a grid 4× the rate. A single-point path gives one
+/// sample at t = 0. Throws InputError if speed, accel or rate is not finite and > 0, or
+/// jerk not finite and >= 0; ProcessingError if the path would need more than 10⁷ samples,
+/// or the jerk and acceleration bounds cannot both be met.
 TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options);
 
 /// The sample of path at spline parameter u, arc length s (m) and time t (s), moving at
