@@ -11,5 +11,7 @@ aimpath_module(arm
     joints_io.cpp
     motion_plan.cpp
     time_optimal.cpp
+    approach.cpp
+    place.cpp
   DEPS aimpath::motion
   PRIVATE_DEPS aimpath::common urdfdom::urdfdom_model)

@@ -98,6 +98,7 @@ JointTrajectory follow(const ArmModel& model, const Iso3& X_VB, const motion::Ti
     js.roll_residual = sol.roll_residual;
     js.status = sol.status;
     js.target = IkTarget{s.p, s.a, s.n};
+    js.phase = s.phase;
     out.samples.push_back(std::move(js));
   }
   differentiate(out);

@@ -82,6 +82,17 @@ std::string joints_to_json(const ArmModel& model, const Iso3& X_VB, const JointT
   check_finite(tr);
   nlohmann::json rows = nlohmann::json::array();
   double max_p = 0, max_a = 0, max_r = 0;
+  nlohmann::json phases = nlohmann::json::array();
+  for (std::size_t i = 0; i < tr.samples.size(); ++i) {
+    if (i > 0 && tr.samples[i].phase == tr.samples[i - 1].phase) continue;
+    std::size_t last = i;
+    while (last + 1 < tr.samples.size() && tr.samples[last + 1].phase == tr.samples[i].phase) ++last;
+    phases.push_back({{"phase", motion::to_string(tr.samples[i].phase)},
+                      {"first_sample", i},
+                      {"last_sample", last},
+                      {"t_begin_s", tr.samples[i].t},
+                      {"t_end_s", tr.samples[last].t}});
+  }
   for (const JointSample& s : tr.samples) {
     rows.push_back({{"t", s.t},
                     {"q", vec(s.q)},
@@ -89,7 +100,8 @@ std::string joints_to_json(const ArmModel& model, const Iso3& X_VB, const JointT
                     {"qdd", vec(s.qdd)},
                     {"position_error_m", s.position_error},
                     {"approach_error_deg", s.approach_error * kDeg},
-                    {"roll_residual_deg", s.roll_residual * kDeg}});
+                    {"roll_residual_deg", s.roll_residual * kDeg},
+                    {"phase", motion::to_string(s.phase)}});
     if (s.target) {  // the planned tool pose, for the receiving side's forward kinematics
       rows.back()["p"] = jsonio::to_json(s.target->p_VT);
       rows.back()["a"] = jsonio::to_json(s.target->a);
@@ -109,7 +121,8 @@ std::string joints_to_json(const ArmModel& model, const Iso3& X_VB, const JointT
                         {"duration_s", tr.samples.empty() ? 0.0 : tr.samples.back().t},
                         {"max_position_error_m", max_p},
                         {"max_approach_error_deg", max_a * kDeg},
-                        {"max_roll_residual_deg", max_r * kDeg}};
+                        {"max_roll_residual_deg", max_r * kDeg},
+                        {"phases", phases}};
   return with_lines(doc, "samples", rows);
 }
 
@@ -120,17 +133,19 @@ std::string joints_to_csv(const JointTrajectory& tr) {
   out << "t";
   for (const char* prefix : {"q_", "qd_", "qdd_"})
     for (const auto& name : tr.joint_names) out << ',' << prefix << name;
-  out << ",position_error_m,approach_error_deg,roll_residual_deg\n";
+  out << ",position_error_m,approach_error_deg,roll_residual_deg,phase\n";
   for (const JointSample& s : tr.samples) {
     out << s.t;
     for (const Eigen::VectorXd* v : {&s.q, &s.qd, &s.qdd})
       for (Eigen::Index i = 0; i < v->size(); ++i) out << ',' << (*v)[i];
-    out << ',' << s.position_error << ',' << s.approach_error * kDeg << ',' << s.roll_residual * kDeg << '\n';
+    out << ',' << s.position_error << ',' << s.approach_error * kDeg << ',' << s.roll_residual * kDeg << ','
+        << motion::to_string(s.phase) << '\n';
   }
   return out.str();
 }
 
-std::string reach_to_json(const ArmModel& model, const Iso3& X_VB, const ReachReport& report) {
+std::string reach_to_json(const ArmModel& model, const Iso3& X_VB, const ReachReport& report,
+                          const PlaceResult* place) {
   nlohmann::json rows = nlohmann::json::array();
   for (std::size_t i = 0; i < report.points.size(); ++i) {
     const ReachPoint& p = report.points[i];
@@ -151,6 +166,18 @@ std::string reach_to_json(const ArmModel& model, const Iso3& X_VB, const ReachRe
                         {"first_unreachable", report.first_unreachable < report.points.size()
                                                   ? nlohmann::json(report.first_unreachable)
                                                   : nlohmann::json()}};
+  if (place) {
+    doc["place"] = {{"found", place->found},
+                    {"move",
+                     {{"frame", "vehicle"}, {"xyz", jsonio::to_json(place->move_xyz)}, {"yaw_deg", place->move_yaw * kDeg}}},
+                    {"reachable", place->reach.reachable},
+                    {"standoff_reached", place->standoff_reached},
+                    {"min_manipulability", place->min_manipulability},
+                    {"min_limit_margin_deg", place->min_limit_margin * kDeg},
+                    {"worst_point", place->worst_point},
+                    {"collisions_checked", place->collisions_checked},
+                    {"evaluations", place->evaluations}};
+  }
   return with_lines(doc, "per_point", rows);
 }
 

@@ -15,6 +15,9 @@
 
 namespace aimpath::arm {
 
+/// The part of the operation a sample belongs to (transit, approach, path, retreat).
+using Phase = motion::Phase;
+
 struct JointSample {
   double t = 0.0;
   Eigen::VectorXd q, qd, qdd;  // dof() each: rad (m), rad/s, rad/s²
@@ -25,6 +28,7 @@ struct JointSample {
   /// The tool pose the sample was solved for (vehicle frame), written to JOINTS.json so
   /// that a receiving controller checks q by its own forward kinematics against it.
   std::optional<IkTarget> target;
+  Phase phase = Phase::kPath;
 };
 
 struct JointTrajectory {
