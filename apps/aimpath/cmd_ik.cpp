@@ -3,7 +3,11 @@
 // reachable, q, q̇, q̈ within limits, finite, time increasing, the first sample at --current.
 // --slow-down times the path anew under the joints' velocity and acceleration limits: the
 // tool at the requested speed wherever the arm allows, slower only where it must, and the
-// report names those stretches and the limit that holds each.
+// report names those stretches and the limit that holds each. The tool comes down onto the
+// path's first point along its approach axis from --approach metres off, and backs off the
+// same way after the last, part of the motion (each JOINTS.json sample names its phase).
+#include <charconv>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +27,8 @@ struct IkArgs {
   std::string current;
   double current_tolerance = arm::ValidationOptions{}.current_tolerance;
   bool slow_down = false;
+  double approach = arm::ApproachOptions{}.standoff;
+  double approach_speed = 0.0;
   std::string output_path;
   std::string csv_path;
 };
@@ -33,6 +39,8 @@ int run_ik(const IkArgs& args) {
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));
   arm.validation.current_tolerance = args.current_tolerance;
   arm.slow_down = args.slow_down;
+  arm.approach.standoff = args.approach;
+  arm.approach.speed = args.approach_speed;
   if (!args.current.empty()) {
     const std::vector<double> q = parse_numbers(args.current, "--current");
     if (q.size() != arm.model->dof())
@@ -74,6 +82,23 @@ Command make_ik_command(CLI::App& parent) {
   app->add_flag("--slow-down", args->slow_down,
                 "Time the path under the joint velocity and acceleration limits: the requested speed "
                 "wherever the arm allows, slower only where it must; stderr says where and which limit");
+  app->add_option("--approach", args->approach,
+                  "Approach and retreat: the tool comes down onto the first point along its approach axis "
+                  "from this far off and backs off as far after the last, m (0: the path alone)")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            double value = -1.0;
+            const char* end = text.data() + text.size();
+            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+            if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) || !(value >= 0.0))
+              return "expected a finite number >= 0, got '" + text + "'";
+            return {};
+          },
+          "NUMBER >= 0", "non_negative_finite"));
+  app->add_option("--approach-speed", args->approach_speed,
+                  "Tool speed of the approach and retreat, m/s, at most the trajectory's (default: the trajectory's)")
+      ->check(positive_finite());
   app->add_option("-o,--output", args->output_path, "JOINTS.json to write")->required();
   app->add_option("--csv", args->csv_path, "Also write the joint samples as CSV (MATLAB/Simulink)");
   return Command{app, [args]() -> int { return run_ik(*args); }};

@@ -1,6 +1,11 @@
 // aimpath reach: which planned points (TRAJ.json) the arm can reach from where the vehicle
 // is, and by how much it misses the others — the operator's check before execution.
 // Summary on stderr; the report (aimpath.reach/1) on stdout or -o, optional CSV.
+// --place searches where the vehicle should hover instead (a move within --bounds from
+// which every point is reachable with margins) and says it in the report and in words;
+// --moved writes the trajectory as seen from there, for reach, smooth and ik as they are.
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -18,6 +23,12 @@ struct ReachArgs {
   ArmArgs arm;
   std::string output_path;
   std::string csv_path;
+  bool place = false;
+  std::string moved_path;
+  std::string bounds = "1 0.5 0.3 30";
+  double min_manipulability = arm::PlaceOptions{}.min_manipulability;
+  double limit_margin_deg = arm::PlaceOptions{}.limit_margin * 180.0 / M_PI;
+  double approach = arm::PlaceOptions{}.standoff;
 };
 
 int run_reach(const ReachArgs& args) {
@@ -26,12 +37,25 @@ int run_reach(const ReachArgs& args) {
   arm.X_VB = parse_mount(args.arm.mount);
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));
   op.set_arm(arm);
+  if (!args.moved_path.empty() && !args.place) throw UsageError("--moved: needs --place");
+  arm::PlaceOptions place;
+  if (args.place) {
+    const std::vector<double> b = parse_numbers(args.bounds, "--bounds");
+    if (b.size() != 4 || *std::min_element(b.begin(), b.end()) < 0.0)
+      throw UsageError("--bounds: expected \"x y z yaw\" (4 numbers >= 0: m, m, m, deg), got '" + args.bounds + "'");
+    place.bounds = arm::PlaceBounds{b[0], b[1], b[2], b[3] * M_PI / 180.0};
+    place.min_manipulability = args.min_manipulability;
+    place.limit_margin = args.limit_margin_deg * M_PI / 180.0;
+    place.standoff = args.approach;
+  }
   require(op.load_trajectory(args.trajectory_path));
-  const operation::Result reached = require(op.reach());
+  const operation::Result reached = require(args.place ? op.place(place) : op.reach());
   const operation::Reach& reach = *op.reach_result();
   const std::string json = operation::reach_json(reach);
 
   std::vector<std::pair<std::string, std::string>> outputs;
+  if (!args.moved_path.empty())
+    outputs.emplace_back(args.moved_path, operation::moved_trajectory_json(*op.plan_result(), reach.place->X_VVm));
   if (!args.output_path.empty()) outputs.emplace_back(args.output_path, json);
   if (!args.csv_path.empty()) outputs.emplace_back(args.csv_path, operation::reach_csv(reach));
   write_all(outputs);  // all or nothing
@@ -52,6 +76,28 @@ Command make_reach_command(CLI::App& parent) {
   add_arm_options(app, args->arm);
   app->add_option("-o,--output", args->output_path, "Write the report here instead of stdout");
   app->add_option("--csv", args->csv_path, "Also write the per-point report as CSV");
+  app->add_flag("--place", args->place,
+                "Search where the vehicle should hover: the move (x, y, z, yaw within --bounds, in the vehicle "
+                "frame now) from which every point is reachable, away from joint limits and singularities");
+  app->add_option("--moved", args->moved_path,
+                  "With --place: write the trajectory as seen from the moved vehicle (TRAJ.json)");
+  app->add_option("--bounds", args->bounds,
+                  "With --place: the largest move, \"x y z yaw\" (m, m, m, deg; each way, 0 keeps it)")
+      ->capture_default_str();
+  app->add_option("--min-manipulability", args->min_manipulability,
+                  "With --place: the least smallest singular value of the task Jacobian at every point "
+                  "(position rows m/rad, approach rows rad/rad)")
+      ->capture_default_str()
+      ->check(positive_finite());
+  app->add_option("--limit-margin", args->limit_margin_deg,
+                  "With --place: how far every revolute joint stays inside its limits, deg")
+      ->capture_default_str()
+      ->check(positive_finite());
+  app->add_option("--approach", args->approach,
+                  "With --place: the approach and retreat distance along a (as ik --approach): the standoff "
+                  "points are reached too, m")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   return Command{app, [args]() -> int { return run_reach(*args); }};
 }
 

@@ -18,6 +18,7 @@ struct SmoothArgs {
   double speed = 0.0;
   double accel = motion::TimingOptions{}.accel;
   double rate = motion::TimingOptions{}.rate;
+  double jerk = 0.0;
   double tolerance = motion::SmoothOptions{}.tolerance;
   std::string output_path;
   std::string csv_path;
@@ -31,6 +32,7 @@ int run_smooth(const SmoothArgs& args) {
   options.timing.speed = args.speed;
   options.timing.accel = args.accel;
   options.timing.rate = args.rate;
+  options.timing.jerk = args.jerk;
   op.set_motion_options(options);
   const operation::Result smoothed = require(op.smooth());
   const motion::TimedTrajectory& timed = op.timed()->timed;
@@ -62,6 +64,9 @@ Command make_smooth_command(CLI::App& parent) {
       ->check(positive_finite());
   app->add_option("--rate", args->rate, "Controller sample rate, Hz")
       ->capture_default_str()
+      ->check(positive_finite());
+  app->add_option("--jerk", args->jerk,
+                  "Limit on the rate of the tool's tangential acceleration, m/s^3 (an S-curve; default: none)")
       ->check(positive_finite());
   app->add_option("--tolerance", args->tolerance,
                   "Largest distance between the spline and the planned path, metres")

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aimpath/arm/joints_io.hpp"
+#include "aimpath/arm/place.hpp"
 #include "aimpath/motion/timed_io.hpp"
 #include "aimpath/path/trajectory_svg.hpp"
 
@@ -97,8 +98,36 @@ std::string joints_json(const Joints& joints) {
 
 std::string joints_csv(const Joints& joints) { return arm::joints_to_csv(joints.joints); }
 
-std::string reach_json(const Reach& reach) { return arm::reach_to_json(*reach.model, reach.X_VB, reach.report); }
+std::string reach_json(const Reach& reach) {
+  return arm::reach_to_json(*reach.model, reach.X_VB, reach.report, reach.place ? &*reach.place : nullptr);
+}
 
 std::string reach_csv(const Reach& reach) { return arm::reach_to_csv(reach.report); }
+
+}  // namespace aimpath::operation
+
+namespace aimpath::operation {
+
+std::string moved_trajectory_json(const Plan& plan, const Iso3& X_VVm) {
+  path::TrajectoryDocument doc = plan.document;
+  doc.trajectory = arm::moved_trajectory(plan.document.trajectory, X_VVm);
+  if (doc.surface.kind == path::SurfaceRecord::Kind::kPlane) {
+    // m·p = d in V, p = X_VVm·p': (Rᵀm)·p' = d − m·t.
+    const Vec3 m = X_VVm.linear().transpose() * doc.surface.plane.m;
+    const double d = doc.surface.plane.d - doc.surface.plane.m.dot(X_VVm.translation());
+    doc.surface.plane.m = d < 0.0 ? Vec3(-m) : m;
+    doc.surface.plane.d = std::abs(d);
+  }
+  const Vec3 t = X_VVm.translation();
+  const double yaw = std::atan2(X_VVm.linear()(1, 0), X_VVm.linear()(0, 0)) * 180.0 / M_PI;
+  char line[200];
+  std::snprintf(line, sizeof line, "as seen from the vehicle moved by x %+.3f m, y %+.3f m, z %+.3f m, yaw %+.1f deg",
+                t.x(), t.y(), t.z(), yaw);
+  std::string warning = line;
+  if (doc.surface.kind == path::SurfaceRecord::Kind::kMesh && !doc.surface.file.empty())
+    warning += "; " + doc.surface.file + " is in the vehicle frame before the move";
+  doc.warnings.push_back(warning);
+  return path::trajectory_to_json(doc);
+}
 
 }  // namespace aimpath::operation

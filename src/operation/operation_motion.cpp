@@ -9,6 +9,7 @@
 
 #include <iomanip>
 
+#include "aimpath/arm/approach.hpp"
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/motion/timed_io.hpp"
 #include "aimpath/operation/documents.hpp"
@@ -34,6 +35,25 @@ constexpr int kTimingRounds = 4;
 // limits, as arm::TimeOptimalOptions::joint_margin says); more is a path the arm cannot
 // follow there, which validation reports.
 constexpr double kSamplingExcess = 1.05;
+
+// The path's own samples of a timed motion (a TIMED.json file may hold the approach and
+// retreat too), from t = 0 and s = 0; the motion itself when it is all path.
+motion::TimedTrajectory path_phase(const motion::TimedTrajectory& timed) {
+  bool all_path = true;
+  for (const auto& s : timed.samples) all_path = all_path && s.phase == motion::Phase::kPath;
+  if (all_path) return timed;
+  motion::TimedTrajectory out = timed;
+  out.samples.clear();
+  for (const auto& s : timed.samples)
+    if (s.phase == motion::Phase::kPath) out.samples.push_back(s);
+  if (out.samples.empty()) throw InputError("the timed motion has no samples of its path");
+  const double t0 = out.samples.front().t, s0 = out.samples.front().s;
+  for (auto& s : out.samples) {
+    s.t -= t0;
+    s.s -= s0;
+  }
+  return out;
+}
 
 motion::SmoothPath rebuilt_path(const motion::TimedTrajectory& timed, const std::string& source) {
   path::Trajectory trajectory;
@@ -100,6 +120,27 @@ std::vector<std::string> ik_summary(const Joints& j) {
       << " samples, " << j.timed.duration() << " s; tool error max " << max_p * 1e3 << " mm, approach max "
       << max_a * 180 / M_PI << " deg, roll residual max " << max_r * 180 / M_PI << " deg";
   return {out.str()};
+}
+
+// "approach: 0.050 m along a in 1.23 s, retreat: 0.050 m in 1.23 s (at 0.050 m/s)".
+std::string approach_summary(const Joints& j, const arm::ApproachOptions& approach) {
+  double t_begin[4] = {0, 0, 0, 0}, t_end[4] = {0, 0, 0, 0};
+  bool seen[4] = {false, false, false, false};
+  const auto& samples = j.joints.samples;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto k = static_cast<std::size_t>(samples[i].phase);
+    if (!seen[k]) t_begin[k] = samples[i].t;
+    seen[k] = true;
+    // A part ends where the next begins (the junction sample is the next part's).
+    t_end[k] = i + 1 < samples.size() ? samples[i + 1].t : samples[i].t;
+  }
+  const auto a = static_cast<std::size_t>(motion::Phase::kApproach), r = static_cast<std::size_t>(motion::Phase::kRetreat);
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed << "approach: " << approach.standoff << " m along a in " << t_end[a] - t_begin[a]
+      << " s, retreat: " << approach.standoff << " m in " << t_end[r] - t_begin[r] << " s, at up to "
+      << (approach.speed > 0.0 ? approach.speed : j.timed.timing.speed) << " m/s";
+  return out.str();
 }
 
 }  // namespace
@@ -174,6 +215,55 @@ Result Operation::reach() {
   });
 }
 
+Result Operation::place(const arm::PlaceOptions& options) {
+  StepScope step(*this, "place");
+  return guarded([&]() -> Result {
+    std::shared_ptr<const Plan> plan;
+    auto reach = std::make_shared<Reach>();
+    std::uint64_t epoch = 0;
+    {
+      std::lock_guard lock(state_->mutex);
+      plan = state_->plan;
+      reach->model = state_->arm_model;
+      reach->X_VB = state_->arm.X_VB;
+      epoch = state_->reach_epoch;
+    }
+    if (!plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    step.phase("solving every planned point", 0.0);
+    const path::Trajectory& trajectory = plan->document.trajectory;
+    reach->report = arm::check_reach(*reach->model, reach->X_VB, trajectory);
+    step.phase("searching the hover pose", 0.1);
+    reach->place = arm::find_place(*reach->model, reach->X_VB, trajectory, options);
+    const arm::PlaceResult& p = *reach->place;
+    std::ostringstream summary;
+    summary.precision(1);
+    summary << std::fixed << "reach: " << reach->report.reachable << " of " << reach->report.points.size()
+            << " planned points reachable by " << reach->model->name << " from here";
+    std::ostringstream move;
+    move << std::fixed << std::showpos << std::setprecision(3) << "x " << p.move_xyz.x() << " m, y " << p.move_xyz.y()
+         << " m, z " << p.move_xyz.z() << " m, yaw " << std::setprecision(1) << p.move_yaw * 180.0 / M_PI << " deg";
+    std::ostringstream there;
+    there << std::fixed << std::setprecision(3) << p.reach.reachable << " of " << p.reach.points.size()
+          << " planned points" << (options.standoff > 0.0 ? (p.standoff_reached ? " and both standoff points" : ", not both standoff points") : "")
+          << " reachable on one branch, manipulability at least " << p.min_manipulability << " (margin "
+          << options.min_manipulability << "), joint limits at least " << std::setprecision(1)
+          << p.min_limit_margin * 180.0 / M_PI << " deg away (margin " << options.limit_margin * 180.0 / M_PI
+          << " deg)" << (p.collisions_checked ? ", collision-free" : "; collisions not checked") << "; "
+          << p.evaluations << " poses tried";
+    if (!p.found)
+      return status_result(Status::kFailed, "place: no hover pose within the bounds meets every margin; the best, " +
+                                                move.str() + ": " + there.str());
+    Result out;
+    out.details.push_back(summary.str());
+    out.details.push_back("place: move the vehicle by " + move.str() + " (in the vehicle frame now): from there " +
+                          there.str());
+    std::lock_guard lock(state_->mutex);
+    if (state_->reach_epoch != epoch) return status_result(Status::kStale, "an input changed while placing");
+    state_->reach = std::move(reach);
+    return out;
+  });
+}
+
 Result Operation::solve() {
   StepScope step(*this, "solve");
   return guarded([&]() -> Result { return solve_step(step); });
@@ -225,6 +315,7 @@ Result Operation::smooth_step(StepScope& step) {
   timing << std::fixed << "timing: " << t.samples.size() << " samples at " << options.timing.rate
          << " Hz, duration " << t.duration() << " s, speed " << options.timing.speed << " m/s, accel "
          << options.timing.accel << " m/s^2";
+  if (options.timing.jerk > 0.0) timing << ", jerk " << options.timing.jerk << " m/s^3";
   Result out;
   out.details = {summary.str(), timing.str()};
   std::lock_guard lock(state_->mutex);
@@ -248,6 +339,12 @@ Result Operation::solve_step(StepScope& step) {
   }
   if (!timed) return status_result(Status::kNotReady, "no timed path: smooth the plan first");
   joints->X_VB = setup.X_VB;
+  motion::TimedTrajectory path_timed;
+  try {
+    path_timed = path_phase(timed->timed);
+  } catch (const InputError& e) {
+    throw InputError(timed->source + ": " + e.what());
+  }
   std::vector<std::string> slow_lines;
   double joint_margin = arm::TimeOptimalOptions{}.joint_margin;
   if (setup.slow_down) {
@@ -256,13 +353,13 @@ Result Operation::solve_step(StepScope& step) {
     std::optional<motion::SmoothPath> rebuilt;
     if (!timed->smoothed) {
       step.phase("rebuilding the path from its samples", 0.2);
-      rebuilt = rebuilt_path(timed->timed, timed->source);
+      rebuilt = rebuilt_path(path_timed, timed->source);
     }
     step.phase("timing to the joint limits", 0.3);
     arm::TimeOptimalOptions options;
-    options.speed = timed->timed.timing.speed;
-    options.accel = timed->timed.timing.accel;
-    options.rate = timed->timed.timing.rate;
+    options.speed = path_timed.timing.speed;
+    options.accel = path_timed.timing.accel;
+    options.rate = path_timed.timing.rate;
     options.solve = setup.solve;
     // The joint limits hold at the stations; between them, in the 100 Hz samples, they
     // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from
@@ -284,20 +381,33 @@ Result Operation::solve_step(StepScope& step) {
     joints->timed = std::move(optimal.timed);
     if (rebuilt) {
       // Against the planned path: the file's smoothing plus the rebuilt spline's (bounds add).
-      joints->timed.tolerance = timed->timed.tolerance;
-      joints->timed.max_deviation = timed->timed.max_deviation + rebuilt->max_deviation;
-      joints->timed.max_approach_deviation = timed->timed.max_approach_deviation + rebuilt->max_approach_deviation;
+      joints->timed.tolerance = path_timed.tolerance;
+      joints->timed.max_deviation = path_timed.max_deviation + rebuilt->max_deviation;
+      joints->timed.max_approach_deviation = path_timed.max_approach_deviation + rebuilt->max_approach_deviation;
     }
     joints->joints = std::move(optimal.joints);
     joints->time_optimal = std::move(optimal.report);
-    const double requested = timed->timed.duration();
+    const double requested = path_timed.duration();
     const double actual = joints->timed.duration();
     joints->slow_down_factor = actual > requested ? requested / actual : 1.0;
     slow_lines = slow_down_summary(*joints, requested, rebuilt, timed->source, joint_margin);
   } else {
     step.phase("solving the joints", 0.5);
-    joints->timed = timed->timed;
-    joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, timed->timed, setup.solve);
+    joints->timed = path_timed;
+    joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, path_timed, setup.solve);
+  }
+  std::vector<std::string> approach_lines;
+  if (setup.approach.standoff > 0.0) {
+    step.phase("approach and retreat", 0.9);
+    arm::TimeOptimalOptions timing;
+    timing.joint_margin = joint_margin;
+    timing.solve = setup.solve;
+    arm::ToolJointMotion whole = arm::with_approach_and_retreat(
+        *joints->model, setup.X_VB, arm::ToolJointMotion{std::move(joints->timed), std::move(joints->joints)},
+        setup.approach, setup.slow_down, timing);
+    joints->timed = std::move(whole.timed);
+    joints->joints = std::move(whole.joints);
+    approach_lines.push_back(approach_summary(*joints, setup.approach));
   }
   step.phase("validating", 0.95);
   joints->issue = arm::find_violation(*joints->model, joints->joints, setup.validation);
@@ -306,6 +416,7 @@ Result Operation::solve_step(StepScope& step) {
     out = status_result(Status::kFailed, joints->issue->message());
   } else {
     out.details = ik_summary(*joints);
+    out.details.insert(out.details.end(), approach_lines.begin(), approach_lines.end());
     out.details.insert(out.details.end(), slow_lines.begin(), slow_lines.end());
     out.details.push_back("valid: every sample reachable, joints within position, velocity and acceleration limits");
   }

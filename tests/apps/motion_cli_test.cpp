@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -74,14 +75,33 @@ TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
   EXPECT_EQ(joints["task"], "position+approach");
   ASSERT_EQ(joints["joints"].size(), 5u);
   EXPECT_EQ(joints["joints"][0]["name"], "waist");
-  ASSERT_EQ(joints["samples"].size(), samples.size());
+  // The approach (5 cm along a by default), the path's samples, the retreat, in order;
+  // the junction sample at the path's last point is the retreat's first.
+  std::map<std::string, std::size_t> phases;
+  std::string order;
   EXPECT_LT(joints["max_position_error_m"].get<double>(), 1e-4);
   for (const auto& s : joints["samples"]) {
     EXPECT_EQ(s["q"].size(), 5u);
     EXPECT_EQ(s["qd"].size(), 5u);
     EXPECT_EQ(s["qdd"].size(), 5u);
+    const std::string phase = s["phase"];
+    if (phases[phase]++ == 0) order += phase + " ";
   }
+  EXPECT_EQ(order, "approach path retreat ");
+  EXPECT_GE(phases["path"] + 1, samples.size());
+  EXPECT_LE(phases["path"], samples.size());
+  ASSERT_EQ(joints["phases"].size(), 3u);
+  EXPECT_EQ(joints["phases"][1]["phase"], "path");
+  EXPECT_EQ(joints["phases"][1]["first_sample"], phases["approach"]);
+  EXPECT_NE(r.err.find("approach: 0.050 m along a"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(path("joints.csv")).substr(0, 10), "t,q_waist,");
+  // Without the approach: the path's samples alone.
+  r = run({"ik", path("timed.json"), "--approach", "0", "-o", path("joints0.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(path("joints0.json")))["samples"].size(), samples.size());
+  expect_error(run({"ik", path("timed.json"), "--approach", "-1", "-o", path("k.json")}), 2, "--approach");
+  expect_error(run({"ik", path("timed.json"), "--approach-speed", "0.5", "-o", path("k.json")}), 3, "speed");
+  EXPECT_FALSE(fs::exists(path("k.json")));
 
   // Starting where the arm is: its current joints are the first sample's.
   std::string current;
@@ -142,6 +162,52 @@ TEST_F(MotionCliTest, IkRefusesWhatTheArmCannotDoAndWritesNothing) {
   expect_error(run({"ik", path("fast.json"), "--current", "0 0 x 0 0", "-o", path("k.json")}), 2, "--current");
   expect_error(run({"ik", path("fast.json"), "--mount", "1 2 3", "-o", path("k.json")}), 2, "--mount");
   EXPECT_FALSE(fs::exists(path("k.json")));
+}
+
+// The demo's transect over the pipe is beyond the arm from where the vehicle is (46 of 101
+// points); `reach --place` says where to hover instead, and from there, on the moved
+// trajectory as written, reach, smooth and ik (time-optimal, with approach and retreat)
+// pass at every point and sample.
+TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
+  ASSERT_EQ(run({"demo", "--out", path("demo")}).exit_code, 0);
+  Outcome r = run({"plan", "--surface", path("demo/mesh.ply"), "--targets", path("demo/targets_transect.json"),
+                   "--mode", "transect", "--bridge-gaps", "-o", path("transect.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run({"reach", path("transect.json"), "--place", "-o", path("place.json"), "--moved", path("moved.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("reach: 46 of 101 planned points reachable by paper_5dof from here"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("place: move the vehicle by x "), std::string::npos) << r.err;
+  const nlohmann::json place = nlohmann::json::parse(slurp(path("place.json")));
+  EXPECT_EQ(place["reachable"], 46);  // per_point: from where the vehicle is
+  ASSERT_TRUE(place.contains("place"));
+  EXPECT_TRUE(place["place"]["found"].get<bool>());
+  EXPECT_EQ(place["place"]["reachable"], 101);
+  EXPECT_EQ(place["place"]["move"]["frame"], "vehicle");
+  ASSERT_EQ(place["place"]["move"]["xyz"].size(), 3u);
+  const double yaw = place["place"]["move"]["yaw_deg"];
+  EXPECT_LE(std::abs(yaw), 30.0);
+  const nlohmann::json moved = nlohmann::json::parse(slurp(path("moved.json")));
+  EXPECT_NE(moved["warnings"].back().get<std::string>().find("as seen from the vehicle moved by"), std::string::npos);
+
+  // The moved trajectory, through the commands as they are.
+  r = run({"reach", path("moved.json"), "-o", path("reach_moved.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(path("reach_moved.json")))["reachable"], 101);
+  ASSERT_EQ(run({"smooth", path("moved.json"), "--speed", "0.05", "-o", path("moved_timed.json")}).exit_code, 0);
+  r = run({"ik", path("moved_timed.json"), "--slow-down", "-o", path("moved_joints.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("valid: every sample reachable"), std::string::npos) << r.err;
+  const nlohmann::json joints = nlohmann::json::parse(slurp(path("moved_joints.json")));
+  for (const auto& s : joints["samples"]) ASSERT_LT(s["position_error_m"].get<double>(), 1e-4);
+
+  expect_error(run({"reach", path("transect.json"), "--moved", path("m.json")}), 2, "--moved");
+  expect_error(run({"reach", path("transect.json"), "--place", "--bounds", "1 2 3"}), 2, "--bounds");
+  // Nowhere within 1 cm: refused, nothing written.
+  expect_error(run({"reach", path("transect.json"), "--place", "--bounds", "0.01 0.01 0.01 0", "-o",
+                    path("never.json"), "--moved", path("never_moved.json")}),
+               5, "no hover pose within the bounds");
+  EXPECT_FALSE(fs::exists(path("never.json")));
+  EXPECT_FALSE(fs::exists(path("never_moved.json")));
 }
 
 TEST_F(MotionCliTest, MalformedInputAndArguments) {

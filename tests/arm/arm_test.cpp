@@ -372,7 +372,7 @@ TEST(JointsIoTest, JsonAndCsvCarryNamesAndSamples) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,q_waist,q_shoulder,q_elbow,q_wrist_roll,q_wrist_pitch,qd_waist,qd_shoulder,qd_elbow,"
             "qd_wrist_roll,qd_wrist_pitch,qdd_waist,qdd_shoulder,qdd_elbow,qdd_wrist_roll,qdd_wrist_pitch,"
-            "position_error_m,approach_error_deg,roll_residual_deg");
+            "position_error_m,approach_error_deg,roll_residual_deg,phase");
   const MountRecord m = mount_record(default_mount());
   EXPECT_LT((m.xyz - Vec3(0.3, 0, -0.8)).norm(), kExact);
   EXPECT_LT((mount_pose(m.xyz.x(), m.xyz.y(), m.xyz.z(), m.rpy_deg.x(), m.rpy_deg.y(), m.rpy_deg.z()).matrix() -

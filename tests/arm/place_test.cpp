@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "aimpath/arm/ik.hpp"
 #include "aimpath/arm/kinematics.hpp"
@@ -32,6 +33,13 @@ path::Trajectory bottom_line(Vec3 from, Vec3 to, int n = 40) {
   }
   t.targets = {from, to};
   return t;
+}
+
+std::string describe(const PlaceResult& r) {
+  return "move " + std::to_string(r.move_xyz.x()) + " " + std::to_string(r.move_xyz.y()) + " " +
+         std::to_string(r.move_xyz.z()) + " yaw " + std::to_string(r.move_yaw) + ": reachable " +
+         std::to_string(r.reach.reachable) + ", standoff " + std::to_string(r.standoff_reached) + ", manipulability " +
+         std::to_string(r.min_manipulability) + ", limit margin " + std::to_string(r.min_limit_margin);
 }
 
 Iso3 move(double x, double y, double z, double yaw_deg) {
@@ -122,7 +130,7 @@ TEST(PlaceTest, APassOutOfReachGetsAMoveFromWhichEveryPointIsReachedWithMargins)
   o.bounds = PlaceBounds{0.6, 0.3, 0.2, 15.0 * M_PI / 180.0};
   const PlaceResult r = find_place(paper_arm(), default_mount(), line, o);
   EXPECT_EQ(r.reachable_before, 0u);
-  ASSERT_TRUE(r.found);
+  ASSERT_TRUE(r.found) << describe(r);
   EXPECT_EQ(r.reach.reachable, line.points.size());
   EXPECT_TRUE(r.standoff_reached);
   EXPECT_GT(r.move_xyz.x(), 0.1);  // forward, towards the pass
@@ -156,7 +164,7 @@ TEST(PlaceTest, TheCollisionHookKeepsTheMoveOutOfWhatItRefuses) {
   const PlaceResult r = find_place(paper_arm(), default_mount(), line, o);
   EXPECT_GT(calls, 0u);
   EXPECT_TRUE(r.collisions_checked);
-  ASSERT_TRUE(r.found);
+  ASSERT_TRUE(r.found) << describe(r);
   EXPECT_GE(r.move_xyz.y(), 0.1);
 }
 

@@ -339,6 +339,9 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   MotionOptions motion;
   motion.timing.speed = 0.05;
   op.set_motion_options(motion);
+  ArmSetup path_alone;
+  path_alone.approach.standoff = 0.0;
+  op.set_arm(path_alone);
   ASSERT_TRUE(op.plan().ok());
   ASSERT_TRUE(op.smooth().ok());
   const Result solved = op.solve();
@@ -352,6 +355,35 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   ASSERT_EQ(op.joints()->joints.samples.size(), reference.samples.size());
   for (std::size_t i = 0; i < reference.samples.size(); ++i)
     EXPECT_EQ(op.joints()->joints.samples[i].q, reference.samples[i].q) << i;
+
+  // With the approach and retreat (the default): the same path's joints between them,
+  // every sample naming its phase, tool samples and joint samples one for one, and the
+  // JOINTS.json the controller gets read by the link's reader as before, sample for sample.
+  op.set_arm(ArmSetup{});
+  const Result whole = op.solve();
+  ASSERT_TRUE(whole.ok()) << whole.message;
+  ASSERT_EQ(whole.details.size(), 3u);
+  EXPECT_EQ(whole.details[1].rfind("approach: 0.050 m along a in ", 0), 0u) << whole.details[1];
+  const auto joints = op.joints();
+  ASSERT_EQ(joints->timed.samples.size(), joints->joints.samples.size());
+  std::size_t first_path = 0;
+  while (joints->joints.samples[first_path].phase == arm::Phase::kApproach) ++first_path;
+  ASSERT_GT(first_path, 0u);
+  for (std::size_t i = 0; i + 1 < reference.samples.size(); ++i) {
+    const arm::JointSample& s = joints->joints.samples[first_path + i];
+    EXPECT_EQ(s.phase, arm::Phase::kPath) << i;
+    EXPECT_EQ(s.q, reference.samples[i].q) << i;
+    EXPECT_EQ(joints->timed.samples[first_path + i].phase, arm::Phase::kPath) << i;
+  }
+  EXPECT_EQ(joints->joints.samples.back().phase, arm::Phase::kRetreat);
+  const std::string text = joints_json(*joints);
+  const link::ReceivedDocument doc = link::read_document(
+      std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), "joints.json");
+  ASSERT_EQ(doc.setpoints.size(), joints->joints.samples.size());
+  for (std::size_t i = 0; i < doc.setpoints.size(); ++i) {
+    EXPECT_EQ(doc.setpoints[i].t, joints->joints.samples[i].t) << i;
+    EXPECT_EQ(doc.setpoints[i].q[0], joints->joints.samples[i].q[0]) << i;
+  }
 
   // From a mount 3 m away nothing is reachable: published NOT valid, failing at sample 0.
   ArmSetup away;
@@ -374,6 +406,7 @@ TEST(Operation, SlowDownIsTimeOptimalAndSaysWhereAndWhy) {
   op.set_motion_options(motion);
   ArmSetup setup;
   setup.slow_down = true;
+  setup.approach.standoff = 0.0;  // the path's timing alone
   op.set_arm(setup);
   ASSERT_TRUE(op.plan().ok());
   const Result solved = op.smooth_and_solve();

@@ -40,8 +40,15 @@ std::string timed_csv(const motion::TimedTrajectory& timed);
 std::string joints_json(const Joints& joints);
 std::string joints_csv(const Joints& joints);
 
-/// The reach report (aimpath.reach/1) for the operation's arm and mount, and its CSV.
+/// The reach report (aimpath.reach/1) for the operation's arm and mount, and its CSV; with
+/// reach.place its "place" object (the move and the reach from the moved vehicle).
 std::string reach_json(const Reach& reach);
 std::string reach_csv(const Reach& reach);
+
+/// TRAJ.json of the plan as seen from the vehicle moved by X_VVm (arm::moved_trajectory):
+/// points and targets mapped, a plane record mapped (Eq. 1 kept: d >= 0), and a warning
+/// saying the move and, for a mesh record, that the mesh file is in the frame before the
+/// move. Throws as trajectory_json.
+std::string moved_trajectory_json(const Plan& plan, const Iso3& X_VVm);
 
 }  // namespace aimpath::operation

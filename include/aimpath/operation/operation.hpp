@@ -28,8 +28,10 @@
 #include <string>
 #include <vector>
 
+#include "aimpath/arm/approach.hpp"
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/arm/joint_trajectory.hpp"
+#include "aimpath/arm/place.hpp"
 #include "aimpath/arm/reach.hpp"
 #include "aimpath/arm/time_optimal.hpp"
 #include "aimpath/arm/validation.hpp"
@@ -129,6 +131,9 @@ struct ArmSetup {
   // Time the path under the joint limits (arm::time_optimal): the tool at the requested
   // speed wherever the arm allows, slower only where it must. Else the timing as given.
   bool slow_down = false;
+  // The approach onto the path's first point along a from a standoff, and the retreat
+  // from its last (arm::with_approach_and_retreat); standoff 0: the path alone.
+  arm::ApproachOptions approach;
 };
 
 // ---- What the operation derives (immutable once published) ------------------------
@@ -160,11 +165,13 @@ struct Timed {
   motion::TimedTrajectory timed;               // at the requested speed (solve() may slow it)
 };
 
-/// Which planned points the arm reaches from its mount.
+/// Which planned points the arm reaches from its mount, and (after place()) where the
+/// vehicle should hover instead.
 struct Reach {
   std::shared_ptr<const arm::ArmModel> model;
   Iso3 X_VB = Iso3::Identity();
-  arm::ReachReport report;
+  arm::ReachReport report;               // from the vehicle where it is
+  std::optional<arm::PlaceResult> place;  // place(): the move, and the reach from there
 };
 
 /// The arm's joint motion for the timed path and its validation.
@@ -250,8 +257,17 @@ class Operation {
   /// Which planned points the arm reaches from its mount (arm::check_reach). kNotReady
   /// without a plan. details: "reach: K of N planned points reachable by ARM ...".
   Result reach();
-  /// The joint motion for the timed path (IK per sample), then validated
-  /// (arm::find_violation). With ArmSetup::slow_down the path is timed anew by
+  /// reach(), then where the vehicle should hover (arm::find_place within options' bounds,
+  /// the collision hook as given) so that the arm reaches every planned point and the
+  /// approach's standoff points with its margins; published in reach_result()->place.
+  /// kFailed (naming the best pose found and what it misses) when no pose in the bounds
+  /// meets them. details: the reach line, then "place: move the vehicle by x .. m, y .. m,
+  /// z .. m, yaw .. deg (in the vehicle frame now): ...".
+  Result place(const arm::PlaceOptions& options);
+  /// The joint motion for the timed path (IK per sample; of a timed motion with phases,
+  /// its path samples), then with ArmSetup::approach the approach and retreat along a
+  /// (arm::with_approach_and_retreat), then validated (arm::find_violation), every sample
+  /// naming its phase. With ArmSetup::slow_down the path is timed anew by
   /// arm::time_optimal at the timed path's speed, acceleration and rate: slower only where
   /// the joint limits ask. It times the SmoothPath smooth() made; a path from a TIMED.json
   /// file has none, so its samples (1 mm apart) are fitted again within 0.1 mm and that is
@@ -259,8 +275,8 @@ class Operation {
   /// timing's stations), it is timed again with the limits lowered by that excess (at most
   /// 4 rounds). A motion that is not valid is published (a console shows its first failing
   /// sample) and returned as kFailed with the issue's message. kNotReady without a timed
-  /// path. details: "ik: ...", ["slow-down: ...", "slow: <stretch>" per slow stretch,]
-  /// "valid: ...".
+  /// path. details: "ik: ...", ["approach: ...",] ["slow-down: ...", "slow: <stretch>" per
+  /// slow stretch,] "valid: ...".
   Result solve();
   /// smooth() then solve() in one step, as §6 does for a planned path; with
   /// ArmSetup::slow_down the tool slows only where the limits ask.

@@ -48,11 +48,15 @@ step plan-cloud plan --surface demo/scan_organized.ply --targets demo/targets_te
   --template '0.03*sin(30*x)' --standoff 0.01 -o cloud.json
 step reach reach transect.json -o reach.json --csv reach.csv
 step reach-stdout reach flat.json
+step reach-place reach transect.json --place --moved transect_moved.json -o place.json
+step reach-moved reach transect_moved.json -o reach_moved.json
 step smooth smooth template.json --speed 0.05 -o timed.json --csv timed.csv
 step smooth-flat smooth flat.json --speed 0.05 --accel 0.2 -o timed_flat.json
+step smooth-jerk smooth flat.json --speed 0.05 --accel 0.2 --jerk 0.5 -o timed_jerk.json
 step ik ik timed.json --slow-down -o joints.json --csv joints.csv
 step ik-flat ik timed_flat.json -o joints_flat.json
 step ik-mount ik timed_flat.json --mount "0.3 0 -0.9 180 0 0" -o joints_mount.json
+step ik-jerk ik timed_jerk.json --approach 0.03 --approach-speed 0.02 -o joints_jerk.json --csv joints_jerk.csv
 step plane plane demo/scan.ply
 step mesh mesh demo/scan.ply -o mesh_again.ply
 cp "$real/cube.ply" cube.ply  # named relative to the scratch folder in every message
