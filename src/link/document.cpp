@@ -150,6 +150,11 @@ void read_timed(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
       else if (key == "o") numbers(scan, o, 3, "o", i);
       else if (key == "s") scan.number_at([&] { return sample_path(i) + ".s"; });
       else if (key == "speed") { speed = scan.number_at([&] { return sample_path(i) + ".speed"; }); has_speed = true; }
+      else if (key == "phase") {
+        if (scan.peek() != '"') scan.fail_expected(sample_path(i) + ".phase", "a string");
+        const std::string_view phase = scan.string();
+        if (!jsonio::is_phase_name(phase)) scan.fail(sample_path(i) + ".phase", jsonio::not_a_phase(phase));
+      }
       else scan.skip(2);
     });
     auto w = [&] { return sample_path(i); };  // built only on failure

@@ -97,7 +97,7 @@ TimedTrajectory parse_timed_json(std::string_view text, std::string_view name) {
     if (j.contains("phase")) {
       const std::string name = r.string(j["phase"], w + ".phase");
       const std::optional<Phase> phase = parse_phase(name);
-      if (!phase) r.fail(w + ".phase", "expected \"transit\", \"approach\", \"path\" or \"retreat\", found \"" + name + "\"");
+      if (!phase || !jsonio::is_phase_name(name)) r.fail(w + ".phase", jsonio::not_a_phase(name));
       s.phase = *phase;
     }
     if (!jsonio::is_unit_length(s.a.norm())) r.fail(w + ".a", std::string(jsonio::kNotUnit));

@@ -260,7 +260,8 @@ TEST_F(LinkCliTest, AWaistJumpIsRefusedNamingTheSampleJointAndValue) {
 // while every sample still claims position_error_m 0, and a TIMED pass moved out of reach.
 TEST_F(LinkCliTest, WhatTheFileClaimsAboutItselfIsNotBelieved) {
   spit(path("timed.json"), timed_json(50));
-  const Outcome solved = run({"ik", path("timed.json"), "-o", path("joints.json")});
+  // The path's 50 samples alone (no approach and retreat).
+  const Outcome solved = run({"ik", path("timed.json"), "--approach", "0", "-o", path("joints.json")});
   ASSERT_EQ(solved.exit_code, 0) << solved.err;
   std::string text = slurp(path("joints.json"));
   ASSERT_NE(text.find("\"position_error_m\":"), std::string::npos);

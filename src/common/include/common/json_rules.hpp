@@ -23,6 +23,14 @@ inline constexpr int kMaxDepth = 64;
 
 inline bool is_unit_length(double norm) { return std::abs(norm - 1.0) <= kUnitTolerance; }
 
+// A sample's "phase" (motion::Phase): one of these names; the message for any other.
+inline bool is_phase_name(std::string_view s) {
+  return s == "transit" || s == "approach" || s == "path" || s == "retreat";
+}
+inline std::string not_a_phase(std::string_view found) {
+  return "expected \"transit\", \"approach\", \"path\" or \"retreat\", found \"" + std::string(found) + "\"";
+}
+
 /// "<name>: <where>: <what>" ("<name>: <what>" when where is empty).
 [[noreturn]] inline void fail(std::string_view name, const std::string& where, const std::string& what) {
   std::string message(name);
