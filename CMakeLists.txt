@@ -34,6 +34,12 @@ find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(urdfdom REQUIRED)  # arm models (liburdfdom-dev)
+# Collisions and transit planning (collision stage): Debian's libfcl-dev ships a CMake
+# config with the imported target fcl; libompl-dev's config (share/ompl/cmake) sets only
+# variables, so the target ompl::ompl is made from them (cmake/aimpath_ompl.cmake).
+find_package(fcl 0.7 REQUIRED)
+find_package(ompl 1.5 REQUIRED)
+include(cmake/aimpath_ompl.cmake)
 if(AIMPATH_BUILD_SIM)
   # Debian's libmujoco-dev ships a CMake config with the imported target mujoco::mujoco.
   find_package(mujoco 2.2 REQUIRED)
@@ -87,5 +93,6 @@ configure_package_config_file(cmake/aimpathConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aimpathConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfig.cmake
+              cmake/aimpath_ompl.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/aimpathConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aimpath)

@@ -1,5 +1,5 @@
 # Pipeline stages in dependency order; a stage may link only the ones before it.
-set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm link link_checks operation)
+set(AIMPATH_STAGES core io cloud surface scene raycast path motion arm collision link link_checks operation)
 set(_aimpath_core_stages ${AIMPATH_STAGES})
 # After every stage, each optional: the front ends' own libraries, the only targets that
 # link their heavy dependencies (sim: MuJoCo; rehearsal: the simulator's scenario runner).

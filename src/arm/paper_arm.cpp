@@ -24,27 +24,41 @@ std::string_view paper_arm_urdf() {
        0.5·1.1)·9.81 ≈ 47 N·m, elbow (4·0.25 + 0.5·0.6)·9.81 ≈ 13 N·m, times ~3 for drag
        in water, acceleration and a tool payload: 150, 60 N·m; waist 100 N·m (drag), wrist 20.
      Acceleration limits are not in URDF: aimpath uses velocity / 0.5 s (full speed in half
-     a second), see arm::UrdfOptions. -->
+     a second), see arm::UrdfOptions.
+     Collision shapes (Table 1 gives lengths only; radii of a light underwater arm): link 1
+     the waist housing, a cylinder r 0.06 m over its 0.05 m; links 2 and 3 cylinders r 0.05
+     and 0.04 m over their 0.5 m with a sphere of the same radius at the joint they end in
+     (elbow, wrist), so a bent joint stays covered; link 4 a cylinder r 0.03 m over its first
+     0.06 m; tool0 the tool tip, a cylinder r 0.015 m over the last 0.04 m (the tool link's
+     shapes alone may touch the work surface while the tool works it). -->
 <robot name="paper_5dof">
   <link name="base_link"/>
   <link name="link1">
     <inertial><origin xyz="0 0 0.025"/><mass value="0.4"/>
       <inertia ixx="0.0002" iyy="0.0002" izz="0.0001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.025"/><geometry><cylinder radius="0.06" length="0.05"/></geometry></collision>
   </link>
   <link name="link2">
     <inertial><origin xyz="0.25 0 0"/><mass value="4"/>
       <inertia ixx="0.005" iyy="0.0833" izz="0.0833" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.05" length="0.5"/></geometry></collision>
+    <collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
   <link name="link3">
     <inertial><origin xyz="0.25 0 0"/><mass value="4"/>
       <inertia ixx="0.005" iyy="0.0833" izz="0.0833" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.04" length="0.5"/></geometry></collision>
+    <collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.04"/></geometry></collision>
   </link>
   <link name="wrist_roll_link"/>
   <link name="link4">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
       <inertia ixx="0.0002" iyy="0.0004" izz="0.0004" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0.03 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.06"/></geometry></collision>
   </link>
-  <link name="tool0"/>
+  <link name="tool0">
+    <collision><origin xyz="0 0 -0.02"/><geometry><cylinder radius="0.015" length="0.04"/></geometry></collision>
+  </link>
 
   <joint name="waist" type="revolute">
     <parent link="base_link"/><child link="link1"/>

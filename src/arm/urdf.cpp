@@ -91,6 +91,56 @@ Iso3 to_iso(const urdf::Pose& pose) {
   return X;
 }
 
+// The <collision> shapes of one link, in the frame of the body it moves with (X_FL: the
+// link's frame in it).
+void add_collision_shapes(const urdf::Link& link, int body, const Iso3& X_FL, bool tool, const std::string& name,
+                          std::vector<CollisionShape>& out) {
+  for (const auto& c : link.collision_array) {
+    if (!c || !c->geometry) continue;
+    const std::string where = name + ": link '" + link.name + "': <collision>";
+    CollisionShape shape;
+    shape.link = link.name;
+    shape.body = body;
+    shape.X_FS = X_FL * to_iso(c->origin);
+    shape.tool = tool;
+    const urdf::Geometry& g = *c->geometry;
+    switch (g.type) {
+      case urdf::Geometry::BOX: {
+        const auto& b = static_cast<const urdf::Box&>(g);
+        shape.type = CollisionShape::Type::kBox;
+        shape.size = Vec3(b.dim.x, b.dim.y, b.dim.z);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& y = static_cast<const urdf::Cylinder&>(g);
+        shape.type = CollisionShape::Type::kCylinder;
+        shape.size = Vec3(y.radius, y.length, 1.0);
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        shape.type = CollisionShape::Type::kSphere;
+        shape.size = Vec3(static_cast<const urdf::Sphere&>(g).radius, 1.0, 1.0);
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(g);
+        shape.type = CollisionShape::Type::kMesh;
+        shape.size = Vec3(m.scale.x, m.scale.y, m.scale.z);
+        shape.mesh_file = m.filename;
+        if (shape.mesh_file.rfind("file://", 0) == 0) shape.mesh_file = shape.mesh_file.substr(7);
+        if (shape.mesh_file.empty() || shape.mesh_file.find("://") != std::string::npos)
+          throw InputError(where + ": mesh filename '" + m.filename + "': a file name or file:// URI expected");
+        break;
+      }
+    }
+    if (!shape.size.allFinite() || !(shape.size.minCoeff() > 0.0))
+      throw InputError(where + ": sizes must be finite and > 0");
+    if (shape.type == CollisionShape::Type::kCylinder || shape.type == CollisionShape::Type::kSphere)
+      shape.size.tail(shape.type == CollisionShape::Type::kSphere ? 2 : 1).setZero();
+    out.push_back(std::move(shape));
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> ArmModel::joint_names() const {
@@ -167,11 +217,15 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
   arm.base_link = root->name;
   arm.tool_link = tip;
   Iso3 pending = Iso3::Identity();  // fixed transforms since the last movable joint
+  add_collision_shapes(*root, -1, pending, root->name == tip, name, arm.collision);
   for (const auto& j : chain) {
     const std::string where = name + ": joint '" + j->name + "'";
     const Iso3 X = to_iso(j->parent_to_joint_origin_transform);
+    const urdf::LinkConstSharedPtr child = model->getLink(j->child_link_name);
+    const int body = static_cast<int>(arm.joints.size()) - 1;
     if (j->type == urdf::Joint::FIXED) {
       pending = pending * X;
+      if (child) add_collision_shapes(*child, body, pending, child->name == tip, name, arm.collision);
       continue;
     }
     if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS &&
@@ -199,6 +253,7 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
         throw InputError(where + ": <limit lower upper> must be finite with lower <= upper");
     }
     arm.joints.push_back(aj);
+    if (child) add_collision_shapes(*child, body + 1, Iso3::Identity(), child->name == tip, name, arm.collision);
   }
   arm.X_LT = pending;
   if (arm.joints.size() > 16) throw InputError(name + ": more than 16 movable joints in the chain");
@@ -212,7 +267,11 @@ ArmModel load_urdf(const std::filesystem::path& path, const UrdfOptions& options
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw IoError(path.string() + ": read error");
-  return parse_urdf(text.str(), path.string(), options);
+  ArmModel arm = parse_urdf(text.str(), path.string(), options);
+  for (CollisionShape& shape : arm.collision)
+    if (shape.type == CollisionShape::Type::kMesh && std::filesystem::path(shape.mesh_file).is_relative())
+      shape.mesh_file = (path.parent_path() / shape.mesh_file).string();
+  return arm;
 }
 
 Iso3 mount_pose(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {

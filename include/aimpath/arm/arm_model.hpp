@@ -27,12 +27,28 @@ struct ArmJoint {
   double effort = 0.0;               // N·m or N (as given; 0 when not given)
 };
 
+/// One <collision> shape of a link on the chain, as URDF gives it (box, cylinder, sphere,
+/// mesh). It moves with `body`: -1 = the base frame B, i = the frame after joint i's motion
+/// (fixed joints folded in, as for ArmJoint::X_PJ). Checked by the collision stage.
+struct CollisionShape {
+  enum class Type { kBox, kCylinder, kSphere, kMesh };
+  std::string link;     // the URDF link it belongs to
+  int body = -1;        // -1: B; i: after joint i
+  Iso3 X_FS = Iso3::Identity();  // shape frame S in the body frame F
+  Type type = Type::kSphere;
+  Vec3 size = Vec3::Zero();  // box: full side lengths; cylinder: (radius, length along z_S, 0);
+                             // sphere: (radius, 0, 0); mesh: the scale per axis
+  std::string mesh_file;     // mesh only: the file (relative names resolved against the URDF's folder)
+  bool tool = false;         // on the tool link: the tool tip, which may touch the work surface
+};
+
 struct ArmModel {
   std::string name;
   std::string base_link;
   std::string tool_link;
   std::vector<ArmJoint> joints;   // base to tool
   Iso3 X_LT = Iso3::Identity();   // tool frame in the last joint's frame; tool z = approach a
+  std::vector<CollisionShape> collision;  // the chain's links' <collision> shapes, base to tool
 
   std::size_t dof() const { return joints.size(); }
   std::vector<std::string> joint_names() const;
@@ -54,6 +70,8 @@ struct UrdfOptions {
 /// <limit velocity> > 0, lower > upper; elements nested more than 100 deep ("arm.urdf: line
 /// 7: elements nested deeper than 100 levels", found by a scan before parsing: the XML
 /// parser recurses per element).
+/// The <collision> shapes of the links on the chain (root to tool link) fill
+/// ArmModel::collision; a non-positive or non-finite size is an InputError naming the link.
 ArmModel parse_urdf(std::string_view xml, std::string_view name, const UrdfOptions& options = {});
 
 /// Reads and parses a URDF file. Throws IoError when it cannot be read, else as parse_urdf.

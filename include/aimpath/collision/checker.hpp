@@ -1,0 +1,98 @@
+// Collisions of the arm's links with the vehicle's hull and the scanned surface: for joint
+// positions q, whether any link comes closer than the clearance margin to either, which
+// link and what, and the smallest clearance (distance). FCL 0.7 (what MoveIt uses) does
+// the geometry: the links' <collision> shapes (arm::CollisionShape) against a box or a
+// mesh for the hull and the scan's triangle mesh, each a bounding-volume hierarchy
+// (OBB + RSS) built once.
+//
+// The rules (docs/safety.md): every link shape keeps `clearance` from the hull and the
+// surface in every phase, except that the tool link's shapes (the tool tip,
+// CollisionShape::tool) may touch the surface while the tool works it (the approach, path
+// and retreat phases). Shapes on the base (body −1) are bolted to the vehicle and are not
+// checked against the hull. Links are not checked against each other (the joint limits
+// keep them apart).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aimpath/arm/arm_model.hpp"
+#include "aimpath/core/types.hpp"
+
+namespace aimpath::collision {
+
+/// What part of an operation a joint sample belongs to.
+enum class Phase { kTransit, kApproach, kPath, kRetreat };
+
+/// "transit", "approach", "path", "retreat".
+const char* to_string(Phase phase);
+
+/// A box in V: full side lengths, centred at X_VH's origin, sides along its axes.
+struct Box {
+  Vec3 size = Vec3::Zero();  // m, x y z of the box frame H
+  Iso3 X_VH = Iso3::Identity();
+};
+
+/// The vehicle's hull of Table 1 as a box: L × W × H = 1.2 × 0.9 × 1.5 m (x, y, z), centred
+/// on the origin of V (the centre of buoyancy). arm::default_mount() is on a bracket 0.05 m
+/// below its underside (z = −0.75 m).
+Box paper_hull();
+
+/// What the arm must keep clear of, in V.
+struct Obstacles {
+  std::optional<Box> hull_box;                     // the hull as a box, or
+  std::shared_ptr<const TriangleMesh> hull_mesh;   // as a mesh (takes the place of the box)
+  std::shared_ptr<const TriangleMesh> surface;     // the scanned surface (p_V), or none
+  double clearance = 0.02;                         // m: the smallest distance allowed, >= 0
+};
+
+/// The closest approach of the arm to an obstacle at one q.
+struct Clearance {
+  bool collision = false;      // some checked pair is closer than the clearance margin
+  double distance = 1e300;     // m: the smallest distance over the checked pairs (0: touching
+                               // or penetrating); 1e300 when nothing is checked
+  std::string link;            // the link of that pair ("" when nothing is checked)
+  std::string obstacle;        // "hull" or "surface"
+};
+
+/// The arm at its mount and the obstacles, built once (the links' shapes as FCL objects,
+/// the meshes' hierarchies); immutable after construction, so one Checker may be queried
+/// from several threads at once.
+class Checker {
+ public:
+  /// Throws InputError naming the link for a mesh shape that cannot be read (IoError when
+  /// the file cannot be opened), or when clearance is negative or not finite, or the hull
+  /// box has a size <= 0, or a mesh has no faces.
+  Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& obstacles);
+  ~Checker();
+  Checker(Checker&&) noexcept;
+  Checker& operator=(Checker&&) noexcept;
+
+  const arm::ArmModel& model() const;
+  const Iso3& X_VB() const;
+  double clearance_margin() const;
+  bool has_surface() const;
+  bool has_hull() const;
+
+  /// Every checked pair of (link shape, obstacle) at q (dof()) in the phase's rules; the
+  /// closest pair, and whether any pair is closer than the margin. Precondition:
+  /// q.size() == model().dof().
+  Clearance query(const Eigen::VectorXd& q, Phase phase) const;
+
+  /// An upper bound on how far any point of any link shape moves when the joints go in a
+  /// straight line from q_a to q_b: Σ_j |Δq_j| · (the farthest a shape beyond joint j
+  /// reaches from it), 1 per metre for a prismatic joint.
+  double motion_bound(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const;
+
+  struct Impl;  // the FCL objects (src/collision/checker_impl.hpp)
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace aimpath::collision

@@ -1,0 +1,61 @@
+// Every sample of a joint motion checked against the hull and the surface, and the motion
+// between samples: where two samples are far apart in joint space, the straight joint-space
+// step between them is subdivided so that no point of a link moves more than max_step
+// between two checked states. The smallest clearance over the whole motion is exact; the
+// distance queries are skipped where a sample's bound on how far the links moved since the
+// last exact distance shows that pair can be neither closer than the margin nor the
+// closest so far (conservative advancement, per pair).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "aimpath/arm/joint_trajectory.hpp"
+#include "aimpath/collision/checker.hpp"
+
+namespace aimpath::collision {
+
+struct MotionCheckOptions {
+  // m: the most any point of a link moves between two checked states (samples, or the
+  // states a step between two samples is divided into). Between them the clearance can be
+  // at most this much smaller than checked. > 0.
+  double max_step = 0.005;
+  unsigned threads = 0;  // 0 = the hardware's concurrency
+};
+
+/// Where along the motion: a sample, or a state between sample i and i + 1.
+struct MotionPlace {
+  std::size_t sample = 0;  // index into the samples
+  double fraction = 0.0;   // 0: the sample itself; in (0, 1): that far towards sample + 1
+  double t = 0.0;          // s
+  Phase phase = Phase::kPath;
+  Clearance clearance;     // at that place (the pair closest there)
+};
+
+struct MotionCheck {
+  std::size_t samples = 0;
+  std::size_t states = 0;             // samples plus the states between them that were checked
+  std::size_t queries = 0;            // exact distance queries made (pairs × states, less the skipped)
+  std::optional<MotionPlace> first_hit;  // the earliest place closer than the margin; none: free
+  std::optional<MotionPlace> closest;    // the smallest clearance of the whole motion (none: nothing checked)
+  double clearance_margin = 0.0;
+
+  bool collision_free() const { return !first_hit.has_value(); }
+  /// The refusal, one line: "collision in the path phase at sample 120 of 2001 (t = 1.200 s):
+  /// link 'link3' is 0.012 m from the surface (clearance 0.020 m)"; "" when free.
+  std::string message() const;
+  /// "clearance: smallest 0.043 m (link 'link4' to the surface, path phase, sample 12 at
+  /// t = 0.120 s); 20001 samples, 3 states between them, 5200 distance queries".
+  std::string summary() const;
+};
+
+/// Checks samples[i].q at samples[i].t in phase phases[i] (one phase for all when
+/// phases.size() == 1). Throws InputError when phases has another size, a q has the wrong
+/// size or is not finite, or options.max_step is not > 0; ProcessingError when a step
+/// between two samples would need more than 10⁶ states.
+MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSample> samples,
+                         std::span<const Phase> phases, const MotionCheckOptions& options = {});
+
+}  // namespace aimpath::collision

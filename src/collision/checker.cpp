@@ -1,0 +1,229 @@
+#include "aimpath/collision/checker.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+#include "aimpath/core/error.hpp"
+#include "aimpath/io/mesh_io.hpp"
+#include "checker_impl.hpp"
+
+namespace aimpath::collision {
+namespace {
+
+using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
+
+std::shared_ptr<fcl::CollisionGeometryd> make_bvh(const TriangleMesh& mesh, const Vec3& scale,
+                                                  const std::string& what) {
+  if (mesh.faces.empty()) throw InputError(what + ": the mesh has no faces");
+  std::vector<fcl::Vector3d> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) vertices.push_back(v.cwiseProduct(scale));
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(mesh.faces.size());
+  for (const Face& f : mesh.faces) {
+    if (f[0] >= vertices.size() || f[1] >= vertices.size() || f[2] >= vertices.size())
+      throw InputError(what + ": a face index is out of range");
+    triangles.emplace_back(f[0], f[1], f[2]);
+  }
+  auto bvh = std::make_shared<Bvh>();
+  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  bvh->addSubModel(vertices, triangles);
+  bvh->endModel();
+  bvh->computeLocalAABB();
+  return bvh;
+}
+
+// The farthest a point of the shape lies from its own origin.
+double bounding_radius(const arm::CollisionShape& shape, const TriangleMesh* mesh) {
+  switch (shape.type) {
+    case arm::CollisionShape::Type::kBox:
+      return 0.5 * shape.size.norm();
+    case arm::CollisionShape::Type::kCylinder:
+      return std::hypot(shape.size.x(), 0.5 * shape.size.y());
+    case arm::CollisionShape::Type::kSphere:
+      return shape.size.x();
+    case arm::CollisionShape::Type::kMesh: {
+      double r = 0.0;
+      for (const Vec3& v : mesh->vertices) r = std::max(r, v.cwiseProduct(shape.size).norm());
+      return r;
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::kTransit:
+      return "transit";
+    case Phase::kApproach:
+      return "approach";
+    case Phase::kPath:
+      return "path";
+    case Phase::kRetreat:
+      return "retreat";
+  }
+  return "?";
+}
+
+const char* obstacle_name(int o) { return o == Checker::Impl::kHull ? "hull" : "surface"; }
+
+Box paper_hull() {
+  Box box;
+  box.size = Vec3(1.2, 0.9, 1.5);
+  return box;
+}
+
+bool Checker::Impl::checks(std::size_t s, int o, Phase phase) const {
+  if (!obstacle[o]) return false;
+  const arm::CollisionShape& shape = model.collision[s];
+  if (o == kHull) return shape.body >= 0;
+  return !(shape.tool && phase != Phase::kTransit);
+}
+
+void Checker::Impl::body_frames(const Eigen::VectorXd& q, std::vector<Iso3>& frames) const {
+  frames.resize(model.dof() + 1);
+  Iso3 X = X_VB;
+  frames[0] = X;
+  for (std::size_t i = 0; i < model.dof(); ++i) {
+    const arm::ArmJoint& j = model.joints[i];
+    X = X * j.X_PJ;
+    if (j.type == arm::ArmJoint::Type::kRevolute) {
+      X.rotate(Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], j.axis_J));
+    } else {
+      X.translate(j.axis_J * q[static_cast<Eigen::Index>(i)]);
+    }
+    frames[i + 1] = X;
+  }
+}
+
+Iso3 Checker::Impl::shape_pose(std::size_t s, const std::vector<Iso3>& frames) const {
+  const arm::CollisionShape& shape = model.collision[s];
+  return frames[static_cast<std::size_t>(shape.body + 1)] * shape.X_FS;
+}
+
+double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o) const {
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  const fcl::Transform3d X(X_VS.matrix());
+  fcl::distance(shapes[s].geometry.get(), X, obstacle[o].get(), X_V_obstacle[o], request, result);
+  // FCL leaves min_distance implementation-defined for a penetrating pair (−1, or a
+  // denormal seen for a sphere into a mesh): a small or negative distance is confirmed by
+  // a collision query, and a collision is 0.
+  const double d = result.min_distance;
+  if (d >= 1e-6) return d;
+  fcl::CollisionRequestd creq;
+  fcl::CollisionResultd cres;
+  fcl::collide(shapes[s].geometry.get(), X, obstacle[o].get(), X_V_obstacle[o], creq, cres);
+  return cres.isCollision() || !(d > 0.0) ? 0.0 : d;
+}
+
+double Checker::Impl::shape_motion(std::size_t s, const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const {
+  const std::vector<double>& w = shapes[s].weight;
+  double m = 0.0;
+  for (std::size_t j = 0; j < w.size(); ++j) m += w[j] * std::abs(q_b[static_cast<Eigen::Index>(j)] - q_a[static_cast<Eigen::Index>(j)]);
+  return m;
+}
+
+Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& obstacles)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.model = model;
+  m.X_VB = X_VB;
+  if (!std::isfinite(obstacles.clearance) || obstacles.clearance < 0.0)
+    throw InputError("clearance: must be finite and >= 0, got " + std::to_string(obstacles.clearance));
+  m.clearance = obstacles.clearance;
+
+  const std::size_t n = model.dof();
+  for (const arm::CollisionShape& shape : model.collision) {
+    Impl::Shape out;
+    const std::string what = "link '" + shape.link + "'";
+    TriangleMesh mesh;
+    switch (shape.type) {
+      case arm::CollisionShape::Type::kBox:
+        out.geometry = std::make_shared<fcl::Boxd>(shape.size.x(), shape.size.y(), shape.size.z());
+        break;
+      case arm::CollisionShape::Type::kCylinder:
+        out.geometry = std::make_shared<fcl::Cylinderd>(shape.size.x(), shape.size.y());
+        break;
+      case arm::CollisionShape::Type::kSphere:
+        out.geometry = std::make_shared<fcl::Sphered>(shape.size.x());
+        break;
+      case arm::CollisionShape::Type::kMesh:
+        try {
+          mesh = io::read_mesh(shape.mesh_file).mesh;
+        } catch (const InputError& e) {
+          throw InputError(what + ": collision mesh: " + e.what());
+        }
+        out.geometry = make_bvh(mesh, shape.size, what + ": collision mesh " + shape.mesh_file);
+        break;
+    }
+    const double reach = shape.X_FS.translation().norm() + bounding_radius(shape, &mesh);
+    out.weight.assign(n, 0.0);
+    // Joints up to the shape's body move it; joint j by at most |Δq_j| times the distance
+    // from its axis, bounded by the chain's lengths from joint j to the shape.
+    double along = reach;  // from joint j's centre to the farthest point of the shape
+    for (int j = shape.body; j >= 0; --j) {
+      const arm::ArmJoint& joint = model.joints[static_cast<std::size_t>(j)];
+      const bool prismatic = joint.type == arm::ArmJoint::Type::kPrismatic;
+      out.weight[static_cast<std::size_t>(j)] = prismatic ? 1.0 : along;
+      along += joint.X_PJ.translation().norm() + (prismatic ? std::max(std::abs(joint.lower), std::abs(joint.upper)) : 0.0);
+    }
+    m.shapes.push_back(std::move(out));
+  }
+
+  if (obstacles.hull_mesh) {
+    m.obstacle[Impl::kHull] = make_bvh(*obstacles.hull_mesh, Vec3::Ones(), "hull mesh");
+    m.X_V_obstacle[Impl::kHull].setIdentity();
+  } else if (obstacles.hull_box) {
+    const Box& b = *obstacles.hull_box;
+    if (!b.size.allFinite() || !(b.size.minCoeff() > 0.0)) throw InputError("hull: box sizes must be finite and > 0");
+    m.obstacle[Impl::kHull] = std::make_shared<fcl::Boxd>(b.size.x(), b.size.y(), b.size.z());
+    m.X_V_obstacle[Impl::kHull] = fcl::Transform3d(b.X_VH.matrix());
+  }
+  if (obstacles.surface) {
+    m.obstacle[Impl::kSurface] = make_bvh(*obstacles.surface, Vec3::Ones(), "surface");
+    m.X_V_obstacle[Impl::kSurface].setIdentity();
+  }
+}
+
+Checker::~Checker() = default;
+Checker::Checker(Checker&&) noexcept = default;
+Checker& Checker::operator=(Checker&&) noexcept = default;
+
+const arm::ArmModel& Checker::model() const { return impl_->model; }
+const Iso3& Checker::X_VB() const { return impl_->X_VB; }
+double Checker::clearance_margin() const { return impl_->clearance; }
+bool Checker::has_surface() const { return impl_->obstacle[Impl::kSurface] != nullptr; }
+bool Checker::has_hull() const { return impl_->obstacle[Impl::kHull] != nullptr; }
+
+Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const {
+  const Impl& m = *impl_;
+  std::vector<Iso3> frames;
+  m.body_frames(q, frames);
+  Clearance out;
+  for (std::size_t s = 0; s < m.shapes.size(); ++s) {
+    const Iso3 X_VS = m.shape_pose(s, frames);
+    for (int o = 0; o < 2; ++o) {
+      if (!m.checks(s, o, phase)) continue;
+      const double d = m.distance(s, X_VS, o);
+      if (d < out.distance) {
+        out.distance = d;
+        out.link = m.model.collision[s].link;
+        out.obstacle = obstacle_name(o);
+      }
+    }
+  }
+  out.collision = out.distance < m.clearance;
+  return out;
+}
+
+double Checker::motion_bound(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const {
+  double m = 0.0;
+  for (std::size_t s = 0; s < impl_->shapes.size(); ++s) m = std::max(m, impl_->shape_motion(s, q_a, q_b));
+  return m;
+}
+
+}  // namespace aimpath::collision
