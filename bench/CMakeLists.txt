@@ -1,6 +1,6 @@
 # Benchmarks: separate executables (Google Benchmark), run by scripts/run-bench; figures
 # recorded in docs/performance.md.
-foreach(stage IN ITEMS io cloud surface raycast motion arm link operation)
+foreach(stage IN ITEMS io cloud surface raycast motion arm collision link operation)
   add_subdirectory(${stage})
 endforeach()
 if(AIMPATH_BUILD_SIM)

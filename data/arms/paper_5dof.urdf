@@ -22,8 +22,8 @@
      the waist housing, a cylinder r 0.06 m over its 0.05 m; links 2 and 3 cylinders r 0.05
      and 0.04 m over their 0.5 m with a sphere of the same radius at the joint they end in
      (elbow, wrist), so a bent joint stays covered; link 4 a cylinder r 0.03 m over its first
-     0.06 m; tool0 the tool tip, a cylinder r 0.015 m over the last 0.04 m (the tool link's
-     shapes alone may touch the work surface while the tool works it). -->
+     0.04 m; tool0 the tool's stem and tip, a cylinder r 0.015 m over the last 0.06 m (the
+     tool link's shapes alone may touch the work surface while the tool works it). -->
 <robot name="paper_5dof">
   <link name="base_link"/>
   <link name="link1">
@@ -47,10 +47,10 @@
   <link name="link4">
     <inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
       <inertia ixx="0.0002" iyy="0.0004" izz="0.0004" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><origin xyz="0.03 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.06"/></geometry></collision>
+    <collision><origin xyz="0.02 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.03" length="0.04"/></geometry></collision>
   </link>
   <link name="tool0">
-    <collision><origin xyz="0 0 -0.02"/><geometry><cylinder radius="0.015" length="0.04"/></geometry></collision>
+    <collision><origin xyz="0 0 -0.03"/><geometry><cylinder radius="0.015" length="0.06"/></geometry></collision>
   </link>
 
   <joint name="waist" type="revolute">

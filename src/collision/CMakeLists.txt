@@ -2,6 +2,7 @@
 # a motion checked, and transits planned around them in joint space (OMPL RRT-Connect).
 aimpath_module(collision
   SOURCES
+    capsule_bvh.cpp
     checker.cpp
     motion_check.cpp
     transit.cpp

@@ -77,7 +77,7 @@ Box paper_hull() {
 }
 
 bool Checker::Impl::checks(std::size_t s, int o, Phase phase) const {
-  if (!obstacle[o]) return false;
+  if (!present(o)) return false;
   const arm::CollisionShape& shape = model.collision[s];
   if (o == kHull) return shape.body >= 0;
   return !(shape.tool && phase != Phase::kTransit);
@@ -104,11 +104,13 @@ Iso3 Checker::Impl::shape_pose(std::size_t s, const std::vector<Iso3>& frames) c
   return frames[static_cast<std::size_t>(shape.body + 1)] * shape.X_FS;
 }
 
-double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o) const {
+double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o, double cap) const {
+  const Shape& shape = shapes[s];
+  if (o == kSurface) return surface->distance(X_VS * shape.a_S, X_VS * shape.b_S, shape.radius, cap);
   fcl::DistanceRequestd request;
   fcl::DistanceResultd result;
   const fcl::Transform3d X(X_VS.matrix());
-  fcl::distance(shapes[s].geometry.get(), X, obstacle[o].get(), X_V_obstacle[o], request, result);
+  fcl::distance(shape.geometry.get(), X, hull.get(), X_V_hull, request, result);
   // FCL leaves min_distance implementation-defined for a penetrating pair (−1, or a
   // denormal seen for a sphere into a mesh): a small or negative distance is confirmed by
   // a collision query, and a collision is 0.
@@ -116,7 +118,7 @@ double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o) const {
   if (d >= 1e-6) return d;
   fcl::CollisionRequestd creq;
   fcl::CollisionResultd cres;
-  fcl::collide(shapes[s].geometry.get(), X, obstacle[o].get(), X_V_obstacle[o], creq, cres);
+  fcl::collide(shape.geometry.get(), X, hull.get(), X_V_hull, creq, cres);
   return cres.isCollision() || !(d > 0.0) ? 0.0 : d;
 }
 
@@ -125,6 +127,17 @@ double Checker::Impl::shape_motion(std::size_t s, const Eigen::VectorXd& q_a, co
   double m = 0.0;
   for (std::size_t j = 0; j < w.size(); ++j) m += w[j] * std::abs(q_b[static_cast<Eigen::Index>(j)] - q_a[static_cast<Eigen::Index>(j)]);
   return m;
+}
+
+bool Checker::Impl::clear(const Eigen::VectorXd& q, Phase phase) const {
+  std::vector<Iso3> frames;
+  body_frames(q, frames);
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    const Iso3 X_VS = shape_pose(s, frames);
+    for (int o = 0; o < 2; ++o)
+      if (checks(s, o, phase) && distance(s, X_VS, o, clearance) < clearance) return false;
+  }
+  return true;
 }
 
 Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& obstacles)
@@ -142,14 +155,27 @@ Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& 
     const std::string what = "link '" + shape.link + "'";
     TriangleMesh mesh;
     switch (shape.type) {
-      case arm::CollisionShape::Type::kBox:
+      case arm::CollisionShape::Type::kBox: {
         out.geometry = std::make_shared<fcl::Boxd>(shape.size.x(), shape.size.y(), shape.size.z());
+        // The capsule along the longest side, through the box's corners.
+        int axis = 0;
+        shape.size.maxCoeff(&axis);
+        Vec3 across = 0.5 * shape.size;
+        across[axis] = 0.0;
+        out.b_S[axis] = 0.5 * shape.size[axis];
+        out.a_S = -out.b_S;
+        out.radius = across.norm();
         break;
+      }
       case arm::CollisionShape::Type::kCylinder:
         out.geometry = std::make_shared<fcl::Cylinderd>(shape.size.x(), shape.size.y());
+        out.a_S = Vec3(0, 0, -0.5 * shape.size.y());
+        out.b_S = Vec3(0, 0, 0.5 * shape.size.y());
+        out.radius = shape.size.x();
         break;
       case arm::CollisionShape::Type::kSphere:
         out.geometry = std::make_shared<fcl::Sphered>(shape.size.x());
+        out.radius = shape.size.x();
         break;
       case arm::CollisionShape::Type::kMesh:
         try {
@@ -158,6 +184,7 @@ Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& 
           throw InputError(what + ": collision mesh: " + e.what());
         }
         out.geometry = make_bvh(mesh, shape.size, what + ": collision mesh " + shape.mesh_file);
+        out.radius = bounding_radius(shape, &mesh);  // its bounding sphere
         break;
     }
     const double reach = shape.X_FS.translation().norm() + bounding_radius(shape, &mesh);
@@ -174,19 +201,16 @@ Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& 
     m.shapes.push_back(std::move(out));
   }
 
+  m.X_V_hull.setIdentity();
   if (obstacles.hull_mesh) {
-    m.obstacle[Impl::kHull] = make_bvh(*obstacles.hull_mesh, Vec3::Ones(), "hull mesh");
-    m.X_V_obstacle[Impl::kHull].setIdentity();
+    m.hull = make_bvh(*obstacles.hull_mesh, Vec3::Ones(), "hull mesh");
   } else if (obstacles.hull_box) {
     const Box& b = *obstacles.hull_box;
     if (!b.size.allFinite() || !(b.size.minCoeff() > 0.0)) throw InputError("hull: box sizes must be finite and > 0");
-    m.obstacle[Impl::kHull] = std::make_shared<fcl::Boxd>(b.size.x(), b.size.y(), b.size.z());
-    m.X_V_obstacle[Impl::kHull] = fcl::Transform3d(b.X_VH.matrix());
+    m.hull = std::make_shared<fcl::Boxd>(b.size.x(), b.size.y(), b.size.z());
+    m.X_V_hull = fcl::Transform3d(b.X_VH.matrix());
   }
-  if (obstacles.surface) {
-    m.obstacle[Impl::kSurface] = make_bvh(*obstacles.surface, Vec3::Ones(), "surface");
-    m.X_V_obstacle[Impl::kSurface].setIdentity();
-  }
+  if (obstacles.surface) m.surface = std::make_unique<detail::CapsuleBvh>(*obstacles.surface);
 }
 
 Checker::~Checker() = default;
@@ -196,8 +220,8 @@ Checker& Checker::operator=(Checker&&) noexcept = default;
 const arm::ArmModel& Checker::model() const { return impl_->model; }
 const Iso3& Checker::X_VB() const { return impl_->X_VB; }
 double Checker::clearance_margin() const { return impl_->clearance; }
-bool Checker::has_surface() const { return impl_->obstacle[Impl::kSurface] != nullptr; }
-bool Checker::has_hull() const { return impl_->obstacle[Impl::kHull] != nullptr; }
+bool Checker::has_surface() const { return impl_->surface != nullptr; }
+bool Checker::has_hull() const { return impl_->hull != nullptr; }
 
 Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const {
   const Impl& m = *impl_;

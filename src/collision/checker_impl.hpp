@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "aimpath/collision/checker.hpp"
+#include "capsule_bvh.hpp"
 
 namespace aimpath::collision {
 
@@ -18,11 +19,17 @@ struct Checker::Impl {
   struct Shape {
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     std::vector<double> weight;  // per joint: how far a point of the shape moves per unit Δq_j
+    // Against the surface the shape is bounded by a capsule: the segment a_S–b_S (shape
+    // frame) grown by radius.
+    Vec3 a_S = Vec3::Zero(), b_S = Vec3::Zero();
+    double radius = 0.0;
   };
   std::vector<Shape> shapes;  // parallel to model.collision
   enum ObstacleKind { kHull = 0, kSurface = 1 };
-  std::shared_ptr<fcl::CollisionGeometryd> obstacle[2];  // null when absent
-  fcl::Transform3d X_V_obstacle[2];                      // the hull box's pose; identity for meshes
+  std::shared_ptr<fcl::CollisionGeometryd> hull;  // null when absent
+  fcl::Transform3d X_V_hull;                      // the hull box's pose; identity for a mesh
+  std::unique_ptr<detail::CapsuleBvh> surface;    // null when absent
+  bool present(int o) const { return o == kHull ? hull != nullptr : surface != nullptr; }
 
   /// Whether the phase checks shape s against obstacle o.
   bool checks(std::size_t s, int o, Phase phase) const;
@@ -30,8 +37,11 @@ struct Checker::Impl {
   void body_frames(const Eigen::VectorXd& q, std::vector<Iso3>& frames) const;
   /// The pose of shape s in V given the body frames.
   Iso3 shape_pose(std::size_t s, const std::vector<Iso3>& frames) const;
-  /// Distance of shape s at pose X_VS to obstacle o (0 when touching or penetrating).
-  double distance(std::size_t s, const Iso3& X_VS, int o) const;
+  /// Distance of shape s at pose X_VS to obstacle o (0 when touching or penetrating); to the
+  /// surface at most cap (the search stops there).
+  double distance(std::size_t s, const Iso3& X_VS, int o, double cap = 1e300) const;
+  /// Whether every pair the phase checks keeps the margin at q (stops at the first that does not).
+  bool clear(const Eigen::VectorXd& q, Phase phase) const;
   /// How far any point of shape s moves from q_a to q_b (a bound).
   double shape_motion(std::size_t s, const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const;
 };

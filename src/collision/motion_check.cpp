@@ -12,6 +12,10 @@
 
 namespace aimpath::collision {
 
+namespace {
+constexpr double kCapSlack = 0.1;  // m
+}  // namespace
+
 Walker::Walker(const Checker::Impl& m)
     : m_(m), last_d_(2 * m.shapes.size(), 0.0), moved_(2 * m.shapes.size(), 0.0), known_(2 * m.shapes.size(), false) {}
 
@@ -30,7 +34,9 @@ Walker::Step Walker::step(const Eigen::VectorXd& q, Phase phase, double skip_bel
         m_.body_frames(q, frames_);
         have_frames = true;
       }
-      const double d = m_.distance(s, m_.shape_pose(s, frames_), o);
+      // Beyond skip_below a distance is never the answer, only a bound for the next
+      // states: the search stops kCapSlack beyond it.
+      const double d = m_.distance(s, m_.shape_pose(s, frames_), o, skip_below + kCapSlack);
       ++out.queries;
       last_d_[p] = d;
       moved_[p] = 0.0;

@@ -76,7 +76,7 @@ class Validity : public ob::StateValidityChecker {
   Validity(const ob::SpaceInformationPtr& si, const Checker& checker)
       : ob::StateValidityChecker(si), checker_(checker) {}
   bool isValid(const ob::State* s) const override {
-    return !checker_.query(to_q(s, checker_.model().dof()), Phase::kTransit).collision;
+    return checker_.impl().clear(to_q(s, checker_.model().dof()), Phase::kTransit);
   }
 
  private:

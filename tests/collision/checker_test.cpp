@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "aimpath/arm/kinematics.hpp"
 #include "aimpath/core/error.hpp"
@@ -17,6 +18,8 @@ using test::plane_mesh;
 // FCL's GJK stops within 1e-6 m of the distance (DistanceRequest::distance_tolerance); the
 // shapes are exact (spheres, boxes, cylinders), so that is the error.
 constexpr double kGjkTol = 1e-5;
+// Against the surface the distance is closed-form (segment to triangle): rounding only.
+constexpr double kExact = 1e-12;
 
 Eigen::VectorXd q1(double v) { return Eigen::VectorXd::Constant(1, v); }
 
@@ -36,9 +39,9 @@ TEST(CollisionShapes, UrdfCollisionShapesFollowTheirBodies) {
   EXPECT_EQ(tip.body, 4);
   EXPECT_TRUE(tip.tool);
   EXPECT_FALSE(paper.collision[5].tool);
-  // tool0's cylinder centre 0.02 m behind the tool point, along the approach axis: in link4's
+  // tool0's cylinder centre 0.03 m behind the tool point, along the approach axis: in link4's
   // frame the tool point is at x = 0.1, the approach along +x.
-  EXPECT_LT((tip.X_FS.translation() - Vec3(0.08, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((tip.X_FS.translation() - Vec3(0.07, 0, 0)).norm(), 1e-12);
   EXPECT_LT((tip.X_FS.linear().col(2) - Vec3::UnitX()).norm(), 1e-12);
 
   EXPECT_THROW(one_joint_arm(R"(<collision><geometry><sphere radius="-1"/></geometry></collision>)"), InputError);
@@ -56,7 +59,7 @@ TEST(Checker, SphereLinkCrossingAPlaneAtAKnownAngle) {
   const Checker checker(arm, Iso3::Identity(), o);
   for (double q = 0.0; q < 0.5; q += 0.05) {
     const Clearance c = checker.query(q1(q), Phase::kTransit);
-    EXPECT_NEAR(c.distance, 0.3 - 0.4 * std::sin(q) - 0.05, kGjkTol) << q;
+    EXPECT_NEAR(c.distance, 0.3 - 0.4 * std::sin(q) - 0.05, kExact) << q;
     EXPECT_EQ(c.link, "arm");
     EXPECT_EQ(c.obstacle, "surface");
   }
@@ -71,17 +74,24 @@ TEST(Checker, SphereLinkCrossingAPlaneAtAKnownAngle) {
   EXPECT_NEAR(checker.query(q1(1.2), Phase::kTransit).distance, 0.4 * std::sin(1.2) - 0.3 - 0.05, kGjkTol);
 }
 
-TEST(Checker, CylinderLinkClearanceIsItsLowestRim) {
-  // A cylinder r = 0.04 from x = 0 to 0.4: its lowest point, the far rim, at
-  // z = −0.4 sin q − 0.04 cos q for q in (0, π/2).
+TEST(Checker, CylinderLinkIsExactAgainstTheHullAndACapsuleAgainstTheSurface) {
+  // A cylinder r = 0.04 from x = 0 to 0.4. Against a hull whose top is the plane z = −0.5:
+  // its lowest point, the far rim, at z = −0.4 sin q − 0.04 cos q for q in (0, π/2).
+  // Against a surface at z = −0.5: its capsule (the axis grown by r), lowest at
+  // z = −0.4 sin q − 0.04.
   const arm::ArmModel arm = one_joint_arm(
       R"(<collision><origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.04" length="0.4"/></geometry></collision>)");
-  Obstacles o;
-  o.surface = std::make_shared<TriangleMesh>(plane_mesh(-0.5));
-  const Checker checker(arm, Iso3::Identity(), o);
-  for (double q = 0.1; q < 1.5; q += 0.2)
-    EXPECT_NEAR(checker.query(q1(q), Phase::kTransit).distance, 0.5 - 0.4 * std::sin(q) - 0.04 * std::cos(q), kGjkTol)
+  Obstacles hull;
+  hull.hull_box = Box{Vec3(4, 4, 1), Iso3::Identity()};
+  hull.hull_box->X_VH.translation() = Vec3(0, 0, -1.0);
+  Obstacles surface;
+  surface.surface = std::make_shared<TriangleMesh>(plane_mesh(-0.5));
+  const Checker by_hull(arm, Iso3::Identity(), hull), by_surface(arm, Iso3::Identity(), surface);
+  for (double q = 0.1; q < 1.5; q += 0.2) {
+    EXPECT_NEAR(by_hull.query(q1(q), Phase::kTransit).distance, 0.5 - 0.4 * std::sin(q) - 0.04 * std::cos(q), kGjkTol)
         << q;
+    EXPECT_NEAR(by_surface.query(q1(q), Phase::kTransit).distance, 0.5 - 0.4 * std::sin(q) - 0.04, 1e-12) << q;
+  }
 }
 
 TEST(Checker, HullCornerIsTheNearestFeature) {
@@ -194,6 +204,35 @@ TEST(Checker, RefusesBadOptions) {
   o = Obstacles{};
   o.surface = std::make_shared<TriangleMesh>();
   EXPECT_THROW(Checker(arm::paper_arm(), arm::default_mount(), o), InputError);
+}
+
+}  // namespace
+}  // namespace aimpath::collision
+
+#include "checker_impl.hpp"
+
+namespace aimpath::collision {
+namespace {
+
+TEST(Checker, TheQuickClearTestAgreesWithTheQuery) {
+  Obstacles o;
+  o.hull_box = paper_hull();
+  o.surface = std::make_shared<TriangleMesh>(test::plane_mesh(-1.5));
+  const Checker checker(arm::paper_arm(), arm::default_mount(), o);
+  std::mt19937 rng(5);
+  int collisions = 0;
+  for (int k = 0; k < 500; ++k) {
+    Eigen::VectorXd q(5);
+    for (int i = 0; i < 5; ++i) {
+      const auto& j = arm::paper_arm().joints[static_cast<std::size_t>(i)];
+      q[i] = std::uniform_real_distribution<double>(j.lower, j.upper)(rng);
+    }
+    const bool hit = checker.query(q, Phase::kTransit).collision;
+    collisions += hit;
+    EXPECT_EQ(checker.impl().clear(q, Phase::kTransit), !hit) << k;
+  }
+  EXPECT_GT(collisions, 10);
+  EXPECT_LT(collisions, 490);
 }
 
 }  // namespace
