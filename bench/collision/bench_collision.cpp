@@ -133,7 +133,7 @@ void BM_TransitAroundTheBottom(benchmark::State& state) {
   Eigen::VectorXd goal(5);
   goal << 0.0, 0.0, -1.5, 0.0, 0.0;
   TransitOptions options;
-  options.max_simplify_time = static_cast<double>(state.range(0)) * 1e-3;
+  options.simplify_rounds = static_cast<int>(state.range(0));
   options.max_plan_time = 10.0;
   Transit t;
   for (auto _ : state) t = plan_transit(c, paper_arm_stow(), goal, options);
@@ -142,6 +142,6 @@ void BM_TransitAroundTheBottom(benchmark::State& state) {
   state.counters["duration_s"] = t.duration;
   state.counters["clearance_mm"] = t.check.closest ? t.check.closest->clearance.distance * 1e3 : -1;
 }
-BENCHMARK(BM_TransitAroundTheBottom)->Arg(200)->Arg(20)->Unit(benchmark::kMillisecond);  // simplify time, ms
+BENCHMARK(BM_TransitAroundTheBottom)->Arg(0)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);  // shortcut rounds
 
 }  // namespace

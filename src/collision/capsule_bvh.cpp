@@ -11,10 +11,8 @@ namespace {
 
 constexpr std::uint32_t kLeafSize = 4;
 constexpr int kMaxDepth = 64;
-
-double box_point_sq(const Eigen::AlignedBox3d& box, const Vec3& p) {
-  return (p - p.cwiseMax(box.min()).cwiseMin(box.max())).squaredNorm();
-}
+constexpr double kPiece = 0.02;  // m: a segment's pieces for the boxes' lower bound
+constexpr int kMaxPieces = 32;
 
 }  // namespace
 
@@ -137,15 +135,21 @@ std::uint32_t CapsuleBvh::build(std::vector<std::uint32_t>& order, std::vector<V
 }
 
 double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double cap) const {
-  // A box's distance to the segment is at least its distance to the midpoint less half
-  // the length, and at least its gap to the segment's own box.
-  const Vec3 mid = 0.5 * (a + b);
-  const double half = 0.5 * (b - a).norm();
-  const Eigen::AlignedBox3d seg(a.cwiseMin(b), a.cwiseMax(b));
+  // The segment lies in the union of the boxes of its pieces (at most kPiece long, at most
+  // kMaxPieces): a box's distance to it is at least the smallest gap to one of them.
+  const double length = (b - a).norm();
+  const int pieces = std::clamp(static_cast<int>(std::ceil(length / kPiece)), 1, kMaxPieces);
+  Vec3 lo[kMaxPieces], hi[kMaxPieces];
+  for (int i = 0; i < pieces; ++i) {
+    const Vec3 p = a + (b - a) * (static_cast<double>(i) / pieces), q = a + (b - a) * (static_cast<double>(i + 1) / pieces);
+    lo[i] = p.cwiseMin(q);
+    hi[i] = p.cwiseMax(q);
+  }
   const auto lower = [&](const Eigen::AlignedBox3d& box) {
-    const double by_mid = std::sqrt(box_point_sq(box, mid)) - half;
-    const Vec3 gap = (seg.min() - box.max()).cwiseMax(box.min() - seg.max()).cwiseMax(0.0);
-    return std::max(by_mid, gap.norm());
+    double best_sq = 1e300;
+    for (int i = 0; i < pieces; ++i)
+      best_sq = std::min(best_sq, (lo[i] - box.max()).cwiseMax(box.min() - hi[i]).cwiseMax(0.0).squaredNorm());
+    return std::sqrt(best_sq);
   };
   const double limit = cap + radius;  // on the segment's distance
   double best = limit;

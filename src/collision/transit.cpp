@@ -177,10 +177,11 @@ Transit plan_transit(const Checker& checker, const Eigen::VectorXd& q_from, cons
   const arm::ArmModel& model = checker.model();
   const std::size_t n = model.dof();
   const auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  if (!positive(options.max_plan_time) || !positive(options.max_simplify_time) || !positive(options.max_step) ||
-      !positive(options.rate) || !(options.limit_fraction > 0.0 && options.limit_fraction <= 1.0))
-    throw InputError("transit: max_plan_time, max_simplify_time, max_step and rate must be finite and > 0, "
-                     "limit_fraction in (0, 1]");
+  if (!positive(options.max_plan_time) || options.simplify_rounds < 0 || options.simplify_rounds > 1000 ||
+      !positive(options.max_step) || !positive(options.rate) ||
+      !(options.limit_fraction > 0.0 && options.limit_fraction <= 1.0))
+    throw InputError("transit: max_plan_time, max_step and rate must be finite and > 0, simplify_rounds in "
+                     "[0, 1000], limit_fraction in (0, 1]");
   check_q(model, q_from, "start");
   check_q(model, q_to, "goal");
   for (const auto& [q, what] : {std::pair{&q_from, "the start"}, std::pair{&q_to, "the goal"}}) {
@@ -232,9 +233,7 @@ Transit plan_transit(const Checker& checker, const Eigen::VectorXd& q_from, cons
     }
     og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
     SeededSimplifier simplifier(si, seed);
-    const auto simplify_until =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(options.max_simplify_time);
-    for (int round = 0; round < 20 && std::chrono::steady_clock::now() < simplify_until; ++round) {
+    for (int round = 0; round < options.simplify_rounds; ++round) {
       const bool reduced = simplifier.reduceVertices(path);
       const bool shortened = simplifier.shortcutPath(path);
       if (!reduced && !shortened) break;

@@ -22,7 +22,7 @@ namespace aimpath::collision {
 
 struct TransitOptions {
   double max_plan_time = 1.0;      // s of wall clock for the search (the planner's bound), > 0
-  double max_simplify_time = 0.2;  // s for shortcutting, > 0
+  int simplify_rounds = 5;         // rounds of vertex reduction and shortcuts (fewer when one changes nothing), >= 0
   std::uint32_t seed = 1;          // every random draw of the search and the shortcuts
   double max_step = 0.005;         // m: as MotionCheckOptions::max_step, on the segments
   double rate = 100.0;             // Hz: the timed samples
@@ -41,7 +41,9 @@ struct Transit {
 };
 
 /// Plans and times a transit from q_from to q_to (dof() each), rest to rest: each segment
-/// between waypoints a synchronised trapezoid in every joint. Throws InputError when a q
+/// between waypoints a synchronised trapezoid in every joint. The same request gives the same
+/// transit when the search ends within max_plan_time (shortcutting is bounded by rounds, not
+/// time, so a loaded machine does not change it). Throws InputError when a q
 /// has the wrong size, is not finite or is outside the position limits, or an option is
 /// out of range; ProcessingError naming the link and what it hits when q_from or q_to is
 /// closer than the margin, or when no path is found within max_plan_time, or the timed
