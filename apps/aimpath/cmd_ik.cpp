@@ -4,11 +4,15 @@
 // --slow-down times the path anew under the joints' velocity and acceleration limits: the
 // tool at the requested speed wherever the arm allows, slower only where it must, and the
 // report names those stretches and the limit that holds each.
+// --surface, --hull, --clearance check every sample against the scan and the vehicle's hull
+// (docs/safety.md); --transit-from adds transits from there to the path and back to stow.
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "aimpath/arm/validation.hpp"
+#include "aimpath/collision/transit.hpp"
+#include "aimpath/io/mesh_io.hpp"
 #include "aimpath/operation/documents.hpp"
 #include "aimpath/operation/operation.hpp"
 #include "arm_options.hpp"
@@ -25,7 +29,54 @@ struct IkArgs {
   bool slow_down = false;
   std::string output_path;
   std::string csv_path;
+  std::string surface_path;
+  std::string hull = "none";
+  double clearance = collision::Obstacles{}.clearance;
+  std::string transit_from;
+  std::string stow;
 };
+
+// The collision options as the operation takes them; nothing set when none was given.
+void set_collision(const IkArgs& args, operation::ArmSetup& arm) {
+  const bool wanted = !args.surface_path.empty() || args.hull != "none" || !args.transit_from.empty();
+  if (!wanted) return;
+  collision::Obstacles o;
+  o.clearance = args.clearance;
+  if (args.hull == "box") {
+    o.hull_box = collision::paper_hull();
+  } else if (args.hull != "none") {
+    o.hull_mesh = std::make_shared<const TriangleMesh>(io::read_mesh(args.hull).mesh);
+  }
+  if (!args.surface_path.empty())
+    o.surface = std::make_shared<const TriangleMesh>(io::read_mesh(args.surface_path).mesh);
+  arm.collision = std::move(o);
+  if (args.transit_from.empty()) return;
+  const std::size_t dof = arm.model->dof();
+  const auto joints = [&](const std::string& text, const std::string& option) {
+    const std::vector<double> q = parse_numbers(text, option);
+    if (q.size() != dof)
+      throw UsageError(option + ": expected " + std::to_string(dof) + " joint values for arm '" + arm.model->name +
+                       "', got " + std::to_string(q.size()));
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())));
+  };
+  Eigen::VectorXd stow;
+  if (!args.stow.empty()) {
+    stow = joints(args.stow, "--stow");
+  } else if (arm.model->name == arm::paper_arm().name && dof == arm::paper_arm().dof()) {
+    stow = collision::paper_arm_stow();
+  } else {
+    throw UsageError("--transit-from: arm '" + arm.model->name + "' has no stow pose: give --stow \"q1 ... qn\"");
+  }
+  if (args.transit_from == "stow") {
+    arm.transit_from = stow;
+  } else if (args.transit_from == "current") {
+    if (!arm.solve.q_current) throw UsageError("--transit-from current: needs --current");
+    arm.transit_from = *arm.solve.q_current;
+  } else {
+    arm.transit_from = joints(args.transit_from, "--transit-from");
+  }
+  arm.transit_back = stow;
+}
 
 int run_ik(const IkArgs& args) {
   operation::ArmSetup arm;
@@ -41,6 +92,7 @@ int run_ik(const IkArgs& args) {
     arm.solve.q_current = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
     arm.validation.q_current = arm.solve.q_current;
   }
+  set_collision(args, arm);
   operation::Operation op;
   ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   op.set_arm(std::move(arm));
@@ -75,6 +127,21 @@ Command make_ik_command(CLI::App& parent) {
   app->add_flag("--slow-down", args->slow_down,
                 "Time the path under the joint velocity and acceleration limits: the requested speed "
                 "wherever the arm allows, slower only where it must; stderr says where and which limit");
+  app->add_option("--surface", args->surface_path,
+                  "The scanned surface as a mesh (PLY/OBJ/STL, vehicle frame): every sample keeps --clearance "
+                  "from it (the tool link's shapes may touch it on the path)");
+  app->add_option("--hull", args->hull,
+                  "The vehicle's hull the arm keeps --clearance from: box (Table 1's 1.2 x 0.9 x 1.5 m, centred "
+                  "on the vehicle origin), none, or a mesh file (vehicle frame)")
+      ->capture_default_str();
+  app->add_option("--clearance", args->clearance, "Smallest distance of any link to the surface and the hull (m)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--transit-from", args->transit_from,
+                  "Add collision-free transits: from stow, current (--current) or \"q1 ... qn\" to the path's "
+                  "first sample, and from its last back to stow (RRT-Connect in joint space, seeded)");
+  app->add_option("--stow", args->stow,
+                  "The arm's stow pose \"q1 ... qn\" (rad; default for the paper's arm: 0 -150 150 0 0 deg)");
   app->add_option("-o,--output", args->output_path, "JOINTS.json to write")->required();
   app->add_option("--csv", args->csv_path, "Also write the joint samples as CSV (MATLAB/Simulink)");
   return Command{app, [args]() -> int { return run_ik(*args); }};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <iomanip>
 #include <sstream>
 #include <vector>
 
@@ -69,20 +70,20 @@ std::string place_text(const MotionPlace& p, std::size_t samples) {
   return out.str();
 }
 
+}  // namespace
+
 std::string pair_text(const Clearance& c, double margin) {
   std::ostringstream out;
-  out.precision(3);
+  out.precision(1);
   out << std::fixed << "link '" << c.link << "' ";
   if (c.distance <= 0.0) {
     out << "touches or enters the " << c.obstacle;
   } else {
-    out << "is " << c.distance << " m from the " << c.obstacle;
+    out << "is " << c.distance * 1e3 << " mm from the " << c.obstacle;
   }
-  out << " (clearance " << margin << " m)";
+  out << " (clearance " << margin * 1e3 << " mm)";
   return out.str();
 }
-
-}  // namespace
 
 std::string MotionCheck::message() const {
   if (!first_hit) return "";
@@ -98,9 +99,9 @@ std::string MotionCheck::summary() const {
     out << "nothing to check (no collision shapes or obstacles)";
   } else {
     const Clearance& c = closest->clearance;
-    out << "smallest " << c.distance << " m (link '" << c.link << "' to the " << c.obstacle << ", "
-        << to_string(closest->phase) << " phase " << place_text(*closest, samples) << "), margin "
-        << clearance_margin << " m";
+    out << std::setprecision(1) << "smallest " << c.distance * 1e3 << " mm (link '" << c.link << "' to the "
+        << c.obstacle << ", " << to_string(closest->phase) << " phase " << place_text(*closest, samples)
+        << "), margin " << std::setprecision(1) << clearance_margin * 1e3 << " mm";
   }
   out << "; " << samples << " samples, " << states - samples << " states between them, " << queries
       << " distance queries";

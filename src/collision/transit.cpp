@@ -153,16 +153,6 @@ void check_q(const arm::ArmModel& model, const Eigen::VectorXd& q, const char* w
   }
 }
 
-std::string clearance_text(const Clearance& c, double margin) {
-  std::ostringstream out;
-  out.precision(3);
-  out << std::fixed << "link '" << c.link << "' ";
-  if (c.distance <= 0.0) out << "touches or enters the " << c.obstacle;
-  else out << "is " << c.distance << " m from the " << c.obstacle;
-  out << " (clearance " << margin << " m)";
-  return out.str();
-}
-
 }  // namespace
 
 Eigen::VectorXd paper_arm_stow() {
@@ -188,7 +178,7 @@ Transit plan_transit(const Checker& checker, const Eigen::VectorXd& q_from, cons
     const Clearance c = checker.query(*q, Phase::kTransit);
     if (c.collision)
       throw ProcessingError("transit: " + std::string(what) + " is not clear: " +
-                            clearance_text(c, checker.clearance_margin()));
+                            pair_text(c, checker.clearance_margin()));
   }
 
   Transit out;

@@ -5,10 +5,12 @@ aimpath_module(operation
     operation.cpp
     operation_plan.cpp
     operation_motion.cpp
+    operation_collision.cpp
+    collision_step.hpp
     operation_link.cpp
     state.hpp
     documents.cpp
     truth.cpp
     demo.cpp
-  DEPS aimpath::io aimpath::link aimpath::arm aimpath::scene
+  DEPS aimpath::io aimpath::link aimpath::arm aimpath::collision aimpath::scene
   PRIVATE_DEPS aimpath::common)

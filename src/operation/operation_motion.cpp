@@ -5,6 +5,7 @@
 #include <sstream>
 #include <utility>
 
+#include "collision_step.hpp"
 #include "state.hpp"
 
 #include <iomanip>
@@ -236,12 +237,14 @@ Result Operation::smooth_step(StepScope& step) {
 
 Result Operation::solve_step(StepScope& step) {
   std::shared_ptr<const Timed> timed;
+  std::shared_ptr<const SurfaceModel> surface;
   ArmSetup setup;
   auto joints = std::make_shared<Joints>();
   std::uint64_t epoch = 0;
   {
     std::lock_guard lock(state_->mutex);
     timed = state_->timed;
+    surface = state_->surface;
     setup = state_->arm;
     joints->model = state_->arm_model;
     epoch = state_->joints_epoch;
@@ -299,15 +302,25 @@ Result Operation::solve_step(StepScope& step) {
     joints->timed = timed->timed;
     joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, timed->timed, setup.solve);
   }
+  std::vector<std::string> collision_lines;
+  std::optional<arm::ValidationIssue> collision_issue;
+  if (setup.collision) {
+    step.phase("checking collisions", 0.9);
+    collision_lines = detail::add_transits_and_check(*joints, setup, surface, collision_issue);
+  }
   step.phase("validating", 0.95);
   joints->issue = arm::find_violation(*joints->model, joints->joints, setup.validation);
+  if (!joints->issue) joints->issue = collision_issue;
   Result out;
   if (joints->issue) {
     out = status_result(Status::kFailed, joints->issue->message());
   } else {
     out.details = ik_summary(*joints);
     out.details.insert(out.details.end(), slow_lines.begin(), slow_lines.end());
-    out.details.push_back("valid: every sample reachable, joints within position, velocity and acceleration limits");
+    out.details.insert(out.details.end(), collision_lines.begin(), collision_lines.end());
+    std::string valid = "valid: every sample reachable, joints within position, velocity and acceleration limits";
+    if (joints->collision && joints->collision->closest) valid += ", clear of " + detail::obstacles_text(*joints);
+    out.details.push_back(valid);
   }
   std::lock_guard lock(state_->mutex);
   if (state_->joints_epoch != epoch) return status_result(Status::kStale, "an input changed while solving");

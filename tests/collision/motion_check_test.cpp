@@ -50,7 +50,7 @@ TEST(MotionCheck, FirstHitIsTheSampleWhereTheLinkCrossesTheMargin) {
                      t.str() + " s): link 'arm' is"),
             std::string::npos)
       << why;
-  EXPECT_NE(why.find("m from the surface (clearance 0.020 m)"), std::string::npos) << why;
+  EXPECT_NE(why.find(" mm from the surface (clearance 20.0 mm)"), std::string::npos) << why;
   // Into the plane on the way: the smallest clearance is 0.
   EXPECT_EQ(check.closest->clearance.distance, 0.0);
 }

@@ -512,3 +512,67 @@ TEST(Operation, StatusNames) {
 
 }  // namespace
 }  // namespace aimpath::operation
+
+namespace aimpath::operation {
+namespace {
+
+TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth().ok());
+
+  // The hull, and transits from the stow pose and back: valid, in three phases.
+  ArmSetup setup;
+  setup.collision = collision::Obstacles{};
+  setup.collision->hull_box = collision::paper_hull();
+  setup.transit_from = collision::paper_arm_stow();
+  setup.transit_back = collision::paper_arm_stow();
+  op.set_arm(setup);
+  const Result solved = op.solve();
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  const auto joints = op.joints();
+  ASSERT_TRUE(joints && joints->transit_in && joints->transit_out && joints->collision);
+  const std::size_t path = op.timed()->timed.samples.size();
+  const auto& samples = joints->joints.samples;
+  ASSERT_EQ(samples.size(), joints->transit_in->samples.size() - 1 + path + joints->transit_out->samples.size() - 1);
+  ASSERT_EQ(joints->phases.size(), samples.size());
+  EXPECT_EQ(samples.front().q, collision::paper_arm_stow());
+  EXPECT_EQ(samples.back().q, collision::paper_arm_stow());
+  for (std::size_t i = 1; i < samples.size(); ++i) ASSERT_GT(samples[i].t, samples[i - 1].t) << i;
+  EXPECT_EQ(joints->phases.front(), collision::Phase::kTransit);
+  EXPECT_EQ(joints->phases[joints->transit_in->samples.size() - 1], collision::Phase::kPath);
+  EXPECT_EQ(joints->phases.back(), collision::Phase::kTransit);
+  EXPECT_TRUE(joints->collision->collision_free());
+  bool clearance_line = false;
+  for (const std::string& line : solved.details) clearance_line = clearance_line || line.rfind("clearance: smallest ", 0) == 0;
+  EXPECT_TRUE(clearance_line);
+  EXPECT_EQ(solved.details.back(), "valid: every sample reachable, joints within position, velocity and acceleration "
+                                   "limits, clear of the hull");
+
+  // A surface 0.2 m above the path's start: the wrist and the forearm go through it. Refused,
+  // naming the phase, the sample and its time, the link and what it hits; published not valid.
+  const double z = op.timed()->timed.samples.front().p.z() + 0.2;
+  TriangleMesh lid;
+  lid.vertices = {Vec3(-5, -5, z), Vec3(5, -5, z), Vec3(5, 5, z), Vec3(-5, 5, z)};
+  lid.faces = {Face{0, 1, 2}, Face{0, 2, 3}};
+  setup.collision->surface = std::make_shared<const TriangleMesh>(lid);
+  setup.transit_from.reset();
+  setup.transit_back.reset();
+  op.set_arm(setup);
+  const Result refused = op.solve();
+  EXPECT_EQ(refused.status, Status::kFailed);
+  EXPECT_EQ(refused.message.rfind("sample 0 (t = 0.000 s): collision in the path phase: link '", 0), 0u)
+      << refused.message;
+  EXPECT_NE(refused.message.find("touches or enters the surface (clearance 20.0 mm)"), std::string::npos)
+      << refused.message;
+  ASSERT_TRUE(op.joints());
+  EXPECT_FALSE(op.joints()->valid());
+  EXPECT_EQ(op.joints()->issue->kind, arm::ValidationIssue::Kind::kCollision);
+}
+
+}  // namespace
+}  // namespace aimpath::operation

@@ -20,7 +20,8 @@ struct ValidationOptions {
 };
 
 struct ValidationIssue {
-  enum class Kind { kNotFinite, kTime, kUnreachable, kPosition, kVelocity, kAcceleration, kCurrent };
+  // kCollision: set by the collision stage's check (collision::check_motion), never by find_violation.
+  enum class Kind { kNotFinite, kTime, kUnreachable, kPosition, kVelocity, kAcceleration, kCurrent, kCollision };
   Kind kind = Kind::kNotFinite;
   std::size_t index = 0;  // first failing sample (0-based)
   double t = 0.0;

@@ -44,10 +44,11 @@ struct MotionCheck {
 
   bool collision_free() const { return !first_hit.has_value(); }
   /// The refusal, one line: "collision in the path phase at sample 120 of 2001 (t = 1.200 s):
-  /// link 'link3' is 0.012 m from the surface (clearance 0.020 m)"; "" when free.
+  /// link 'link3' is 12.0 mm from the surface (clearance 20.0 mm)"; "" when free.
   std::string message() const;
-  /// "clearance: smallest 0.043 m (link 'link4' to the surface, path phase, sample 12 at
-  /// t = 0.120 s); 20001 samples, 3 states between them, 5200 distance queries".
+  /// "clearance: smallest 43.0 mm (link 'link4' to the surface, path phase at sample 12 of
+  /// 2001 (t = 0.120 s)), margin 20.0 mm; 2001 samples, 3 states between them, 5200 distance
+  /// queries".
   std::string summary() const;
 };
 
@@ -55,6 +56,10 @@ struct MotionCheck {
 /// phases.size() == 1). Throws InputError when phases has another size, a q has the wrong
 /// size or is not finite, or options.max_step is not > 0; ProcessingError when a step
 /// between two samples would need more than 10⁶ states.
+/// "link 'link3' is 12.0 mm from the surface (clearance 20.0 mm)", or "link 'link3' touches
+/// or enters the hull (clearance 20.0 mm)" at distance 0.
+std::string pair_text(const Clearance& clearance, double margin);
+
 MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSample> samples,
                          std::span<const Phase> phases, const MotionCheckOptions& options = {});
 

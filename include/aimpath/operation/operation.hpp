@@ -33,6 +33,9 @@
 #include "aimpath/arm/reach.hpp"
 #include "aimpath/arm/time_optimal.hpp"
 #include "aimpath/arm/validation.hpp"
+#include "aimpath/collision/checker.hpp"
+#include "aimpath/collision/motion_check.hpp"
+#include "aimpath/collision/transit.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/link/document.hpp"
 #include "aimpath/link/sender.hpp"
@@ -129,6 +132,16 @@ struct ArmSetup {
   // Time the path under the joint limits (arm::time_optimal): the tool at the requested
   // speed wherever the arm allows, slower only where it must. Else the timing as given.
   bool slow_down = false;
+  // Collisions (the collision stage, docs/safety.md). Set: every sample of the motion, and
+  // the steps between, is checked against its hull and surface with its clearance; a null
+  // surface is the operation's surface model's mesh when there is one. A motion closer than
+  // the margin is not valid (arm::ValidationIssue::Kind::kCollision, naming the phase).
+  std::optional<collision::Obstacles> collision;
+  // Transits (collision::plan_transit, needs `collision`): from transit_from to the path's
+  // first sample, and from its last back to transit_back; prepended and appended to the
+  // joint motion (Joints::phases says which sample is which).
+  std::optional<Eigen::VectorXd> transit_from, transit_back;
+  collision::TransitOptions transit;
 };
 
 // ---- What the operation derives (immutable once published) ------------------------
@@ -179,6 +192,12 @@ struct Joints {
   std::optional<arm::TimeOptimalReport> time_optimal;  // with ArmSetup::slow_down
   std::optional<arm::ValidationIssue> issue;  // nullopt: VALID, the arm can do it
   bool valid() const { return !issue.has_value(); }
+  // With ArmSetup::collision: the phase of each sample of joints (transit, path), the
+  // check of the whole motion, and the transits (when asked).
+  std::vector<collision::Phase> phases;
+  std::optional<collision::MotionCheck> collision;
+  bool collision_hull = false, collision_surface = false;  // what it was checked against
+  std::optional<collision::Transit> transit_in, transit_out;
 };
 
 /// The document for the controller (JOINTS.json from solve(), or a file's bytes) and
@@ -257,10 +276,12 @@ class Operation {
   /// file has none, so its samples (1 mm apart) are fitted again within 0.1 mm and that is
   /// timed. Where its 100 Hz samples exceed a joint limit by up to 5 % (between the
   /// timing's stations), it is timed again with the limits lowered by that excess (at most
-  /// 4 rounds). A motion that is not valid is published (a console shows its first failing
-  /// sample) and returned as kFailed with the issue's message. kNotReady without a timed
-  /// path. details: "ik: ...", ["slow-down: ...", "slow: <stretch>" per slow stretch,]
-  /// "valid: ...".
+  /// 4 rounds). With ArmSetup::collision, transits are planned to and from the path as asked
+  /// and the whole motion is checked for collisions (a transit that cannot be planned is
+  /// kFailed naming why). A motion that is not valid is published (a console shows its
+  /// first failing sample) and returned as kFailed with the issue's message. kNotReady
+  /// without a timed path. details: "ik: ...", ["slow-down: ...", "slow: <stretch>" per
+  /// slow stretch,] ["transit: ...",] ["clearance: ...",] "valid: ...".
   Result solve();
   /// smooth() then solve() in one step, as §6 does for a planned path; with
   /// ArmSetup::slow_down the tool slows only where the limits ask.

@@ -55,6 +55,8 @@ step smooth-flat smooth flat.json --speed 0.05 --accel 0.2 -o timed_flat.json
 step ik ik timed.json --slow-down -o joints.json --csv joints.csv
 step ik-flat ik timed_flat.json -o joints_flat.json
 step ik-mount ik timed_flat.json --mount "0.3 0 -0.9 180 0 0" -o joints_mount.json
+step ik-transit ik timed_flat.json --hull box --transit-from stow -o joints_transit.json
+step ik-collision ik timed_flat.json --hull box --surface demo/mesh.ply -o never_collision.json
 step plane plane demo/scan.ply
 step mesh mesh demo/scan.ply -o mesh_again.ply
 cp "$real/cube.ply" cube.ply  # named relative to the scratch folder in every message

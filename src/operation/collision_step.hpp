@@ -1,0 +1,25 @@
+// The solve step's collision part (operation_collision.cpp): transits to and from the path
+// and the check of the whole motion. Internal: not installed.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aimpath/operation/operation.hpp"
+
+namespace aimpath::operation::detail {
+
+/// With setup.collision set: plans the transits asked for (when the path's own samples are
+/// valid and clear), prepends and appends them to joints.joints, fills joints.phases,
+/// joints.collision and the transits, and returns the report lines ("transit: ...",
+/// "clearance: ..."). The collision issue, if any, is returned for the caller to publish
+/// after the limits' validation. Throws ProcessingError when a transit cannot be planned.
+std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& setup,
+                                                const std::shared_ptr<const SurfaceModel>& surface,
+                                                std::optional<arm::ValidationIssue>& collision_issue);
+
+/// What the check kept the motion clear of: "the hull", "the surface", "the hull and the surface".
+std::string obstacles_text(const Joints& joints);
+
+}  // namespace aimpath::operation::detail
