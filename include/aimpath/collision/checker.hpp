@@ -1,9 +1,12 @@
 // Collisions of the arm's links with the vehicle's hull and the scanned surface: for joint
 // positions q, whether any link comes closer than the clearance margin to either, which
-// link and what, and the smallest clearance (distance). FCL 0.7 (what MoveIt uses) does
-// the geometry: the links' <collision> shapes (arm::CollisionShape) against a box or a
-// mesh for the hull and the scan's triangle mesh, each a bounding-volume hierarchy
-// (OBB + RSS) built once.
+// link and what, and the smallest clearance (distance). The links are their URDF
+// <collision> shapes (arm::CollisionShape). Against the hull (a box, or a small mesh) the
+// shapes are exact, by FCL 0.7 (GJK, what MoveIt uses). Against the scan each shape is
+// bounded by a capsule (a sphere is itself; a cylinder the capsule on its axis with its
+// radius; a box the capsule along its longest side through its corners; a mesh its
+// bounding sphere), its distance to the triangles exact, in a box tree of the scan built
+// once (FCL's mesh distance takes ~30 ms a query on 1M triangles, this ~10 µs).
 //
 // The rules (docs/safety.md): every link shape keeps `clearance` from the hull and the
 // surface in every phase, except that the tool link's shapes (the tool tip,
