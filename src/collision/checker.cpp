@@ -54,20 +54,6 @@ double bounding_radius(const arm::CollisionShape& shape, const TriangleMesh* mes
 
 }  // namespace
 
-const char* to_string(Phase phase) {
-  switch (phase) {
-    case Phase::kTransit:
-      return "transit";
-    case Phase::kApproach:
-      return "approach";
-    case Phase::kPath:
-      return "path";
-    case Phase::kRetreat:
-      return "retreat";
-  }
-  return "?";
-}
-
 const char* obstacle_name(int o) { return o == Checker::Impl::kHull ? "hull" : "surface"; }
 
 Box paper_hull() {

@@ -46,7 +46,9 @@ std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& 
   joints.collision_hull = checker.has_hull();
   joints.collision_surface = checker.has_surface();
   std::vector<arm::JointSample>& samples = joints.joints.samples;
-  std::vector<collision::Phase> phases(samples.size(), collision::Phase::kPath);
+  std::vector<collision::Phase> phases;
+  phases.reserve(samples.size());
+  for (const arm::JointSample& s : samples) phases.push_back(s.phase);
   std::vector<std::string> lines;
 
   // Transits only to and from a path the arm can follow and that is clear itself.
@@ -59,6 +61,7 @@ std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& 
       collision::Transit in = collision::plan_transit(checker, *setup.transit_from, samples.front().q, setup.transit);
       for (arm::JointSample& s : samples) s.t += in.duration;
       std::vector<arm::JointSample> merged(in.samples.begin(), in.samples.end() - 1);  // its last is the path's first
+      for (arm::JointSample& s : merged) s.phase = arm::Phase::kTransit;
       phases.insert(phases.begin(), merged.size(), collision::Phase::kTransit);
       merged.insert(merged.end(), samples.begin(), samples.end());
       samples = std::move(merged);
@@ -71,6 +74,7 @@ std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& 
       for (std::size_t i = 1; i < out.samples.size(); ++i) {
         arm::JointSample s = out.samples[i];
         s.t += shift;
+        s.phase = arm::Phase::kTransit;
         samples.push_back(std::move(s));
         phases.push_back(collision::Phase::kTransit);
       }

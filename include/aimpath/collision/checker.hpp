@@ -25,14 +25,14 @@
 
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/core/types.hpp"
+#include "aimpath/motion/timing.hpp"
 
 namespace aimpath::collision {
 
-/// What part of an operation a joint sample belongs to.
-enum class Phase { kTransit, kApproach, kPath, kRetreat };
-
-/// "transit", "approach", "path", "retreat".
-const char* to_string(Phase phase);
+/// What part of an operation a joint sample belongs to (the motion stage's phase, which
+/// every timed and joint sample carries; motion::to_string names it).
+using Phase = motion::Phase;
+using motion::to_string;
 
 /// A box in V: full side lengths, centred at X_VH's origin, sides along its axes.
 struct Box {
