@@ -5,10 +5,12 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <thread>
@@ -154,6 +156,8 @@ class Run {
   bool executing_ = false;       // EXECUTE accepted, until DONE or HOLD
   bool lingering_ = false;       // after the scripted run (realtime): not in the metrics
   double t_execute_ = -1.0;      // when the controller started the run
+  std::array<double, 2> path_t_{0.0, std::numeric_limits<double>::infinity()};  // the path phase, s into the run
+  std::size_t surf_samples_ = 0;  // log rows in the path phase
   link::ControllerState last_state_ = link::ControllerState::kIdle;
   std::optional<double> t_link_loss_;
 
@@ -399,7 +403,10 @@ void Run::log_row() {
     const Vec3 a_W = X_WV_ref_.linear() * planned.a;
     row.tool_error = (row.p_WT - p_W).norm();
     const double app = angle_between(row.a_WT, a_W) / kDeg;
-    const double surf = distance_to_surface(sc_.site, row.p_WT);
+    // On the surface only in the path phase: the approach and retreat come from a standoff.
+    const double t_run = row.t - t_execute_;
+    const bool on_path = t_run >= path_t_[0] && t_run <= path_t_[1];
+    const double surf = on_path ? distance_to_surface(sc_.site, row.p_WT) : 0.0;
     m.tool_max = std::max(m.tool_max, row.tool_error);
     m.approach_max_deg = std::max(m.approach_max_deg, app);
     m.surface_max = std::max(m.surface_max, surf);
@@ -417,6 +424,7 @@ void Run::log_row() {
     }
     sq_app_ += app * app;
     sq_surf_ += surf * surf;
+    surf_samples_ += on_path ? 1 : 0;
     sq_drift_ += drift * drift;
     ++m.samples;
     result_.executed_W.push_back(row.p_WT);
@@ -599,6 +607,13 @@ bool Run::plan() {
   m.path_length = plan->result->trajectory.points.empty() ? 0.0 : plan->result->trajectory.points.back().s;
   m.joint_samples = joints->joints.samples.size();
   m.path_duration = joints->joints.samples.empty() ? 0.0 : joints->joints.samples.back().t;
+  bool first = true;
+  for (const auto& s : joints->joints.samples) {
+    if (s.phase != arm::Phase::kPath) continue;
+    if (first) path_t_[0] = s.t;
+    path_t_[1] = s.t;
+    first = false;
+  }
   for (const auto& s : joints->timed.samples) result_.planned_W.push_back(X_WV_ref_ * s.p);
   return true;
 }
@@ -748,7 +763,7 @@ RehearsalResult Run::finish() {
     m.tool_rms = std::sqrt(sq_tool_ / n);
     m.tool_rms_plain = std::sqrt(sq_tool_plain_ / n);
     m.approach_rms_deg = std::sqrt(sq_app_ / n);
-    m.surface_rms = std::sqrt(sq_surf_ / n);
+    m.surface_rms = surf_samples_ ? std::sqrt(sq_surf_ / static_cast<double>(surf_samples_)) : 0.0;
     m.drift_rms = std::sqrt(sq_drift_ / n);
   }
   m.thrust_mean = steps_ ? thrust_sum_ / static_cast<double>(steps_) : 0.0;

@@ -564,12 +564,13 @@ TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
   setup.collision->hull_box = collision::paper_hull();
   setup.transit_from = collision::paper_arm_stow();
   setup.transit_back = collision::paper_arm_stow();
+  setup.approach.standoff = 0.0;  // from 5 cm above this path link 2 comes within 17.6 mm of the hull
   op.set_arm(setup);
   const Result solved = op.solve();
   ASSERT_TRUE(solved.ok()) << solved.message;
   const auto joints = op.joints();
   ASSERT_TRUE(joints && joints->transit_in && joints->transit_out && joints->collision);
-  const std::size_t path = op.timed()->timed.samples.size();
+  const std::size_t path = joints->timed.samples.size();
   const auto& samples = joints->joints.samples;
   ASSERT_EQ(samples.size(), joints->transit_in->samples.size() - 1 + path + joints->transit_out->samples.size() - 1);
   ASSERT_EQ(joints->phases.size(), samples.size());
@@ -578,6 +579,7 @@ TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
   for (std::size_t i = 1; i < samples.size(); ++i) ASSERT_GT(samples[i].t, samples[i - 1].t) << i;
   EXPECT_EQ(joints->phases.front(), collision::Phase::kTransit);
   EXPECT_EQ(joints->phases[joints->transit_in->samples.size() - 1], collision::Phase::kPath);
+  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].phase, joints->phases[i]) << i;
   EXPECT_EQ(joints->phases.back(), collision::Phase::kTransit);
   EXPECT_TRUE(joints->collision->collision_free());
   bool clearance_line = false;

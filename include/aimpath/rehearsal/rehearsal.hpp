@@ -94,7 +94,7 @@ struct Metrics {
   // The tool against the planned path in W (time-aligned), while executing.
   double tool_rms = 0.0, tool_max = 0.0;             // m
   double approach_rms_deg = 0.0, approach_max_deg = 0.0;
-  double surface_rms = 0.0, surface_max = 0.0;       // tool point to the true surface, m
+  double surface_rms = 0.0, surface_max = 0.0;       // tool point to the true surface in the path phase, m
   std::size_t samples = 0;                            // log rows in the figures
   // Without compensation, kinematically: the tool were the setpoints' joints played exactly
   // on the vehicle's true pose (what compensation removes; the servo's own error aside).
