@@ -203,7 +203,7 @@ TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   expect_error(run({"reach", path("transect.json"), "--moved", path("m.json")}), 2, "--moved");
   expect_error(run({"reach", path("transect.json"), "--place", "--bounds", "1 2 3"}), 2, "--bounds");
   // Nowhere within 1 cm: refused, nothing written.
-  expect_error(run({"reach", path("transect.json"), "--place", "--bounds", "0.01 0.01 0.01 0", "-o",
+  expect_error(run({"reach", "--quiet", path("transect.json"), "--place", "--bounds", "0.01 0.01 0.01 0", "-o",
                     path("never.json"), "--moved", path("never_moved.json")}),
                5, "no hover pose within the bounds");
   EXPECT_FALSE(fs::exists(path("never.json")));
