@@ -12,6 +12,7 @@
 
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/geometry.hpp"
 #include "aimpath/core/file_read.hpp"
 #include "aimpath/core/quote.hpp"
 
@@ -285,13 +286,7 @@ ArmModel load_urdf(const std::filesystem::path& path, const UrdfOptions& options
 }
 
 Iso3 mount_pose(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {
-  constexpr double d = M_PI / 180.0;
-  Iso3 X = Iso3::Identity();
-  X.translation() = Vec3(x, y, z);
-  X.linear() = (Eigen::AngleAxisd(yaw_deg * d, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * d, Vec3::UnitY()) *
-                Eigen::AngleAxisd(roll_deg * d, Vec3::UnitX()))
-                   .toRotationMatrix();
-  return X;
+  return pose_from_xyz_rpy_deg(x, y, z, roll_deg, pitch_deg, yaw_deg);
 }
 
 Iso3 default_mount() { return mount_pose(0.3, 0.0, -0.8, 180.0, 0.0, 0.0); }

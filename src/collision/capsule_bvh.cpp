@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/geometry.hpp"
 
 namespace aimpath::collision::detail {
 namespace {
@@ -44,26 +45,6 @@ double segment_segment_sq(const Vec3& p1, const Vec3& q1, const Vec3& p2, const 
   return (p1 + d1 * s - (p2 + d2 * t)).squaredNorm();
 }
 
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + ab * (d1 / (d1 - d3));
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 double segment_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
   // Crossing: the segment's ends on opposite sides of the plane (or on it) and the crossing
   // point inside the triangle.
@@ -74,8 +55,8 @@ double segment_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3&
     const double u = n.dot((b - a).cross(x - a)), v = n.dot((c - b).cross(x - b)), w = n.dot((a - c).cross(x - c));
     if (u >= 0.0 && v >= 0.0 && w >= 0.0) return 0.0;
   }
-  double best = std::min((p - closest_on_triangle(p, a, b, c)).squaredNorm(),
-                         (q - closest_on_triangle(q, a, b, c)).squaredNorm());
+  double best = std::min((p - closest_point_on_triangle(p, a, b, c)).squaredNorm(),
+                         (q - closest_point_on_triangle(q, a, b, c)).squaredNorm());
   if ((q - p).squaredNorm() > 0.0) {
     best = std::min(best, segment_segment_sq(p, q, a, b));
     best = std::min(best, segment_segment_sq(p, q, b, c));

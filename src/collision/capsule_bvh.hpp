@@ -39,8 +39,6 @@ class CapsuleBvh {
 /// Squared distance between segments p1–q1 and p2–q2 (Ericson, Real-Time Collision
 /// Detection, 5.1.9).
 double segment_segment_sq(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2);
-/// Closest point of triangle abc to p (Ericson 5.1.5).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 /// Distance between segment p–q and triangle abc (0 when they cross).
 double segment_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c);
 

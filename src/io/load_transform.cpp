@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/geometry.hpp"
 #include "detail.hpp"
 
 namespace aimpath::io {
@@ -40,16 +41,6 @@ Iso3 rigid_from_row_major(const std::array<double, 16>& m, std::string_view what
   Iso3 X = Iso3::Identity();
   X.linear() = R;
   X.translation() = Vec3(m[3], m[7], m[11]);
-  return X;
-}
-
-Iso3 pose_from_xyz_rpy_deg(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {
-  constexpr double d = M_PI / 180.0;
-  Iso3 X = Iso3::Identity();
-  X.translation() = Vec3(x, y, z);
-  X.linear() = (Eigen::AngleAxisd(yaw_deg * d, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * d, Vec3::UnitY()) *
-                Eigen::AngleAxisd(roll_deg * d, Vec3::UnitX()))
-                   .toRotationMatrix();
   return X;
 }
 

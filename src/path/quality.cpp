@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "aimpath/core/error.hpp"
-#include "triangle_geometry.hpp"
+#include "aimpath/core/geometry.hpp"
 
 namespace aimpath::path {
 namespace {
@@ -91,7 +91,7 @@ class NearestFace {
  private:
   void visit(std::uint32_t f, const Vec3& p, Closest& best) const {
     const Face& face = surface_.mesh.faces[f];
-    const Vec3 c = detail::closest_point_on_triangle(p, vertices_[face[0]], vertices_[face[1]], vertices_[face[2]]);
+    const Vec3 c = closest_point_on_triangle(p, vertices_[face[0]], vertices_[face[1]], vertices_[face[2]]);
     const double d = (c - p).norm();
     if (d < best.distance) best = Closest{d, f, c};
   }

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "aimpath/core/error.hpp"
-#include "triangle_geometry.hpp"
+#include "aimpath/core/geometry.hpp"
 
 namespace aimpath::path {
 namespace {
@@ -147,7 +147,7 @@ class SegmentWalker {
   }
 
   double distance_to_face(const Vec3& q, std::uint32_t f) const {
-    return (detail::closest_point_on_triangle(q, vertex(f, 0), vertex(f, 1), vertex(f, 2)) - q)
+    return (closest_point_on_triangle(q, vertex(f, 0), vertex(f, 1), vertex(f, 2)) - q)
         .norm();
   }
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/geometry.hpp"
 
 namespace aimpath::collision::detail {
 namespace {
@@ -24,7 +25,7 @@ TEST(CapsuleBvh, SegmentTriangleDistanceMatchesADenseSampling) {
     double sampled = 1e300;
     for (int i = 0; i <= 400; ++i) {
       const Vec3 x = p + (q - p) * (i / 400.0);
-      sampled = std::min(sampled, (x - closest_on_triangle(x, a, b, c)).norm());
+      sampled = std::min(sampled, (x - closest_point_on_triangle(x, a, b, c)).norm());
     }
     EXPECT_LE(d, sampled + 1e-12) << trial;
     const double step = (q - p).norm() / 400.0;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "aimpath/core/geometry.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/load_transform.hpp"
 #include "aimpath/io/mesh_io.hpp"

@@ -30,9 +30,6 @@ Iso3 rigid_from_row_major(const std::array<double, 16>& m, std::string_view what
 /// Throws InputError naming `what` on a non-numeric token or a count other than 16.
 Iso3 parse_rigid_matrix(std::string_view text, std::string_view what);
 
-/// A pose from a position (metres) and roll, pitch, yaw (degrees) in the URDF convention
-/// of the arm's --mount: R = Rz(yaw) · Ry(pitch) · Rx(roll), fixed axes.
-Iso3 pose_from_xyz_rpy_deg(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg);
 
 /// A named frame conversion, case-insensitive: "identity"; "ned" and "frd" (z down) are a
 /// rotation of 180° about x, (x, y, z) -> (x, -y, -z); "optical" (REP-103 camera optical
@@ -41,8 +38,8 @@ Iso3 pose_from_xyz_rpy_deg(double x, double y, double z, double roll_deg, double
 Iso3 named_frame_conversion(std::string_view name, std::string_view what);
 
 /// The form a CLI option takes: a name (named_frame_conversion), 6 numbers "x y z roll
-/// pitch yaw" (pose_from_xyz_rpy_deg, as --mount), or 16 numbers (parse_rigid_matrix);
-/// numbers separated by spaces and/or commas. Throws InputError naming `what`.
+/// pitch yaw" (pose_from_xyz_rpy_deg in core/geometry.hpp, as --mount), or 16 numbers
+/// (parse_rigid_matrix); numbers separated by spaces and/or commas. Throws InputError naming `what`.
 Iso3 parse_load_transform(std::string_view spec, std::string_view what);
 
 }  // namespace aimpath::io

@@ -1,15 +1,16 @@
-// Private to the path stage: small exact-enough triangle helpers shared by transect and
-// quality.
+// Small geometric helpers more than one stage needs: the closest point on a triangle and
+// a pose from position and roll, pitch, yaw.
 #pragma once
+
+#include <cmath>
 
 #include "aimpath/core/types.hpp"
 
-namespace aimpath::path::detail {
+namespace aimpath {
 
 /// Closest point to p on triangle (v0, v1, v2) (Ericson, Real-Time Collision Detection
 /// §5.1.5: Voronoi regions of vertices, edges, face).
-inline Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& v0, const Vec3& v1,
-                                      const Vec3& v2) {
+inline Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& v0, const Vec3& v1, const Vec3& v2) {
   const Vec3 ab = v1 - v0, ac = v2 - v0, ap = p - v0;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.0 && d2 <= 0.0) return v0;
@@ -31,4 +32,16 @@ inline Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& v0, const Vec3&
   return v0 + ab * (vb * denom) + ac * (vc * denom);
 }
 
-}  // namespace aimpath::path::detail
+/// A pose from a position (metres) and roll, pitch, yaw (degrees) in the URDF convention:
+/// R = Rz(yaw) · Ry(pitch) · Rx(roll), fixed axes (an arm's --mount, a --transform).
+inline Iso3 pose_from_xyz_rpy_deg(double x, double y, double z, double roll_deg, double pitch_deg, double yaw_deg) {
+  constexpr double d = M_PI / 180.0;
+  Iso3 X = Iso3::Identity();
+  X.translation() = Vec3(x, y, z);
+  X.linear() = (Eigen::AngleAxisd(yaw_deg * d, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * d, Vec3::UnitY()) *
+                Eigen::AngleAxisd(roll_deg * d, Vec3::UnitX()))
+                   .toRotationMatrix();
+  return X;
+}
+
+}  // namespace aimpath
