@@ -203,6 +203,18 @@ const CLI::Validator& positive_finite() {
   return validator;
 }
 
+const CLI::Validator& non_negative_finite() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!parse_double(text, value) || !(value >= 0.0))
+          return "expected a finite number >= 0, got '" + text + "'";
+        return {};
+      },
+      "NUMBER >= 0", "non_negative_finite");
+  return validator;
+}
+
 Vec3 parse_vec3(std::string_view text, std::string_view option) {
   const auto tokens = split_list(text);
   Vec3 v;

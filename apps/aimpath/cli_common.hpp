@@ -93,6 +93,8 @@ int run_guarded(const std::function<int()>& body);
 
 /// CLI11 validator: a finite number > 0 (rejects nan and inf, which CLI11 parses).
 const CLI::Validator& positive_finite();
+/// CLI11 validator: a finite number >= 0.
+const CLI::Validator& non_negative_finite();
 
 /// CLI11 validator for a file to write: a name, not '' (CLI11 takes "-o ''" as given).
 const CLI::Validator& output_file();

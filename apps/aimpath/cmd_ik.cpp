@@ -8,8 +8,6 @@
 // same way after the last, part of the motion (each JOINTS.json sample names its phase).
 // --surface, --hull, --clearance check every sample against the scan and the vehicle's hull
 // (docs/safety.md); --transit-from adds transits from there to the path and back to stow.
-#include <charconv>
-#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -141,16 +139,7 @@ Command make_ik_command(CLI::App& parent) {
                   "Approach and retreat: the tool comes down onto the first point along its approach axis "
                   "from this far off and backs off as far after the last, m (0: the path alone)")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& text) -> std::string {
-            double value = -1.0;
-            const char* end = text.data() + text.size();
-            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-            if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) || !(value >= 0.0))
-              return "expected a finite number >= 0, got '" + text + "'";
-            return {};
-          },
-          "NUMBER >= 0", "non_negative_finite"));
+      ->check(non_negative_finite());
   app->add_option("--approach-speed", args->approach_speed,
                   "Tool speed of the approach and retreat, m/s, at most the trajectory's (default: the trajectory's)")
       ->check(positive_finite());
