@@ -1,14 +1,14 @@
 // Operation's smoothing, timing, reach and joint motion: smooth, load_timed, set_arm,
-// reach, solve, smooth_and_solve and the steps they share.
+// reach, place, solve, smooth_and_solve and the steps they share.
 #include "aimpath/operation/operation.hpp"
 
+#include <iomanip>
 #include <sstream>
+#include <string>
 #include <utility>
 
 #include "collision_step.hpp"
 #include "state.hpp"
-
-#include <iomanip>
 
 #include "aimpath/arm/approach.hpp"
 #include "aimpath/arm/joints_io.hpp"
@@ -144,6 +144,12 @@ std::string approach_summary(const Joints& j, const arm::ApproachOptions& approa
   return out.str();
 }
 
+// "reach: N of M planned points reachable by ARM".
+std::string reach_line(const arm::ReachReport& report, const std::string& arm_name) {
+  return "reach: " + std::to_string(report.reachable) + " of " + std::to_string(report.points.size()) +
+         " planned points reachable by " + arm_name;
+}
+
 }  // namespace
 
 // ---- Smoothing and timing ----
@@ -185,61 +191,37 @@ void Operation::set_arm(ArmSetup setup) {
 Result Operation::reach() {
   StepScope step(*this, "reach");
   return guarded([&]() -> Result {
-    std::shared_ptr<const Plan> plan;
-    auto reach = std::make_shared<Reach>();
-    std::uint64_t epoch = 0;
-    {
-      std::lock_guard lock(state_->mutex);
-      plan = state_->plan;
-      reach->model = state_->arm_model;
-      reach->X_VB = state_->arm.X_VB;
-      epoch = state_->reach_epoch;
-    }
-    if (!plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    State::ReachStart start = state_->reach_start();
+    if (!start.plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    Reach& reach = *start.reach;
     step.phase("solving every planned point", 0.0);
-    reach->report = arm::check_reach(*reach->model, reach->X_VB, plan->document.trajectory);
-    const arm::ReachReport& report = reach->report;
+    reach.report = arm::check_reach(*reach.model, reach.X_VB, start.plan->document.trajectory);
+    const arm::ReachReport& report = reach.report;
     std::ostringstream summary;
     summary.precision(1);
-    summary << std::fixed << "reach: " << report.reachable << " of " << report.points.size()
-            << " planned points reachable by " << reach->model->name;
+    summary << std::fixed << reach_line(report, reach.model->name);
     if (report.reachable < report.points.size()) {
       summary << "; first unreachable: point " << report.first_unreachable << ", largest miss "
               << report.max_miss * 1e3 << " mm";
     }
     Result out;
     out.details.push_back(summary.str());
-    std::lock_guard lock(state_->mutex);
-    if (state_->reach_epoch != epoch) return status_result(Status::kStale, "an input changed while checking reach");
-    state_->reach = std::move(reach);
-    return out;
+    return state_->publish_reach(start, std::move(out), "checking reach");
   });
 }
 
 Result Operation::place(const arm::PlaceOptions& options) {
   StepScope step(*this, "place");
   return guarded([&]() -> Result {
-    std::shared_ptr<const Plan> plan;
-    auto reach = std::make_shared<Reach>();
-    std::uint64_t epoch = 0;
-    {
-      std::lock_guard lock(state_->mutex);
-      plan = state_->plan;
-      reach->model = state_->arm_model;
-      reach->X_VB = state_->arm.X_VB;
-      epoch = state_->reach_epoch;
-    }
-    if (!plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    State::ReachStart start = state_->reach_start();
+    if (!start.plan) return status_result(Status::kNotReady, "no plan: plan a path first");
+    Reach& reach = *start.reach;
     step.phase("solving every planned point", 0.0);
-    const path::Trajectory& trajectory = plan->document.trajectory;
-    reach->report = arm::check_reach(*reach->model, reach->X_VB, trajectory);
+    const path::Trajectory& trajectory = start.plan->document.trajectory;
+    reach.report = arm::check_reach(*reach.model, reach.X_VB, trajectory);
     step.phase("searching the hover pose", 0.1);
-    reach->place = arm::find_place(*reach->model, reach->X_VB, trajectory, options);
-    const arm::PlaceResult& p = *reach->place;
-    std::ostringstream summary;
-    summary.precision(1);
-    summary << std::fixed << "reach: " << reach->report.reachable << " of " << reach->report.points.size()
-            << " planned points reachable by " << reach->model->name << " from here";
+    reach.place = arm::find_place(*reach.model, reach.X_VB, trajectory, options);
+    const arm::PlaceResult& p = *reach.place;
     std::ostringstream move;
     move << std::fixed << std::showpos << std::setprecision(3) << "x " << p.move_xyz.x() << " m, y " << p.move_xyz.y()
          << " m, z " << p.move_xyz.z() << " m, yaw " << std::setprecision(1) << p.move_yaw * 180.0 / M_PI << " deg";
@@ -255,13 +237,10 @@ Result Operation::place(const arm::PlaceOptions& options) {
       return status_result(Status::kFailed, "place: no hover pose within the bounds meets every margin; the best, " +
                                                 move.str() + ": " + there.str());
     Result out;
-    out.details.push_back(summary.str());
+    out.details.push_back(reach_line(reach.report, reach.model->name) + " from here");
     out.details.push_back("place: move the vehicle by " + move.str() + " (in the vehicle frame now): from there " +
                           there.str());
-    std::lock_guard lock(state_->mutex);
-    if (state_->reach_epoch != epoch) return status_result(Status::kStale, "an input changed while placing");
-    state_->reach = std::move(reach);
-    return out;
+    return state_->publish_reach(start, std::move(out), "placing");
   });
 }
 

@@ -113,6 +113,31 @@ struct Operation::State {
     ++joints_epoch;
     if (upload_from_solution) upload.reset();
   }
+
+  // What reach() and place() start from, taken under the lock: the plan, a reach with the
+  // arm, and the reach epoch (a change of the plan or the arm since makes it stale).
+  struct ReachStart {
+    std::shared_ptr<const Plan> plan;
+    std::shared_ptr<Reach> reach = std::make_shared<Reach>();
+    std::uint64_t epoch = 0;
+  };
+  ReachStart reach_start() {
+    ReachStart start;
+    std::lock_guard lock(mutex);
+    start.plan = plan;
+    start.reach->model = arm_model;
+    start.reach->X_VB = arm.X_VB;
+    start.epoch = reach_epoch;
+    return start;
+  }
+  // Publishes start's reach unless an input changed since (then kStale, saying `doing`).
+  Result publish_reach(ReachStart& start, Result out, const char* doing) {
+    std::lock_guard lock(mutex);
+    if (reach_epoch != start.epoch)
+      return detail::status_result(Status::kStale, std::string("an input changed while ") + doing);
+    reach = std::move(start.reach);
+    return out;
+  }
 };
 
 // One step: holds the step mutex, resets the cancel flag, and reports phases.
