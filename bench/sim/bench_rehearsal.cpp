@@ -2,7 +2,7 @@
 // (hover, the sonar's sweeps at 10 Hz, meshing and planning, the upload over loopback UDP,
 // execution with the 100 Hz compensation's IK, physics at 500 Hz with the arm and the
 // vehicle), one thread. realtime_factor: simulated seconds per second, per CPU second
-// and (/real_time) per wall second; the goal is >= 10x.
+// and (/real_time) per wall second; the goal is >= 10x.
 //   bench_rehearsal [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 

@@ -1,6 +1,6 @@
 // The simulator's speed: simulated seconds per second ("realtime_factor") at 500 Hz, one
 // thread, headless; each benchmark twice: per second of CPU time (what one free core
-// gives) and, /real_time, per wall second (what this host gave, shared or not). BM_ClosedLoop is the figure the issue sets (>= 10x): vehicle + arm
+// gives) and, /real_time, per wall second (what this host gave, shared or not). BM_ClosedLoop is the goal figure (>= 10x): vehicle + arm
 // + hydrodynamics on every body + station keeping (allocation) + the arm's computed torque
 // (a second mj_inverse per step), the arm swinging, a current with gusts. The others take
 // parts away to show where the time goes.

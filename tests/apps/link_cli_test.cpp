@@ -256,7 +256,7 @@ TEST_F(LinkCliTest, AWaistJumpIsRefusedNamingTheSampleJointAndValue) {
   EXPECT_EQ(wait(listener).exit_code, 5);
 }
 
-// The hostile files of the issue, made from `aimpath ik`'s own output: q = 0 everywhere
+// Hostile files made from `aimpath ik`'s own output: q = 0 everywhere
 // while every sample still claims position_error_m 0, and a TIMED pass moved out of reach.
 TEST_F(LinkCliTest, WhatTheFileClaimsAboutItselfIsNotBelieved) {
   spit(path("timed.json"), timed_json(50));

@@ -41,7 +41,7 @@ RehearsalOptions short_run(bool compensation) {
 TEST(Rehearsal, CompensationHoldsTheToolWithin10mmInA02Current) {
   // The vehicle is still taking up the current's drag while the arm works (3 s of hover):
   // without compensation the tool moves with it; with it the tool stays on the path fixed
-  // in the world, 10 mm RMS at most (the figure), and closer than without.
+  // in the world, 10 mm RMS at most (the goal), and closer than without.
   const RehearsalResult on = run_rehearsal(short_run(true));
   const RehearsalResult off = run_rehearsal(short_run(false));
   ASSERT_EQ(on.metrics.outcome, "done") << on.metrics.message;

@@ -1,4 +1,4 @@
-// The controllers in closed loop, each against the figure the issue sets: the system
+// The controllers in closed loop, each against the figure it is built to meet: the system
 // neutral with the arm held, hovering in a current, the arm tracking a joint trajectory,
 // and the reaction feed-forward during a fast arm move.
 #include <gtest/gtest.h>
