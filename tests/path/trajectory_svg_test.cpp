@@ -6,11 +6,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -196,12 +196,22 @@ struct Element {
 // Every <name ...> element, with its attributes (and for text, what it says).
 std::vector<Element> elements(const std::string& svg, const std::string& name) {
   std::vector<Element> out;
-  const std::regex attr_re("([a-zA-Z0-9:-]+)=\"([^\"]*)\"");
   for (auto at = svg.find("<" + name + " "); at != std::string::npos; at = svg.find("<" + name + " ", at + 1)) {
     const auto end = svg.find('>', at);
     const std::string tag = svg.substr(at, end - at);
     Element e;
-    for (std::sregex_iterator m(tag.begin(), tag.end(), attr_re), done; m != done; ++m) e.attr[(*m)[1]] = (*m)[2];
+    // name="value" pairs, scanned by hand: std::regex recurses once per character of a value
+    // and overflows the stack on an embedded PNG's base64.
+    for (auto eq = tag.find("=\""); eq != std::string::npos; eq = tag.find("=\"", eq + 1)) {
+      auto key_at = eq;
+      while (key_at > 0 && (std::isalnum(static_cast<unsigned char>(tag[key_at - 1])) || tag[key_at - 1] == ':' ||
+                            tag[key_at - 1] == '-'))
+        --key_at;
+      const auto close = tag.find('"', eq + 2);
+      if (close == std::string::npos) break;
+      e.attr[tag.substr(key_at, eq - key_at)] = tag.substr(eq + 2, close - eq - 2);
+      eq = close;
+    }
     if (name == "text") e.text = svg.substr(end + 1, svg.find('<', end) - end - 1);
     out.push_back(std::move(e));
   }
