@@ -72,11 +72,11 @@ std::optional<ValidationIssue> find_violation(const ArmModel& model, const Joint
       if (std::abs(s.qd[j]) > J.velocity * slack)
         return issue(Kind::kVelocity, i,
                      "joint '" + J.name + "' velocity " + fmt(std::abs(s.qd[j])) + " " + unit(J, 1) + " exceeds " +
-                         fmt(J.velocity) + " (try --slow-down)");
+                         fmt(J.velocity));
       if (std::abs(s.qdd[j]) > J.acceleration * slack)
         return issue(Kind::kAcceleration, i,
                      "joint '" + J.name + "' acceleration " + fmt(std::abs(s.qdd[j])) + " " + unit(J, 2) +
-                         " exceeds " + fmt(J.acceleration) + " (try --slow-down)");
+                         " exceeds " + fmt(J.acceleration));
     }
   }
   return std::nullopt;

@@ -402,7 +402,10 @@ Result Operation::solve_step(StepScope& step) {
   if (!joints->issue) joints->issue = collision_issue;
   Result out;
   if (joints->issue) {
-    out = status_result(Status::kFailed, joints->issue->message());
+    const bool too_fast = joints->issue->kind == arm::ValidationIssue::Kind::kVelocity ||
+                          joints->issue->kind == arm::ValidationIssue::Kind::kAcceleration;
+    out = status_result(Status::kFailed,
+                        joints->issue->message() + (too_fast && !setup.slow_down ? " (try --slow-down)" : ""));
   } else {
     out.details = ik_summary(*joints);
     out.details.insert(out.details.end(), approach_lines.begin(), approach_lines.end());

@@ -74,7 +74,7 @@ struct ReceivedTrajectory {
 /// Reads and checks document (name stands for it in messages). Throws InputError naming
 /// name and the JSON path for a malformed document or a failed check
 /// ("received document: samples[3].a: expected a unit vector"; "received document: sample
-/// 12 (t = 0.120 s): joint 'elbow' velocity 1.32 rad/s exceeds 1 (try --slow-down)";
+/// 12 (t = 0.120 s): joint 'elbow' velocity 1.32 rad/s exceeds 1";
 /// "received document: mount: solved for the mount xyz (0.3, 0, -0.9) m, …, this
 /// controller's arm is mounted at xyz (0.3, 0, -0.8) m, …").
 ReceivedTrajectory check_trajectory(std::span<const std::uint8_t> document, std::string_view name,
