@@ -9,6 +9,7 @@
 // stderr. --once exits 0 after the first accepted document (and its execution, when one
 // starts right after it); --duration ending during a run leaves the controller in HOLD and
 // exits 5.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -36,6 +37,7 @@ struct ListenArgs {
   double watchdog_ms = 50.0;
   double duration_s = 0.0;
   std::string stream_to;
+  std::size_t max_samples = link::kDefaultMaxSamples;
   ArmArgs arm;
 };
 
@@ -54,6 +56,10 @@ int run_listen(const ListenArgs& args) {
     }
   }
   const arm::ArmModel model = load_arm(args.arm);
+  // One upload's memory: the largest document this arm can be sent (an arm of more joints
+  // than the stream carries is refused by the check anyway).
+  options.max_document_bytes =
+      link::max_document_bytes(std::min(model.dof(), link::kMaxSetpointJoints), args.max_samples);
   link_checks::TrajectoryChecks checks;
   checks.arm = &model;
   checks.X_VB = parse_mount(args.arm.mount);
@@ -189,6 +195,11 @@ Command make_listen_command(CLI::App& parent) {
       ->check(positive_finite());
   app->add_option("--stream", args->stream_to,
                   "While executing, send the setpoints (176-byte datagrams, docs/protocol.md) to HOST:PORT");
+  app->add_option("--max-samples", args->max_samples,
+                  "The most samples a trajectory may have: an upload declaring more bytes than the largest document "
+                  "of this many samples for the arm is refused before anything is held (docs/protocol.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));
   add_arm_options(app, args->arm);
   return Command{app, [args]() -> int { return run_listen(*args); }};
 }

@@ -1,8 +1,10 @@
 #include "aimpath/link/controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include "aimpath/link/crc32.hpp"
 #include "aimpath/link/replay_window.hpp"
@@ -36,6 +38,7 @@ struct Controller::Session {
   bool has_result = false;  // the upload was judged: END is answered with `result`
   ResultPayload result;
   std::uint32_t last_run = 0;  // ExecutePayload::run of this session's last started run
+  bool wants_joints = false;   // its last datagram asked for the joint state (kFlagJointState)
 };
 
 namespace {
@@ -133,7 +136,24 @@ void Controller::reply_status(Session& s, std::vector<Outgoing>& out) {
   p.dropped = static_cast<std::uint32_t>(std::min<std::uint64_t>(counters_.dropped(), 0xFFFFFFFFu));
   p.progress = progress_;
   p.message = last_error_message_;
+  if (s.wants_joints && joint_state_) {
+    p.joints = joint_state_;
+    out.push_back({s.peer, encode_datagram({MessageType::kStatus, s.id, ++sequence_, kFlagJointState}, encode(p))});
+    return;
+  }
   reply(s, MessageType::kStatus, encode(p), out);
+}
+
+void Controller::set_joint_state(std::span<const double> q, std::span<const double> qd) {
+  if (q.empty() || q.size() > kMaxSetpointJoints || qd.size() != q.size())
+    throw std::invalid_argument("Controller::set_joint_state: 1..8 joints, q and qd of one size");
+  JointState j;
+  j.joint_count = static_cast<std::uint16_t>(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    j.q[i] = std::isfinite(q[i]) ? q[i] : 0.0;
+    j.qd[i] = std::isfinite(qd[i]) ? qd[i] : 0.0;
+  }
+  joint_state_ = j;
 }
 
 void Controller::set_error(LinkError error, std::string message) {
@@ -225,6 +245,7 @@ void Controller::handle(std::span<const std::uint8_t> bytes, const Endpoint& fro
   }
   s->last_heard = now;
   s->peer = from;
+  s->wants_joints = (d.header.flags & kFlagJointState) != 0;
   switch (type) {
     case MessageType::kBegin: on_begin(*s, d.payload, now, out); break;
     case MessageType::kChunk: on_chunk(*s, d.payload, now, out); break;

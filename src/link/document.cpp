@@ -1,10 +1,12 @@
 #include "aimpath/link/document.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <stdexcept>
 
 #include "aimpath/core/error.hpp"
 #include "common/json_rules.hpp"
@@ -351,6 +353,27 @@ DocumentSummary inspect_document(std::span<const std::uint8_t> document, std::st
   s.joints = doc.joint_names.size();
   s.duration_s = doc.duration_s;
   return s;
+}
+
+std::size_t max_document_bytes(std::size_t joint_count, std::size_t max_samples) {
+  if (joint_count > kMaxSetpointJoints || max_samples == 0)
+    throw std::invalid_argument("link::max_document_bytes: " + std::to_string(joint_count) + " joints, " +
+                                std::to_string(max_samples) + " samples");
+  // A number as nlohmann::json writes a double at its longest ("-2.2250738585072014e-308")
+  // and its separator; an index (first_sample, last_sample) at its longest (2^64 − 1).
+  constexpr std::size_t kNumber = 24 + 1, kIndex = 20 + 1;
+  // One sample's line: JOINTS carries t, three errors, p, a, n and q, qd, qdd per joint;
+  // TIMED t, s, speed and p, v, a, n, o. Their keys, brackets, the phase's name and the
+  // line's indent fit in 256 bytes.
+  const std::size_t numbers = std::max<std::size_t>(13 + 3 * joint_count, 17);
+  constexpr std::size_t kSampleKeys = 256;
+  // A JOINTS.json's "phases" entry (one per run of samples of a phase: at most one per
+  // sample), written one key a line: phase, first_sample, last_sample, t_begin_s, t_end_s.
+  constexpr std::size_t kPhaseEntry = 192 + 2 * kIndex + 2 * kNumber;
+  // The head: format, frame, arm, mount, task and the figures; per joint its name, type and
+  // five limits, one a line.
+  const std::size_t head = 2048 + kMaxDocumentNameBytes + joint_count * (kMaxDocumentNameBytes + 128 + 5 * kNumber);
+  return head + max_samples * (numbers * kNumber + kSampleKeys + kPhaseEntry);
 }
 
 }  // namespace aimpath::link

@@ -54,7 +54,8 @@ ControllerClient::ControllerClient(UdpSocket& socket, Endpoint controller, std::
     : socket_(socket), controller_(controller), session_(session == 0 ? random_session() : session) {}
 
 void ControllerClient::send(MessageType type, std::span<const std::uint8_t> payload, UploadReport& report) {
-  socket_.send_to(encode_datagram({type, session_, ++sequence_}, payload), controller_);
+  socket_.send_to(encode_datagram({type, session_, ++sequence_, joint_state_ ? kFlagJointState : std::uint16_t{0}}, payload),
+                  controller_);
   ++report.datagrams_sent;
 }
 
@@ -201,7 +202,7 @@ ExecutionReport ControllerClient::execute(std::uint32_t document_crc, const Exec
       send(type, payload, counts);
       await(socket_, controller_, session_, std::min(deadline, Clock::now() + options.retransmit), counts, buffer,
             [&](const Datagram& d) {
-              if (d.header.type == MessageType::kStatus) status = decode_status(d.payload);
+              if (d.header.type == MessageType::kStatus) status = decode_status(d.payload, d.header.flags);
               return status.has_value();
             });
     }
@@ -253,7 +254,7 @@ StatusPayload ControllerClient::command(MessageType type, const SendOptions& opt
     send(type, {}, report);
     await(socket_, controller_, session_, std::min(deadline, Clock::now() + options.retransmit), report, buffer,
           [&](const Datagram& d) {
-            if (d.header.type == MessageType::kStatus) status = decode_status(d.payload);
+            if (d.header.type == MessageType::kStatus) status = decode_status(d.payload, d.header.flags);
             return status.has_value();
           });
   }

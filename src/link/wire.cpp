@@ -104,7 +104,7 @@ std::vector<std::uint8_t> encode_datagram(const Header& header, std::span<const 
   put_u32(out, kMagic);
   out.push_back(kVersion);
   out.push_back(static_cast<std::uint8_t>(header.type));
-  put_u16(out, 0);
+  put_u16(out, header.flags);
   put_u32(out, header.session);
   put_u32(out, header.sequence);
   put_u32(out, static_cast<std::uint32_t>(payload.size()));
@@ -134,6 +134,7 @@ ParseResult parse_datagram(std::span<const std::uint8_t> bytes) {
   d.header.type = static_cast<MessageType>(bytes[5]);
   d.header.session = get_u32(bytes, 8);
   d.header.sequence = get_u32(bytes, 12);
+  d.header.flags = get_u16(bytes, 6);
   d.payload = payload;
   r.datagram = d;
   return r;
@@ -191,6 +192,12 @@ std::vector<std::uint8_t> encode(const StatusPayload& p) {
   put_u32(out, p.document_crc);
   put_u32(out, p.dropped);
   put_f64(out, p.progress);
+  if (p.joints) {
+    put_u16(out, p.joints->joint_count);
+    put_u16(out, 0);
+    for (double q : p.joints->q) put_f64(out, q);
+    for (double qd : p.joints->qd) put_f64(out, qd);
+  }
   const std::size_t n = std::min(p.message.size(), kMaxResultMessage);
   out.insert(out.end(), p.message.begin(), p.message.begin() + static_cast<std::ptrdiff_t>(n));
   return out;
@@ -233,8 +240,9 @@ std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> in) {
   p.message.assign(in.begin() + 12, in.end());
   return p;
 }
-std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> in) {
-  if (in.size() < 20 || in.size() > 20 + kMaxResultMessage) return std::nullopt;
+std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> in, std::uint16_t flags) {
+  const std::size_t fixed = (flags & kFlagJointState) ? 20 + kJointStateBytes : 20;
+  if (in.size() < fixed || in.size() > fixed + kMaxResultMessage) return std::nullopt;
   if (in[0] > static_cast<std::uint8_t>(ControllerState::kDone) ||
       in[1] > static_cast<std::uint8_t>(kLastLinkError))
     return std::nullopt;
@@ -245,7 +253,18 @@ std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> in) {
   p.dropped = get_u32(in, 8);
   p.progress = get_f64(in, 12);
   if (!std::isfinite(p.progress)) return std::nullopt;
-  p.message.assign(in.begin() + 20, in.end());
+  if (flags & kFlagJointState) {
+    JointState j;
+    j.joint_count = get_u16(in, 20);
+    if (j.joint_count < 1 || j.joint_count > j.q.size()) return std::nullopt;
+    for (std::size_t i = 0; i < j.q.size(); ++i) {
+      j.q[i] = get_f64(in, 24 + 8 * i);
+      j.qd[i] = get_f64(in, 24 + 8 * (j.q.size() + i));
+      if (!std::isfinite(j.q[i]) || !std::isfinite(j.qd[i])) return std::nullopt;
+    }
+    p.joints = j;
+  }
+  p.message.assign(in.begin() + static_cast<std::ptrdiff_t>(fixed), in.end());
   return p;
 }
 

@@ -222,6 +222,7 @@ Run::Run(const RehearsalOptions& options)
   checks_.arm = arm_;
   checks_.X_VB = X_VB_;
   link::ControllerOptions co;
+  co.max_document_bytes = link::max_document_bytes(std::min(dof_, link::kMaxSetpointJoints), link::kDefaultMaxSamples);
   co.validate = [this](std::span<const std::uint8_t> document) {
     link_checks::TrajectoryChecks checks = checks_;
     checks.validation.q_current = read_encoders(loop_->world().q());

@@ -198,6 +198,64 @@ TEST(LinkController, GarbageNeverChangesStateAndIsCounted) {
   EXPECT_EQ(p.result().error, LinkError::kBadBegin);
 }
 
+// The bound derived from the arm's largest document: one of exactly that size goes
+// through, one declaring a byte more is refused at BEGIN with nothing held.
+TEST(LinkController, TheUploadBoundIsTheArmsLargestDocument) {
+  ControllerOptions o;
+  o.max_document_bytes = max_document_bytes(5, 20);
+  Controller c(o);
+  Peer a(c, 1);
+  const auto doc = random_document(o.max_document_bytes, 21);
+  a.upload(doc, 1000);
+  EXPECT_TRUE(a.result().accepted);
+  EXPECT_EQ(c.accepted_document(), doc);
+  Peer b(c, 2);
+  b.from = loopback(40001);
+  const auto big = random_document(o.max_document_bytes + 1, 22);
+  b.begin(big, 1000, crc32(big));
+  EXPECT_EQ(b.result().error, LinkError::kTooLarge);
+  EXPECT_EQ(c.buffered_bytes(), 0u);
+  // The default is the bound for the stream's most joints.
+  EXPECT_EQ(ControllerOptions{}.max_document_bytes, max_document_bytes(kMaxSetpointJoints, kDefaultMaxSamples));
+  EXPECT_THROW(max_document_bytes(kMaxSetpointJoints + 1, 10), std::invalid_argument);
+  EXPECT_THROW(max_document_bytes(5, 0), std::invalid_argument);
+}
+
+// STATUS carries the encoders' joints to a sender that asks (kFlagJointState) once the
+// controller knows them; a sender that does not ask gets the STATUS it always got.
+TEST(LinkController, StatusCarriesTheJointStateToSendersThatAsk) {
+  Controller c;
+  Peer old_sender(c, 1), asks(c, 2);
+  asks.from = loopback(40001);
+  asks.feed(encode_datagram({MessageType::kHeartbeat, asks.session, ++asks.sequence, kFlagJointState}, {}));
+  auto d = asks.last(MessageType::kStatus);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->header.flags, 0u);  // nothing known yet: the plain STATUS
+  const std::vector<double> q = {0.1, -0.9, 1.5, 0.0, 0.9}, qd = {0.0, 0.01, -0.02, 0.0, 0.5};
+  c.set_joint_state(q, qd);
+  asks.out.clear();
+  asks.feed(encode_datagram({MessageType::kHeartbeat, asks.session, ++asks.sequence, kFlagJointState}, {}));
+  d = asks.last(MessageType::kStatus);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->header.flags, kFlagJointState);
+  const auto s = decode_status(d->payload, d->header.flags);
+  ASSERT_TRUE(s && s->joints);
+  EXPECT_EQ(s->joints->joint_count, 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(s->joints->q[i], q[i]);
+    EXPECT_EQ(s->joints->qd[i], qd[i]);
+  }
+  EXPECT_EQ(s->joints->q[5], 0.0);
+  old_sender.send(MessageType::kHeartbeat);
+  d = old_sender.last(MessageType::kStatus);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->header.flags, 0u);
+  EXPECT_EQ(d->payload.size(), 20u);
+  EXPECT_FALSE(decode_status(d->payload)->joints);
+  EXPECT_THROW(c.set_joint_state(std::vector<double>(9, 0.0), std::vector<double>(9, 0.0)), std::invalid_argument);
+  EXPECT_THROW(c.set_joint_state(q, std::vector<double>(4, 0.0)), std::invalid_argument);
+}
+
 // A sender on its own host (the controller keeps one partial upload per host).
 Endpoint host(int n) { return parse_endpoint("10.0.0." + std::to_string(n) + ":40000"); }
 

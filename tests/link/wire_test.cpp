@@ -3,6 +3,7 @@
 // mutation fuzz loop of the parser and decoders (run under ASan+UBSan in CI).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -132,6 +133,56 @@ TEST(LinkWire, RoundTripOfEveryPayload) {
   EXPECT_EQ(decode_execute(x)->run, 9u);
 }
 
+// The joint state rides in a STATUS only when the header says so: the flag is at bytes
+// 6..7, the 132-byte block after the 20 fixed bytes and before the reason; a STATUS
+// without the flag is byte for byte what it was, so senders that never ask read it as
+// before.
+TEST(LinkWire, StatusCarriesTheJointStateOnlyWhenFlagged) {
+  StatusPayload status;
+  status.state = ControllerState::kExecuting;
+  status.progress = 0.5;
+  status.message = "reason";
+  const auto plain = encode(status);
+  ASSERT_EQ(plain.size(), 20u + 6u);
+  JointState j;
+  j.joint_count = 5;
+  for (int i = 0; i < 5; ++i) {
+    j.q[i] = 0.1 * (i + 1) - 0.25;
+    j.qd[i] = -0.01 * i;
+  }
+  status.joints = j;
+  const auto flagged = encode(status);
+  ASSERT_EQ(flagged.size(), 20u + kJointStateBytes + 6u);
+  EXPECT_TRUE(std::equal(plain.begin(), plain.begin() + 20, flagged.begin()));  // the fixed part unchanged
+  EXPECT_EQ(get_u16(flagged, 20), 5u);
+  EXPECT_EQ(get_f64(flagged, 24 + 8 * 2), j.q[2]);
+  EXPECT_EQ(get_f64(flagged, 24 + 64 + 8 * 4), j.qd[4]);
+  const auto d = encode_datagram({MessageType::kStatus, 7, 1, kFlagJointState}, flagged);
+  EXPECT_EQ(d[6] | d[7] << 8, kFlagJointState);
+  const auto parsed = parse_datagram(d);
+  ASSERT_TRUE(parsed.datagram);
+  EXPECT_EQ(parsed.datagram->header.flags, kFlagJointState);
+  const auto back = decode_status(parsed.datagram->payload, parsed.datagram->header.flags);
+  ASSERT_TRUE(back && back->joints);
+  EXPECT_EQ(back->joints->joint_count, 5u);
+  EXPECT_EQ(back->joints->q, j.q);
+  EXPECT_EQ(back->joints->qd, j.qd);
+  EXPECT_EQ(back->message, "reason");
+  const auto old = decode_status(plain);
+  ASSERT_TRUE(old);
+  EXPECT_FALSE(old->joints);
+  EXPECT_EQ(old->message, "reason");
+  // Flagged but too short for the block, a joint count of 0 or 9, a value not finite.
+  EXPECT_FALSE(decode_status(plain, kFlagJointState));
+  for (std::uint16_t count : {0, 9}) {
+    auto bad = flagged;
+    bad[20] = static_cast<std::uint8_t>(count);
+    EXPECT_FALSE(decode_status(bad, kFlagJointState)) << count;
+  }
+  status.joints->q[1] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(decode_status(encode(status), kFlagJointState));
+}
+
 TEST(LinkWire, InconsistentPayloadsAreRefused) {
   EXPECT_FALSE(decode_begin(encode(BeginPayload{2500, 1000, 2, 0})));  // ceil(2500/1000) = 3
   EXPECT_FALSE(decode_begin(encode(BeginPayload{0, 1000, 0, 0})));
@@ -190,6 +241,9 @@ TEST(LinkWire, SeededMutationFuzzOfParserAndDecoders) {
   result.message = "ok";
   seeds.push_back(encode_datagram({MessageType::kResult, 3, 5}, encode(result)));
   seeds.push_back(encode_datagram({MessageType::kStatus, 3, 6}, encode(StatusPayload{})));
+  StatusPayload with_joints;
+  with_joints.joints = JointState{5, {0.1, -0.2, 0.3}, {0.01}};
+  seeds.push_back(encode_datagram({MessageType::kStatus, 3, 9, kFlagJointState}, encode(with_joints)));
   seeds.push_back(encode_datagram({MessageType::kSetpoint, 3, 7}, encode(Setpoint{})));
   seeds.push_back(encode_datagram({MessageType::kHeartbeat, 3, 8}, {}));
 
@@ -224,6 +278,7 @@ TEST(LinkWire, SeededMutationFuzzOfParserAndDecoders) {
     (void)decode_end(p);
     (void)decode_result(p);
     (void)decode_status(p);
+    (void)decode_status(p, r.datagram->header.flags);
     (void)decode_execute(p);
     (void)decode_setpoint(p);
   }

@@ -409,5 +409,51 @@ TEST(LinkChecks, MalformedDocumentsNameTheFileAndThePlace) {
   EXPECT_EQ(refusal(text), "");
 }
 
+// The longest a double is written ("-2.2250738585072014e-308", 24 characters).
+constexpr double kLongest = -2.2250738585072014e-308;
+
+// link::max_document_bytes bounds what the writers make for the arm: every number at its
+// longest, names of kMaxDocumentNameBytes, each sample in a phase of its own (the most
+// "phases" entries); and it is no more than twice that, so the bound is not slack.
+TEST(LinkChecks, TheDocumentBoundHoldsTheWritersLargestDocuments) {
+  arm::ArmModel model = arm::paper_arm();
+  model.name = std::string(link::kMaxDocumentNameBytes, 'a');
+  for (std::size_t i = 0; i < model.joints.size(); ++i) {
+    arm::ArmJoint& j = model.joints[i];
+    j.name = std::string(link::kMaxDocumentNameBytes - 1, 'j') + char('0' + i);
+    j.lower = j.upper = j.velocity = j.acceleration = j.effort = kLongest;
+  }
+  const std::size_t n = 40;
+  const motion::Phase phases[] = {motion::Phase::kApproach, motion::Phase::kRetreat};
+  arm::JointTrajectory jt;
+  jt.joint_names = model.joint_names();
+  motion::TimedTrajectory timed;
+  for (std::size_t k = 0; k < n; ++k) {
+    arm::JointSample s;
+    s.t = kLongest;
+    s.q = s.qd = s.qdd = Eigen::VectorXd::Constant(5, kLongest);
+    s.position_error = s.approach_error = s.roll_residual = kLongest;
+    s.target = arm::IkTarget{Vec3::Constant(kLongest), Vec3::Constant(kLongest), Vec3::Constant(kLongest)};
+    s.phase = phases[k % 2];
+    jt.samples.push_back(s);
+    motion::TimedSample ts;
+    ts.t = ts.s = ts.speed = kLongest;
+    ts.p = ts.v = ts.a = ts.n = ts.o = Vec3::Constant(kLongest);
+    ts.phase = phases[k % 2];
+    timed.samples.push_back(ts);
+  }
+  timed.timing.speed = timed.timing.accel = timed.timing.rate = timed.timing.jerk = kLongest;
+  timed.tolerance = timed.length = timed.max_deviation = timed.max_approach_deviation = kLongest;
+  const std::string joints = arm::joints_to_json(model, arm::mount_pose(kLongest, kLongest, kLongest, kLongest, kLongest, kLongest), jt,
+                                                 kLongest, kLongest);
+  const std::string timed_text = motion::timed_to_json(timed);
+  const std::size_t bound = link::max_document_bytes(5, n);
+  EXPECT_LE(joints.size(), bound);
+  EXPECT_LE(timed_text.size(), bound);
+  EXPECT_GE(2 * std::max(joints.size(), timed_text.size()), bound);
+  // A TIMED.json carries no joints: the bound for 0 joints holds it too.
+  EXPECT_LE(timed_text.size(), link::max_document_bytes(0, n));
+}
+
 }  // namespace
 }  // namespace aimpath::link_checks

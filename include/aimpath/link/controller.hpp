@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "aimpath/link/document.hpp"
 #include "aimpath/link/setpoint.hpp"
 #include "aimpath/link/udp_socket.hpp"
 #include "aimpath/link/wire.hpp"
@@ -65,7 +66,10 @@ inline constexpr std::uint32_t kMaxChunksAhead = 4096;
 
 struct ControllerOptions {
   std::size_t max_sessions = 4;
-  std::size_t max_document_bytes = std::size_t{64} << 20;
+  /// One upload's largest size (and so its memory): by default the largest document of an
+  /// arm of kMaxSetpointJoints joints and kDefaultMaxSamples samples; a controller that
+  /// knows its arm sets max_document_bytes(its joints, its samples) (link/document.hpp).
+  std::size_t max_document_bytes = link::max_document_bytes(kMaxSetpointJoints, kDefaultMaxSamples);
   /// Heartbeat timeout while EXECUTING: 5 periods of a 100 Hz control loop.
   std::chrono::milliseconds watchdog{50};
   /// A session silent this long is freed (its partial upload discarded).
@@ -146,6 +150,13 @@ class Controller {
   void hold(std::string reason);
   void hold(std::string reason, std::vector<Outgoing>& out);
 
+  /// The arm's joints as its encoders read them now (q, qd of the arm model's joints, 1..8
+  /// of each, the same count; a value not finite is sent as 0): STATUS replies to a sender
+  /// that asks (kFlagJointState) carry the latest. Without it no STATUS carries joints.
+  /// Throws std::invalid_argument for sizes out of range.
+  void set_joint_state(std::span<const double> q, std::span<const double> qd);
+  const std::optional<JointState>& joint_state() const { return joint_state_; }
+
   ControllerState state() const { return state_; }
   LinkError last_error() const { return last_error_; }
   /// The last error's reason (empty when none): a refused upload's validation message.
@@ -197,6 +208,7 @@ class Controller {
   Clock::time_point last_heartbeat_{};
   std::uint32_t sequence_ = 0;
   std::optional<Setpoint> last_setpoint_;
+  std::optional<JointState> joint_state_;
 };
 
 }  // namespace aimpath::link

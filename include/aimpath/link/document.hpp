@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -70,6 +71,22 @@ struct ReceivedDocument {
   std::vector<double> sample_speeds;
   double duration_s = 0.0;  // t of the last sample
 };
+
+/// Samples a controller takes by default (ControllerOptions::max_document_bytes from
+/// max_document_bytes): ten minutes at the motion stage's 100 Hz.
+inline constexpr std::size_t kDefaultMaxSamples = 60000;
+/// The longest arm or joint name max_document_bytes allows for, bytes.
+inline constexpr std::size_t kMaxDocumentNameBytes = 256;
+
+/// The largest trajectory document the planner writes for an arm of joint_count joints
+/// (<= kMaxSetpointJoints) with at most max_samples samples: a JOINTS.json of
+/// arm::joints_json or a TIMED.json of motion::timed_json, whichever is larger, with every
+/// number at its longest (24 characters), the arm's and joints' names at
+/// kMaxDocumentNameBytes and every sample in a phase of its own. A controller's bound on
+/// one upload's memory (ControllerOptions::max_document_bytes): what its arm can be sent
+/// passes, anything declaring more is refused at BEGIN before a byte is held.
+/// Throws std::invalid_argument for joint_count > kMaxSetpointJoints or max_samples 0.
+std::size_t max_document_bytes(std::size_t joint_count, std::size_t max_samples);
 
 /// Reads document (name stands for it in messages). Throws InputError naming name and the
 /// JSON path ("received document: samples[3].t: time not strictly increasing") for text

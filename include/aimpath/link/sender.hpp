@@ -100,6 +100,11 @@ class ControllerClient {
   /// is useless). Returns false when the kernel refused it.
   bool send_setpoint(const Setpoint& setpoint);
 
+  /// Asks, on every datagram from now on, for STATUS replies carrying the arm's joint
+  /// state (kFlagJointState; StatusPayload::joints is then set by a controller that knows
+  /// it, and left unset by one that does not).
+  void request_joint_state(bool on) { joint_state_ = on; }
+
   std::uint32_t session() const { return session_; }
   const Endpoint& controller() const { return controller_; }
 
@@ -111,6 +116,7 @@ class ControllerClient {
   std::uint32_t session_;
   std::uint32_t sequence_ = 0;
   std::uint32_t run_ = 0;
+  bool joint_state_ = false;
 };
 
 }  // namespace aimpath::link

@@ -7,13 +7,14 @@
 //        0    4 magic          0x504D4941 ("AIMP" in byte order)
 //        4    1 version        kVersion
 //        5    1 type           MessageType
-//        6    2 flags          0 (reserved)
+//        6    2 flags          kFlagJointState, else 0
 //        8    4 session id     chosen by the sender, != 0
 //       12    4 sequence       per sender and session, +1 per datagram
 //       16    4 payload length bytes after the header, <= kMaxPayload
 //       20    4 crc32          CRC-32 of bytes 0..19 followed by the payload
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -47,10 +48,17 @@ enum class MessageType : std::uint8_t {
 /// True for the values listed in MessageType.
 bool is_known_type(std::uint8_t type);
 
+/// Header flag. On a sender's datagram: "answer with STATUS carrying the arm's joint
+/// state" (a controller that does not know the flag ignores it, as every receiver ignores
+/// unknown flags); on a STATUS: its payload carries a JointState after the 20 fixed bytes.
+/// A STATUS without it is laid out as before, so senders that never ask are unaffected.
+inline constexpr std::uint16_t kFlagJointState = 0x0001;
+
 struct Header {
   MessageType type = MessageType::kHeartbeat;
   std::uint32_t session = 0;
   std::uint32_t sequence = 0;
+  std::uint16_t flags = 0;  // kFlagJointState or 0; unknown bits are ignored
 };
 
 /// Why a datagram was rejected by parse_datagram.
@@ -152,14 +160,25 @@ struct ResultPayload {
 enum class ControllerState : std::uint8_t { kIdle = 0, kReady = 1, kExecuting = 2, kHold = 3, kDone = 4 };
 const char* to_string(ControllerState state);
 
-/// kStatus: 20 bytes, then the last error's reason, UTF-8, up to kMaxResultMessage bytes
-/// (a rejected upload's validation message, "no heartbeat for 50 ms", …).
+/// The arm's joints as the controller measures them (its encoders), in the order of its
+/// arm model; slots >= joint_count are 0. 132 bytes: u16 joint_count (1..8), u16 0,
+/// f64 q[8] (rad or m), f64 qd[8] (rad/s or m/s).
+struct JointState {
+  std::uint16_t joint_count = 0;
+  std::array<double, 8> q{}, qd{};
+};
+inline constexpr std::size_t kJointStateBytes = 132;
+
+/// kStatus: 20 bytes, then (only when the header has kFlagJointState) a JointState, then
+/// the last error's reason, UTF-8, up to kMaxResultMessage bytes (a rejected upload's
+/// validation message, "no heartbeat for 50 ms", …).
 struct StatusPayload {
   ControllerState state = ControllerState::kIdle;
   LinkError last_error = LinkError::kNone;
   std::uint32_t document_crc = 0;  // of the accepted trajectory, 0 if none
   std::uint32_t dropped = 0;       // datagrams dropped so far (all reasons)
   double progress = 0.0;           // 0..1 of the accepted trajectory's duration
+  std::optional<JointState> joints;  // when the STATUS carries them (kFlagJointState)
   std::string message;             // empty when last_error is kNone
 };
 
@@ -169,7 +188,9 @@ std::vector<std::uint8_t> encode(const AckPayload& p);
 std::vector<std::uint8_t> encode(const EndPayload& p);
 std::vector<std::uint8_t> encode(const ExecutePayload& p);
 std::vector<std::uint8_t> encode(const ResultPayload& p);  // message truncated to kMaxResultMessage
-std::vector<std::uint8_t> encode(const StatusPayload& p);  // message truncated to kMaxResultMessage
+/// Message truncated to kMaxResultMessage; with joints set the JointState goes after the 20
+/// fixed bytes and the datagram's header must carry kFlagJointState.
+std::vector<std::uint8_t> encode(const StatusPayload& p);
 
 /// Decoders: std::nullopt when the size or a field's value does not fit the type.
 std::optional<BeginPayload> decode_begin(std::span<const std::uint8_t> payload);
@@ -179,7 +200,9 @@ std::optional<EndPayload> decode_end(std::span<const std::uint8_t> payload);
 /// Also nullopt for an empty payload (the no-payload EXECUTE is handled by its caller).
 std::optional<ExecutePayload> decode_execute(std::span<const std::uint8_t> payload);
 std::optional<ResultPayload> decode_result(std::span<const std::uint8_t> payload);
-std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> payload);
+/// flags: the datagram header's; with kFlagJointState the JointState is read (nullopt when
+/// it is missing, its joint_count is not 1..8, or a value is not finite).
+std::optional<StatusPayload> decode_status(std::span<const std::uint8_t> payload, std::uint16_t flags = 0);
 
 // ---- Little-endian primitives (used by setpoint.cpp too) ------------------------------
 void put_u16(std::vector<std::uint8_t>& out, std::uint16_t v);
