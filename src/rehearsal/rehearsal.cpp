@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <thread>
 
 #include "aimpath/arm/ik.hpp"
@@ -41,6 +42,7 @@ constexpr double kNavJumpLimit = 0.05;  // m in one 2 ms step (25 m/s): the navi
 constexpr double kSettleAfterRun = 1.0;  // s simulated after DONE or HOLD
 constexpr double kApproachSettle = 0.5;  // s after the approach move
 constexpr double kJointArmature = 0.01;  // kg·m²: a 1e-6 kg·m² rotor behind a 100:1 gear
+constexpr auto kLiveSlip = std::chrono::milliseconds(10);  // live: behind the wall clock by more, slip
 
 std::string fmt(const char* format, double v) {
   char buf[64];
@@ -120,6 +122,7 @@ class Run {
   bool upload();
   void execute();
   void linger();
+  void live();
   bool step_ok(const operation::Result& r, const std::string& step);
 
   const RehearsalOptions& options_;
@@ -139,6 +142,8 @@ class Run {
   std::unique_ptr<link::Controller> controller_;
   link_checks::TrajectoryChecks checks_;
   Clock::time_point epoch_;
+  Clock::time_point pace_epoch_;  // the wall clock's instant of simulated time 0, for pacing
+  bool paced_ = false;
   bool link_cut_ = false;
   std::uint32_t monitor_sequence_ = 0, operator_sequence_ = 0;
   static constexpr std::uint32_t kOperatorSession = 0x5137A001, kMonitorSession = 0x5137A002;
@@ -222,6 +227,7 @@ Run::Run(const RehearsalOptions& options)
   checks_.arm = arm_;
   checks_.X_VB = X_VB_;
   link::ControllerOptions co;
+  if (options.watchdog) co.watchdog = *options.watchdog;
   co.max_document_bytes = link::max_document_bytes(std::min(dof_, link::kMaxSetpointJoints), link::kDefaultMaxSamples);
   co.validate = [this](std::span<const std::uint8_t> document) {
     link_checks::TrajectoryChecks checks = checks_;
@@ -234,7 +240,8 @@ Run::Run(const RehearsalOptions& options)
   operator_socket_ = std::make_unique<link::UdpSocket>(0, "127.0.0.1");
   monitor_socket_ = std::make_unique<link::UdpSocket>(0, "127.0.0.1");
   result_.port = controller_socket_->local_port();
-  epoch_ = Clock::now();
+  epoch_ = pace_epoch_ = Clock::now();
+  paced_ = options.realtime && !options.live;
 }
 
 void Run::event(const std::string& what) {
@@ -439,10 +446,17 @@ void Run::step() {
   X_WV_nav_prev_ = X_WV_nav_;
   X_WV_nav_ = nav_.measure(w.X_WV(), w.time());
   if (!nav_.ideal()) loop_->set_measured_pose(X_WV_nav_);
+  {
+    const Eigen::VectorXd q = read_encoders(w.q()), qd = w.qd();
+    controller_->set_joint_state(std::span<const double>(q.data(), static_cast<std::size_t>(q.size())),
+                                 std::span<const double>(qd.data(), static_cast<std::size_t>(qd.size())));
+  }
   service_controller();
   servo_reference();
   monitor();
-  if (steps_ % kLogDecimation == 0) log_row();
+  if (steps_ % kLogDecimation == 0 && phase_ != "live") log_row();
+  if (options_.on_state && steps_ % kLogDecimation == 0)
+    options_.on_state(LiveState{w.time(), w.X_WV(), X_WV_ref_, w.q(), w.qd(), result_.port});
   const auto t0 = std::chrono::steady_clock::now();
   loop_->step();
   physics_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -463,9 +477,18 @@ void Run::step() {
   }
   for (std::size_t i = 0; i < dof_; ++i)
     m.peak_torque[i] = std::max(m.peak_torque[i], std::abs(tau[static_cast<Eigen::Index>(i)]));
-  if (options_.realtime) {
-    // Paced: the simulated time never runs ahead of the wall clock.
-    std::this_thread::sleep_until(epoch_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(w.time())));
+  if (paced_) {
+    // Paced: the simulated time never runs ahead of the wall clock. Live, a simulation
+    // that fell behind (a loaded machine) slips instead of racing to catch up: a burst of
+    // simulated time between two reads of the socket would look to the controller like
+    // missing heartbeats.
+    const Clock::time_point due =
+        pace_epoch_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(w.time()));
+    const Clock::time_point wall = Clock::now();
+    if (options_.live && wall - due > kLiveSlip)
+      pace_epoch_ += wall - due;
+    else
+      std::this_thread::sleep_until(due);
   }
 }
 
@@ -735,12 +758,29 @@ void Run::linger() {
   while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) step();
 }
 
+void Run::live() {
+  phase_ = "live";
+  if (options_.on_scan) options_.on_scan(LiveScan{result_.scan_V, sc_.sonar.X_VS.translation(), X_WV_ref_});
+  say("sim: live: the controller on 127.0.0.1:" + std::to_string(result_.port) + ", paced to the wall clock");
+  // From now on the simulated time keeps pace with the wall clock (the controller's clock
+  // stays the simulation's).
+  pace_epoch_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(loop_->world().time()));
+  paced_ = true;
+  lingering_ = true;
+  const double t_end = loop_->world().time() + options_.linger_s;
+  while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) step();
+}
+
 void Run::execute_scenario() {
   const auto wall0 = std::chrono::steady_clock::now();
   try {
     hover();
-    if (sweep() && plan() && approach() && upload()) execute();
-    linger();
+    if (options_.live) {
+      if (sweep()) live();
+    } else {
+      if (sweep() && plan() && approach() && upload()) execute();
+      linger();
+    }
   } catch (const std::exception& e) {
     // The physics gone unstable, a socket error: the outcome, with the log kept.
     result_.metrics.outcome = "failed";

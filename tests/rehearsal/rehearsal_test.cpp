@@ -6,11 +6,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <numbers>
 #include <sstream>
+#include <thread>
 
+#include "aimpath/arm/joints_io.hpp"
+#include "aimpath/arm/kinematics.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/link/sender.hpp"
+#include "aimpath/link/udp_socket.hpp"
 #include "aimpath/rehearsal/rehearsal.hpp"
 
 namespace aimpath::rehearsal {
@@ -64,6 +74,131 @@ TEST(Rehearsal, CompensationHoldsTheToolWithin10mmInA02Current) {
   ASSERT_FALSE(on.log.empty());
   EXPECT_NEAR(on.log.back().t, on.metrics.simulated_s, 0.011);
   EXPECT_NEAR(static_cast<double>(on.log.size()), on.metrics.simulated_s * 100.0, 2.0);
+}
+
+// A joint motion of the paper's arm from q0: the waist turns by dq in T seconds on a
+// cosine (peak speed pi dq / 2T), 100 Hz, the other joints held.
+std::string waist_move(const Eigen::VectorXd& q0, double dq, double T) {
+  arm::JointTrajectory jt;
+  jt.joint_names = arm::paper_arm().joint_names();
+  const int n = static_cast<int>(std::lround(T * 100.0));
+  for (int k = 0; k <= n; ++k) {
+    arm::JointSample s;
+    s.t = k / 100.0;
+    const double u = std::numbers::pi * s.t / T;
+    s.q = q0;
+    s.q[0] += dq * 0.5 * (1.0 - std::cos(u));
+    s.qd = Eigen::VectorXd::Zero(5);
+    s.qd[0] = dq * 0.5 * std::sin(u) * std::numbers::pi / T;
+    s.qdd = Eigen::VectorXd::Zero(5);
+    s.qdd[0] = dq * 0.5 * std::cos(u) * std::pow(std::numbers::pi / T, 2);
+    jt.samples.push_back(s);
+  }
+  return arm::joints_to_json(arm::paper_arm(), arm::default_mount(), jt, 1.0, 0.05);
+}
+
+std::span<const std::uint8_t> bytes_of(const std::string& s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+// Live: the scan is handed out, then the controller serves in real time; its STATUS carries
+// the encoders' joints (those the world reports), a motion executed over the link moves the
+// simulated arm to its last sample, and STOP during a run holds it with the arm at rest.
+TEST(Rehearsal, LiveServesTheLinkReportsTheJointsAndDrivesTheArm) {
+  using namespace std::chrono_literals;
+  RehearsalOptions o = short_run(true);
+  o.live = true;
+  o.linger_s = 120.0;
+  std::atomic<bool> quit{false};
+  o.stop = [&] { return quit.load(); };
+  std::mutex m;
+  std::optional<LiveScan> scan;
+  LiveState last;
+  o.on_scan = [&](const LiveScan& s) {
+    std::lock_guard lock(m);
+    scan = s;
+  };
+  o.on_state = [&](const LiveState& s) {
+    std::lock_guard lock(m);
+    last = s;
+  };
+  RehearsalResult result;
+  std::thread run([&] { result = run_rehearsal(o); });
+  struct Join {
+    std::atomic<bool>& quit;
+    std::thread& run;
+    ~Join() {
+      quit = true;
+      run.join();
+    }
+  } join{quit, run};
+  auto state = [&] {
+    std::lock_guard lock(m);
+    return last;
+  };
+  for (int i = 0; i < 600 && !scan; ++i) std::this_thread::sleep_for(100ms);
+  {
+    std::lock_guard lock(m);
+    ASSERT_TRUE(scan);
+    EXPECT_EQ(scan->scan_V.points.size(), 24u * 24u);  // the organized mosaic: beams x pings
+  }
+  const LiveState at_scan = state();
+  ASSERT_NE(at_scan.port, 0);
+  link::UdpSocket socket(0, "127.0.0.1");
+  link::ControllerClient client(socket, link::loopback(at_scan.port));
+  client.request_joint_state(true);
+  link::StatusPayload status = client.command(link::MessageType::kHeartbeat);
+  ASSERT_TRUE(status.joints);
+  ASSERT_EQ(status.joints->joint_count, 5u);
+  const LiveState now = state();
+  Eigen::VectorXd q0(5);
+  for (int i = 0; i < 5; ++i) {
+    q0[i] = status.joints->q[i];
+    EXPECT_NEAR(q0[i], now.q[i], 1e-3);  // at rest: 10 ms apart, encoders of 1e-5 rad
+  }
+  // The waist by 0.2 rad in 2 s.
+  const std::string move = waist_move(q0, 0.2, 2.0);
+  const link::UploadReport up = client.upload(bytes_of(move));
+  link::ExecuteOptions eo;
+  eo.timeout = 20s;
+  const link::ExecutionReport done = client.execute(up.document_crc, eo);
+  EXPECT_EQ(done.final_status.state, link::ControllerState::kDone);
+  std::this_thread::sleep_for(500ms);  // the servo settles
+  status = client.command(link::MessageType::kHeartbeat);
+  ASSERT_TRUE(status.joints);
+  // Within 0.02 rad: the servo's world-fixed compensation re-solves the joints for the
+  // vehicle's drift under station keeping (a few mm at about 1 m of reach: several mrad).
+  EXPECT_NEAR(status.joints->q[0], q0[0] + 0.2, 0.02);
+  for (int i = 1; i < 5; ++i) EXPECT_NEAR(status.joints->q[i], q0[i], 0.02) << i;
+  // Back, and STOP half way: HOLD, the arm comes to rest short of the end.
+  Eigen::VectorXd q1(5);
+  for (int i = 0; i < 5; ++i) q1[i] = status.joints->q[i];
+  const std::string back = waist_move(q1, -0.2, 2.0);
+  const link::UploadReport up2 = client.upload(bytes_of(back));
+  std::atomic<bool> ended{false};
+  std::thread runner([&] {
+    try {
+      client.execute(up2.document_crc, eo);
+    } catch (const std::exception&) {
+    }
+    ended = true;
+  });
+  std::this_thread::sleep_for(1000ms);
+  link::UdpSocket stop_socket(0, "127.0.0.1");
+  link::ControllerClient stopper(stop_socket, link::loopback(at_scan.port));
+  stopper.request_joint_state(true);
+  EXPECT_EQ(stopper.command(link::MessageType::kStop).state, link::ControllerState::kHold);
+  runner.join();
+  EXPECT_TRUE(ended);
+  std::this_thread::sleep_for(1000ms);
+  status = stopper.command(link::MessageType::kHeartbeat);
+  EXPECT_EQ(status.state, link::ControllerState::kHold);
+  ASSERT_TRUE(status.joints);
+  double speed = 0.0;
+  for (int i = 0; i < 5; ++i) speed = std::max(speed, std::abs(status.joints->qd[i]));
+  EXPECT_LT(speed, 1e-2);
+  EXPECT_GT(status.joints->q[0], q1[0] - 0.19);  // stopped short of the end
+  EXPECT_LT(status.joints->q[0], q1[0] - 0.01);  // after moving
 }
 
 TEST(Rehearsal, LinkLossEndsInTheWatchdogsHoldWithTheArmStopped) {

@@ -18,6 +18,7 @@
 // outputs.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -48,6 +49,23 @@ struct Fault {
 Fault parse_fault(std::string_view text);
 std::string to_string(const Fault& fault);
 
+/// The live mode's scan (RehearsalOptions::live): what the operator's console builds its
+/// surface from, as the scripted operation does.
+struct LiveScan {
+  PointCloud scan_V;                  // the sonar mosaic in V_ref (organized)
+  Vec3 p_VS = Vec3::Zero();           // the sonar's origin in V (the organized mesher's sensor)
+  Iso3 X_WV_ref = Iso3::Identity();   // the navigation's pose when the scan was taken
+};
+
+/// The world as the live mode reports it at 100 Hz (RehearsalOptions::on_state).
+struct LiveState {
+  double t = 0.0;                     // simulated s
+  Iso3 X_WV = Iso3::Identity();       // the true vehicle pose
+  Iso3 X_WV_ref = Iso3::Identity();   // V_ref (identity before the scan)
+  Eigen::VectorXd q, qd;              // the true joints, rad and rad/s
+  std::uint16_t port = 0;             // the controller's UDP port on 127.0.0.1
+};
+
 struct RehearsalOptions {
   Scenario scenario;
   bool compensation = true;
@@ -57,9 +75,20 @@ struct RehearsalOptions {
   bool realtime = false;
   double linger_s = 0.0;
   std::uint16_t port = 0;  // the controller's UDP port on 127.0.0.1 (0: any free one)
+  /// The controller's watchdog (simulated time); the link's 50 ms when unset.
+  std::optional<std::chrono::milliseconds> watchdog;
   /// Progress lines (the run's phases, the operation stage's messages), one at a time.
   std::function<void(const std::string&)> progress;
   std::function<bool()> stop;
+  /// Live (the operator's console, `aimpath console --sim`): the hover and the sweep run as
+  /// fast as they can, on_scan gets the mosaic, then no scripted operation: the run is
+  /// paced to the wall clock and the controller serves for linger_s seconds or until stop()
+  /// returns true, whatever is executed over the link driving the arm (as after a realtime
+  /// run). The controller's STATUS carries the encoders' joints to senders that ask.
+  bool live = false;
+  std::function<void(const LiveScan&)> on_scan;
+  /// Called at 100 Hz with the world's state (on the run's thread; keep it short).
+  std::function<void(const LiveState&)> on_state;
 };
 
 /// One row of the 100 Hz log.
