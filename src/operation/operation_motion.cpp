@@ -398,7 +398,12 @@ Result Operation::solve_step(StepScope& step) {
     collision_lines = detail::add_transits_and_check(*joints, setup, surface, collision_issue);
   }
   step.phase("validating", 0.95);
-  joints->issue = arm::find_violation(*joints->model, joints->joints, setup.validation);
+  // A transit from the arm's joints was asked for but not added (the path itself is not
+  // valid or not clear): its first sample is then of course away from them; what is said
+  // is what kept the transit out, the path's own first failure.
+  arm::ValidationOptions validation = setup.validation;
+  if (setup.collision && setup.transit_from && !joints->transit_in) validation.q_current.reset();
+  joints->issue = arm::find_violation(*joints->model, joints->joints, validation);
   if (!joints->issue) joints->issue = collision_issue;
   Result out;
   if (joints->issue) {
