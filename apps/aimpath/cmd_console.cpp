@@ -18,6 +18,14 @@ Command make_console_command(CLI::App& parent) {
                  "(GLFW, OpenGL 3.3, Dear ImGui)");
   app->add_option("--surface", options->surface, "A cloud or mesh to load at start (as plan --surface)");
   app->add_option("--connect", options->connect, "HOST:PORT of the arm's controller (else offline)");
+  auto sim = std::make_shared<std::string>();
+  CLI::Option* sim_option =
+      app->add_option("--sim", *sim,
+                      "Live: run the simulator of SCENARIO (a built-in name, as aimpath sim --scenario, or a file; "
+                      "default pipeline-cleaning) in real time and work on it as on a vehicle: its sonar's scan, its "
+                      "camera's video, its controller over loopback UDP")
+          ->expected(0, 1);
+  sim_option->excludes(app->get_option("--connect"))->excludes(app->get_option("--surface"));
   app->add_option("--script", options->script,
                   "Play these actions, one a line (docs/console.md):\n" + gui::script_verbs());
   app->add_option("--screenshot", options->screenshot,
@@ -29,7 +37,8 @@ Command make_console_command(CLI::App& parent) {
                   "Level of detail of the 3D view: draw at most this many triangles")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  return Command{app, [options]() -> int {
+  return Command{app, [options, sim, sim_option]() -> int {
+                   if (sim_option->count() > 0) options->sim = *sim;
                    if (!options->screenshot.empty() && options->script.empty())
                      throw UsageError("console: --screenshot needs --script");
                    check_outputs({{"--surface", options->surface}, {"--script", options->script}},

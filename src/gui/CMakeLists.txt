@@ -18,6 +18,12 @@ add_library(aimpath::gui_core ALIAS aimpath_gui_core)
 target_include_directories(aimpath_gui_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(aimpath_gui_core PRIVATE -Wall -Wextra)
 target_link_libraries(aimpath_gui_core PUBLIC aimpath::operation Threads::Threads)
+# The live mode (console --sim): the simulator on a thread of the console's (docs/console.md).
+if(AIMPATH_BUILD_SIM)
+  target_sources(aimpath_gui_core PRIVATE live_sim.cpp)
+  target_link_libraries(aimpath_gui_core PUBLIC aimpath::rehearsal)
+  target_compile_definitions(aimpath_gui_core PUBLIC AIMPATH_GUI_HAS_SIM)
+endif()
 
 add_library(aimpath_gui STATIC
   console.cpp

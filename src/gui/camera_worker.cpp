@@ -56,7 +56,13 @@ void CameraWorker::loop() {
       rendering_ = true;
     }
     auto frame = std::make_shared<CameraFrame>();
-    frame->image = render_request(request, threads_);
+    if (request.source) {
+      auto [image, shown] = request.source(request.pose, request.intrinsics);
+      frame->image = std::move(image);
+      request.pose = shown;
+    } else {
+      frame->image = render_request(request, threads_);
+    }
     frame->request = std::move(request);
     frame->id = id;
     {

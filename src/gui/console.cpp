@@ -31,15 +31,44 @@ void Console::set_preset(ViewPreset preset) {
 // ---- Script ----
 
 void Console::step_script() {
-  // A scripted action waits for the running step and for the camera's newest picture.
-  if (!script_ || model_.busy() || !camera_settled() || screenshot_countdown_ > 0 || Clock::now() < wait_until_)
+  if (!script_) return;
+  // Live, the script starts when the simulator's scan is the console's.
+  if (live_mode_ && !live_scan_set_) {
+    if (Clock::now() - live_since_ > std::chrono::seconds(120)) {
+      report(script_->source + ": the simulator gave no scan within 120 s");
+      ++script_failures_;
+      live_scan_set_ = true;
+      next_action_ = script_->actions.size();
+    }
     return;
+  }
+  // STOP never waits: stop_after is played during the running step, SECONDS after the
+  // action before it began.
+  if (next_action_ < script_->actions.size() && script_->actions[next_action_].verb == "stop_after") {
+    const ScriptAction& a = script_->actions[next_action_];
+    if (Clock::now() < action_started_ + std::chrono::milliseconds(static_cast<long>(1000.0 * a.number(0)))) return;
+    ++next_action_;
+    stopped_by_script_ = awaiting_.has_value() && model_.busy();
+    model_.stop();
+    report(script_->source + ":" + std::to_string(a.line) + ": stop_after: STOP");
+    return;
+  }
+  // A scripted action waits for the running step and for the camera's newest picture.
+  if (model_.busy() || !camera_settled() || screenshot_countdown_ > 0 || Clock::now() < wait_until_) return;
+  if (arm_report_) {
+    report_arm_state(*arm_report_);
+    arm_report_.reset();
+  }
   if (awaiting_) {
     const ScriptAction a = *awaiting_;
     awaiting_.reset();
     const std::optional<operation::Result> r = model_.result_of(a.verb);
+    const bool stopped = stopped_by_script_;
+    stopped_by_script_ = false;
     if (a.verb == "check") {
       report(script_->source + ":" + std::to_string(a.line) + ": check: " + model_.validation_text());
+    } else if (r && !r->ok() && stopped) {
+      report(script_->source + ":" + std::to_string(a.line) + ": " + a.verb + ": stopped: " + r->message);
     } else if (r && !r->ok()) {
       script_failed(a, std::string(operation::to_string(r->status)) + ": " + r->message);
     } else if (r) {
@@ -70,9 +99,38 @@ void Console::apply_form(const ScriptAction& a, PlanForm form) {
   std::snprintf(template_points_text_, sizeof template_points_text_, "%s", form.template_points.c_str());
 }
 
+// The arm as the controller reports it, against the plan's last sample (arm_state).
+void Console::report_arm_state(const ScriptAction& a) {
+  const std::string where = script_->source + ":" + std::to_string(a.line) + ": arm_state: ";
+  const std::optional<link::StatusPayload> status = model_.controller_status();
+  const std::optional<Eigen::VectorXd> q = model_.reported_joints(), qd = model_.reported_joint_speeds();
+  if (!status || !q || !qd) {
+    script_failed(a, "the controller reports no joints");
+    return;
+  }
+  auto list = [](const Eigen::VectorXd& v) {
+    std::string text;
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      if (i > 0) text += ' ';
+      text += fixed(v[i], 5);
+    }
+    return text;
+  };
+  std::string line = where + "state " + link::to_string(status->state) + "; q " + list(*q) + " rad; speed " +
+                     fixed(qd->cwiseAbs().maxCoeff(), 5) + " rad/s";
+  const std::shared_ptr<const operation::Joints> joints = model_.operation().joints();
+  if (joints && !joints->joints.samples.empty() && joints->joints.samples.back().q.size() == q->size()) {
+    const Eigen::VectorXd& last = joints->joints.samples.back().q;
+    line += "; plan's last sample " + list(last) + " rad; largest difference " +
+            fixed((*q - last).cwiseAbs().maxCoeff(), 5) + " rad";
+  }
+  report(line);
+}
+
 void Console::play(const ScriptAction& a) {
   const std::string& v = a.verb;
   PlanForm form = model_.form();
+  action_started_ = Clock::now();
   if (v == "load") {
     model_.load(a.args[0]);
     awaiting_ = a;
@@ -123,6 +181,11 @@ void Console::play(const ScriptAction& a) {
     else script_failed(a, "not enabled (it needs VALID and --connect)");
   } else if (v == "stop") {
     model_.stop();
+  } else if (v == "arm_state") {
+    // A fresh STATUS first (live, it is also polled every 200 ms).
+    model_.poll_status();
+    arm_report_ = a;
+    wait_until_ = Clock::now() + std::chrono::milliseconds(400);
   } else if (v == "wait") {
     wait_until_ = Clock::now() + std::chrono::milliseconds(static_cast<long>(1000.0 * a.number(0)));
   } else if (v == "view") {
@@ -254,7 +317,54 @@ void Console::write_view_json(const std::filesystem::path& png) const {
   write_file_atomic(out, [&](std::ostream& s) { s << j.dump(2) << "\n"; }, false);
 }
 
+// Live: the simulator starts, and the console connects to its controller when it has bound
+// its port (at once: before its hover); the camera is the scenario's, and the check starts
+// the motion where the controller reports the arm.
+void Console::start_live() {
+#ifdef AIMPATH_GUI_HAS_SIM
+  live_ = std::make_unique<LiveSim>(options_.sim->empty() ? std::string("pipeline-cleaning") : *options_.sim,
+                                    [this](const std::string& line) { report(line); });
+  for (int i = 0; i < 1000 && live_->port() == 0 && live_->running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (live_->port() == 0) throw ProcessingError("console: --sim: the simulator did not start: " + live_->failure());
+  options_.connect = "127.0.0.1:" + std::to_string(live_->port());
+  model_.set_camera_position(live_->scenario().camera.p_V);
+  model_.set_start_at_reported_joints(true);
+  live_mode_ = true;
+  live_since_ = Clock::now();
+#else
+  throw InputError("console: --sim: this build has no simulator (configure with AIMPATH_BUILD_SIM=ON)");
+#endif
+}
+
+// Live, every frame: the scan once the sweep is done, the controller's STATUS (with the
+// arm's joints) every 200 ms between steps, and what ended the simulator.
+void Console::sync_live() {
+#ifdef AIMPATH_GUI_HAS_SIM
+  if (!live_) return;
+  if (!live_scan_set_) {
+    try {
+      if (std::optional<operation::Scan> scan = live_->take_scan()) {
+        model_.set_scan(std::move(*scan));
+        live_scan_set_ = true;
+      }
+    } catch (const std::exception& e) {
+      report(std::string("sim: scan: ") + e.what());
+      ++script_failures_;
+      live_scan_set_ = true;
+    }
+  }
+  const Clock::time_point now = Clock::now();
+  if (now - last_poll_ >= std::chrono::milliseconds(200) && model_.poll_status()) last_poll_ = now;
+  if (!live_->running() && !live_failure_reported_) {
+    live_failure_reported_ = true;
+    report("sim: " + live_->failure());
+  }
+#endif
+}
+
 int Console::run() {
+  if (options_.sim) start_live();
   if (!options_.connect.empty()) {
     const std::string error = model_.connect(options_.connect);
     if (!error.empty()) throw InputError("console: --connect " + options_.connect + ": " + error);
@@ -306,6 +416,7 @@ int Console::run() {
     glfwPollEvents();
     poll_gamepad(std::chrono::duration<double>(start - last_start).count());
     last_start = start;
+    sync_live();
     step_script();
     sync_scene();
     sync_overlays();

@@ -1,11 +1,13 @@
 #include "aimpath/gui/console_model.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <sstream>
 #include <utility>
 
+#include "aimpath/collision/checker.hpp"
 #include "aimpath/gui/mesh_lod.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/template_curve.hpp"
@@ -19,6 +21,9 @@ std::optional<path::Orientation> orientation_from(const std::string& text) {
   if (text == "smooth") return path::Orientation::kSmooth;
   return std::nullopt;
 }
+
+// Execute waits for the run's length and this much more (as `aimpath send --execute`).
+constexpr double kRunMarginS = 5.0;
 
 operation::Result failed(operation::Status status, std::string message) {
   operation::Result r;
@@ -46,7 +51,9 @@ ConsoleModel::~ConsoleModel() {
     jobs_.clear();
   }
   cv_.notify_all();
+  poll_cv_.notify_all();
   worker_.join();
+  if (poller_.joinable()) poller_.join();
   for (std::thread& t : stoppers_) t.join();
 }
 
@@ -198,6 +205,29 @@ void ConsoleModel::load(const std::string& path) {
       std::lock_guard lock(mutex_);
       scene_.reset();
       r.details.push_back(path + ": " + std::to_string(scan->cloud->size()) + " points (meshed by plan)");
+    }
+    return r;
+  });
+}
+
+void ConsoleModel::set_scan(operation::Scan scan) {
+  {
+    std::lock_guard lock(mutex_);
+    check_failed_ = false;
+  }
+  auto shared = std::make_shared<operation::Scan>(std::move(scan));
+  post("scan", [this, shared] {
+    const std::string source = shared->source;
+    op_.set_scan(std::move(*shared));
+    operation::Result r;
+    const std::shared_ptr<const operation::Scan> now = op_.scan();
+    if (now && now->mesh) {
+      make_scene_from(*now->mesh);
+      r.details.push_back(source + ": " + std::to_string(now->mesh->num_faces()) + " triangles");
+    } else if (now && now->cloud) {
+      std::lock_guard lock(mutex_);
+      scene_.reset();
+      r.details.push_back(source + ": " + std::to_string(now->cloud->size()) + " points (meshed by plan)");
     }
     return r;
   });
@@ -438,6 +468,29 @@ bool ConsoleModel::plan() {
 bool ConsoleModel::check() {
   if (!can_check()) return false;
   post("check", [this] {
+    bool start_at_reported;
+    {
+      std::lock_guard lock(mutex_);
+      start_at_reported = start_at_reported_;
+    }
+    if (start_at_reported) {
+      operation::ArmSetup setup = op_.arm_setup();
+      const std::optional<Eigen::VectorXd> q = reported_joints();
+      if (!q) {
+        std::lock_guard lock(mutex_);
+        check_failed_ = true;
+        check_message_ = "the controller reports no joints yet: the motion cannot start where the arm is";
+        return failed(operation::Status::kNotReady, check_message_);
+      }
+      setup.solve.q_current = *q;
+      setup.validation.q_current = *q;
+      collision::Obstacles obstacles;
+      obstacles.hull_box = collision::paper_hull();
+      setup.collision = obstacles;
+      setup.transit_from = *q;
+      setup.transit_back = *q;
+      op_.set_arm(setup);
+    }
     operation::Result reach = op_.reach();
     operation::Result solved = op_.smooth_and_solve();
     if (!reach.ok() && solved.ok()) solved.warnings.push_back(reach.message);
@@ -484,13 +537,23 @@ std::string ConsoleModel::connect(const std::string& host_port) {
     const link::Endpoint to = link::parse_endpoint(host_port);
     auto socket = std::make_unique<link::UdpSocket>();
     auto stop_socket = std::make_unique<link::UdpSocket>();
+    auto poll_socket = std::make_unique<link::UdpSocket>();
     auto client = std::make_unique<link::ControllerClient>(*socket, to);
     auto stop_client = std::make_unique<link::ControllerClient>(*stop_socket, to);
+    auto poll_client = std::make_unique<link::ControllerClient>(*poll_socket, to);
+    // The arm's joints in every STATUS from a controller that knows them.
+    client->request_joint_state(true);
+    stop_client->request_joint_state(true);
+    poll_client->request_joint_state(true);
     std::lock_guard lock(mutex_);
+    if (polling_ || poll_wanted_) return "a status request is under way";
     socket_ = std::move(socket);
     stop_socket_ = std::move(stop_socket);
     client_ = std::move(client);
     stop_client_ = std::move(stop_client);
+    poll_socket_ = std::move(poll_socket);
+    poll_client_ = std::move(poll_client);
+    if (!poller_.joinable()) poller_ = std::thread([this] { poll_loop(); });
     return {};
   } catch (const std::exception& e) {
     return e.what();
@@ -545,7 +608,12 @@ bool ConsoleModel::confirm_execute() {
     }
     operation::Result up = op_.upload(*client);
     if (!up.ok()) return up;
-    operation::Result run = op_.execute(*client, {}, [this](const link::StatusPayload& s) {
+    // The run's whole length and a margin, as `aimpath send --execute` waits.
+    link::ExecuteOptions run_options;
+    if (const std::shared_ptr<const operation::Joints> joints = op_.joints(); joints && !joints->joints.samples.empty())
+      run_options.timeout = std::chrono::milliseconds(static_cast<long long>(
+          1e3 * (joints->joints.samples.back().t - joints->joints.samples.front().t + kRunMarginS)));
+    operation::Result run = op_.execute(*client, run_options, [this](const link::StatusPayload& s) {
       std::lock_guard lock(mutex_);
       status_ = s;
     });
@@ -577,6 +645,31 @@ void ConsoleModel::stop() {
     if (status) status_ = status;
     log_.push_back(first_line("stop", r));
   });
+}
+
+void ConsoleModel::poll_loop() {
+  for (;;) {
+    link::ControllerClient* client;
+    {
+      std::unique_lock lock(mutex_);
+      poll_cv_.wait(lock, [this] { return quit_ || poll_wanted_; });
+      if (quit_) return;
+      poll_wanted_ = false;
+      polling_ = true;
+      client = poll_client_.get();
+    }
+    std::optional<link::StatusPayload> status;
+    try {
+      link::SendOptions options;
+      options.timeout = std::chrono::milliseconds(200);
+      status = client->command(link::MessageType::kHeartbeat, options);
+    } catch (const std::exception&) {
+    }
+    std::lock_guard lock(mutex_);
+    // A step that started meanwhile reports its own statuses.
+    if (status && !running_job_ && jobs_.empty()) status_ = status;
+    polling_ = false;
+  }
 }
 
 bool ConsoleModel::command_async(link::MessageType type, const std::string& name) {
@@ -627,6 +720,38 @@ bool ConsoleModel::query_status() {
   // by the worker's own heartbeats, so that a stalled run still trips it.
   if (busy()) return false;
   return command_async(link::MessageType::kHeartbeat, "status");
+}
+
+bool ConsoleModel::poll_status() {
+  if (busy()) return false;
+  std::lock_guard lock(mutex_);
+  if (!poll_client_ || poll_wanted_ || polling_) return false;
+  poll_wanted_ = true;
+  poll_cv_.notify_all();
+  return true;
+}
+
+std::optional<Eigen::VectorXd> ConsoleModel::reported_joints() const {
+  const std::optional<link::StatusPayload> status = controller_status();
+  const std::size_t dof = op_.arm_model()->dof();
+  if (!status || !status->joints || status->joints->joint_count != dof) return std::nullopt;
+  Eigen::VectorXd q(static_cast<Eigen::Index>(dof));
+  for (std::size_t i = 0; i < dof; ++i) q[static_cast<Eigen::Index>(i)] = status->joints->q[i];
+  return q;
+}
+
+std::optional<Eigen::VectorXd> ConsoleModel::reported_joint_speeds() const {
+  const std::optional<link::StatusPayload> status = controller_status();
+  const std::size_t dof = op_.arm_model()->dof();
+  if (!status || !status->joints || status->joints->joint_count != dof) return std::nullopt;
+  Eigen::VectorXd qd(static_cast<Eigen::Index>(dof));
+  for (std::size_t i = 0; i < dof; ++i) qd[static_cast<Eigen::Index>(i)] = status->joints->qd[i];
+  return qd;
+}
+
+void ConsoleModel::set_start_at_reported_joints(bool on) {
+  std::lock_guard lock(mutex_);
+  start_at_reported_ = on;
 }
 
 bool ConsoleModel::can_rearm() const {

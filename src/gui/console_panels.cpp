@@ -283,6 +283,20 @@ void Console::draw_panels() {
                   100.0 * status->progress, static_cast<unsigned>(status->dropped));
       if (!status->message.empty()) ImGui::TextWrapped("%s", status->message.c_str());
     }
+    if (const auto q = model_.reported_joints()) {
+      std::string text = "arm (reported) q =";
+      for (Eigen::Index i = 0; i < q->size(); ++i) {
+        text += ' ';
+        text += fixed((*q)[i], 3);
+      }
+      text += " rad";
+      if (const auto qd = model_.reported_joint_speeds()) {
+        text += ", |qd| max ";
+        text += fixed(qd->cwiseAbs().maxCoeff(), 3);
+        text += " rad/s";
+      }
+      ImGui::TextWrapped("%s", text.c_str());
+    }
     show_result(model_.result_of("execute"));
   }
 
@@ -307,7 +321,7 @@ void Console::draw_video_window() {
   ImGui::SetNextWindowSize(ImVec2(kVideoWindowWidth, kVideoWindowHeight));
   ImGui::Begin("camera", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::Text("pan %.2f deg  tilt %.2f deg%s", model_.pan_deg(), model_.tilt_deg(),
-              model_.connected() ? "" : "  (offline)");
+              !model_.connected() ? "  (offline)" : live_mode_ ? "  (live)" : "");
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   if (video_shown_)
     ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(video_texture_)),

@@ -95,8 +95,8 @@ bool same(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-// The arm now (light grey: from the controller's progress along the motion it was sent,
-// else home) and, when a joint motion is solved, at planned_time_ along it (yellow), with
+// The arm now (light grey: the joints the controller reports, else from its progress along
+// the motion it was sent, else home) and, when a joint motion is solved, at planned_time_ along it (yellow), with
 // that pose's tool frame.
 void Console::arm_lines(std::vector<ColouredVertex>& lines, std::vector<ColouredVertex>& joints) {
   const operation::Operation& op = model_.operation();
@@ -105,7 +105,9 @@ void Console::arm_lines(std::vector<ColouredVertex>& lines, std::vector<Coloured
   const std::shared_ptr<const arm::ArmModel> arm_model = solved && solved->model ? solved->model : op.arm_model();
   const Iso3 X_VB = solved ? solved->X_VB : op.arm_setup().X_VB;
   shown_q_now_ = arm::home(*arm_model);
-  if (solved && upload && upload->accepted && upload->name == "joints")
+  if (const auto q = model_.reported_joints(); q && q->size() == static_cast<Eigen::Index>(arm_model->dof()))
+    shown_q_now_ = *q;  // the controller's own report of its encoders
+  else if (solved && upload && upload->accepted && upload->name == "joints")
     if (const auto q = current_joints(solved->joints, upload->report.document_crc, model_.controller_status()))
       shown_q_now_ = *q;
   shown_q_planned_.resize(0);
@@ -236,12 +238,30 @@ void Console::sync_overlays() {
 // changes, and the newest finished one is shown; the window never waits for it.
 void Console::sync_video() {
   CameraRequest want{shown_scene_, CameraPose{model_.camera_position(), model_.pan_deg(), model_.tilt_deg()},
-                     video_intrinsics_};
-  if (!video_requested_ || video_requested_->scene != want.scene ||
-      video_requested_->pose.position_V != want.pose.position_V || video_requested_->pose.pan_deg != want.pose.pan_deg ||
-      video_requested_->pose.tilt_deg != want.pose.tilt_deg) {
+                     video_intrinsics_, {}};
+  const Clock::time_point now = Clock::now();
+  // Live, the picture is the simulator's camera on the moving vehicle: made anew at most
+  // every 100 ms while the worker is idle (the drawing never waits for it), and at once
+  // when the aim changes.
+  bool stale = false;
+#ifdef AIMPATH_GUI_HAS_SIM
+  if (live_) {
+    LiveSim* sim = live_.get();
+    want.source = [sim](const CameraPose& pose, const CameraIntrinsics& intrinsics) {
+      return sim->render(pose.pan_deg, pose.tilt_deg, intrinsics);
+    };
+    stale = camera_worker_.idle() && now - last_video_request_ >= std::chrono::milliseconds(100);
+  }
+#endif
+  const bool changed = !video_requested_ || video_requested_->scene != want.scene ||
+                       video_requested_->pose.position_V != want.pose.position_V ||
+                       video_requested_->pose.pan_deg != want.pose.pan_deg ||
+                       video_requested_->pose.tilt_deg != want.pose.tilt_deg;
+  if (changed || stale) {
     video_requested_id_ = camera_worker_.request(want);
+    if (changed) video_aim_id_ = video_requested_id_;
     video_requested_ = std::move(want);
+    last_video_request_ = now;
   }
   const std::optional<CameraFrame> frame = camera_worker_.take_newer(video_seen_);
   if (!frame) return;
@@ -257,7 +277,10 @@ void Console::sync_video() {
   glBindTexture(GL_TEXTURE_2D, 0);
 }
 
+// The picture of the aim as it is now is shown (live, the refreshes that follow it are not
+// waited for: they never stop).
 bool Console::camera_settled() const {
+  if (live_mode_) return video_seen_ >= video_aim_id_;
   return camera_worker_.idle() && video_seen_ >= video_requested_id_;
 }
 

@@ -25,6 +25,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "aimpath/core/atomic_file.hpp"
@@ -37,6 +38,9 @@
 #include "aimpath/gui/gamepad.hpp"
 #include "aimpath/gui/console_model.hpp"
 #include "aimpath/gui/mesh_lod.hpp"
+#ifdef AIMPATH_GUI_HAS_SIM
+#include "aimpath/gui/live_sim.hpp"
+#endif
 #include "aimpath/gui/script.hpp"
 #include "aimpath/gui/view_math.hpp"
 #include "aimpath/link/wire.hpp"
@@ -112,6 +116,9 @@ class Console {
   void sync_scene();
   void sync_overlays();
   void sync_video();
+  void start_live();
+  void sync_live();
+  void report_arm_state(const ScriptAction& a);
   bool camera_settled() const;
   void arm_lines(std::vector<ColouredVertex>& lines, std::vector<ColouredVertex>& joints);
   void poll_gamepad(double dt_s);
@@ -135,6 +142,16 @@ class Console {
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<Renderer> renderer_;
   ConsoleModel model_;
+#ifdef AIMPATH_GUI_HAS_SIM
+  std::unique_ptr<LiveSim> live_;  // before camera_worker_, whose requests render from it
+#endif
+  bool live_mode_ = false;
+  bool live_scan_set_ = false;
+  bool live_failure_reported_ = false;
+  Clock::time_point live_since_{}, last_poll_{}, last_video_request_{};
+  Clock::time_point action_started_{};     // when the last scripted action was played
+  std::optional<ScriptAction> arm_report_;  // arm_state: report when its wait is over
+  bool stopped_by_script_ = false;          // stop_after: the awaited step's end is expected
   OrbitView view_;
   bool view_set_ = false;
   bool wireframe_ = false;
@@ -158,6 +175,7 @@ class Console {
   CameraWorker camera_worker_{2};
   std::optional<CameraRequest> video_requested_;  // the newest picture asked for
   std::uint64_t video_requested_id_ = 0, video_seen_ = 0;
+  std::uint64_t video_aim_id_ = 0;  // the request made when the aim or the scene last changed
   CameraPose video_pose_;  // the pose of the picture shown (its overlay's)
   bool video_shown_ = false;
 

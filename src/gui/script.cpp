@@ -36,6 +36,8 @@ constexpr Verb kVerbs[] = {
     {"check", "", "check                reach and arm validation (waits for it)"},
     {"execute", "", "execute              upload and execute (needs VALID and --connect; confirmed)"},
     {"stop", "", "stop                 STOP"},
+    {"stop_after", "n", "stop_after SECONDS   STOP SECONDS after the action before began, during its step"},
+    {"arm_state", "", "arm_state            report the arm as the controller reports it, against the plan's end"},
     {"wait", "w", "wait [SECONDS]       wait for the running step, then SECONDS more"},
     {"view", "s", "view V               top | side | camera"},
     {"wireframe", "s", "wireframe on|off     the mesh as wireframe"},

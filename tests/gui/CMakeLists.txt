@@ -16,6 +16,15 @@ add_test(NAME Gui.ConsoleScreenshot
                  ${CMAKE_CURRENT_SOURCE_DIR}/console_screenshot.sh $<TARGET_FILE:aimpath>
                  $<TARGET_FILE:screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/console-screenshot)
 set_tests_properties(Gui.ConsoleScreenshot PROPERTIES TIMEOUT 600)
+if(AIMPATH_BUILD_SIM)
+  # Live on the simulator: targets from its camera, execute to DONE over loopback UDP, the
+  # reported joints at the plan's end, the video live, STOP to HOLD with the arm at rest.
+  add_test(NAME Gui.ConsoleLive
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24"
+                   ${CMAKE_CURRENT_SOURCE_DIR}/console_live.sh $<TARGET_FILE:aimpath>
+                   $<TARGET_FILE:screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/console-live)
+  set_tests_properties(Gui.ConsoleLive PROPERTIES TIMEOUT 600)
+endif()
 if(AIMPATH_SANITIZE)
   # The whole console runs here, Mesa's driver in it. The driver, unloaded at exit, leaves
   # 112 bytes whose frames no longer belong to a module, so no suppression can name them:
@@ -23,4 +32,7 @@ if(AIMPATH_SANITIZE)
   # console's own logic is leak-checked in gui_tests, which need no GL.
   set_tests_properties(Gui.ConsoleScreenshot PROPERTIES
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  if(AIMPATH_BUILD_SIM)
+    set_tests_properties(Gui.ConsoleLive PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
 endif()

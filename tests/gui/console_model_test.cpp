@@ -302,6 +302,66 @@ TEST_F(ConsoleModelTest, ExecuteOnlyWhenValidConnectedAndConfirmed) {
   EXPECT_EQ(model_.log().back(), "status: ok: controller READY");
 }
 
+// Live: the joints the controller reports (STATUS with the joint state) are the model's,
+// and the check starts the motion there and ends it there (transits from and back to
+// them, clear of the hull and the scan), as a controller that checks the first sample
+// against its encoders requires.
+TEST_F(ConsoleModelTest, LiveTheCheckStartsWhereTheControllerReportsTheArm) {
+  const std::vector<double> q = {0.05, -0.9, 1.5, 0.0, 0.9}, qd = {0.0, 0.0, 0.0, 0.0, 0.0};
+  link::test_support::ControllerThread controller({}, [&](link::Controller& c) { c.set_joint_state(q, qd); });
+  ASSERT_EQ(model_.connect(controller.endpoint().to_string()), "");
+  EXPECT_FALSE(model_.reported_joints());
+  for (int i = 0; i < 200 && !model_.reported_joints(); ++i) {
+    model_.poll_status();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::optional<Eigen::VectorXd> reported = model_.reported_joints();
+  ASSERT_TRUE(reported);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ((*reported)[i], q[i]);
+  ASSERT_TRUE(model_.reported_joint_speeds());
+  EXPECT_EQ(model_.reported_joint_speeds()->norm(), 0.0);
+  EXPECT_TRUE(model_.log().empty());  // polling writes no log line
+
+  model_.set_start_at_reported_joints(true);
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  PlanForm form;
+  form.mode = "flat";
+  form.step = 0.02;
+  ASSERT_EQ(model_.set_form(form), "");
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  ASSERT_TRUE(model_.check());
+  model_.wait_idle();
+  ASSERT_EQ(model_.validation(), Validation::kValid) << model_.validation_text();
+  const auto joints = model_.operation().joints();
+  ASSERT_TRUE(joints && !joints->joints.samples.empty());
+  EXPECT_EQ(joints->joints.samples.front().phase, motion::Phase::kTransit);
+  EXPECT_LT((joints->joints.samples.front().q - *reported).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((joints->joints.samples.back().q - *reported).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST_F(ConsoleModelTest, LiveWithoutReportedJointsTheCheckIsNotValidSayingWhy) {
+  link::test_support::ControllerThread controller;  // knows no joints
+  ASSERT_EQ(model_.connect(controller.endpoint().to_string()), "");
+  model_.set_start_at_reported_joints(true);
+  load();
+  aim_at(model_, 0.7, -0.2);
+  model_.set_target();
+  aim_at(model_, 0.9, 0.2);
+  model_.set_target();
+  ASSERT_TRUE(model_.plan());
+  model_.wait_idle();
+  ASSERT_TRUE(model_.check());
+  model_.wait_idle();
+  EXPECT_EQ(model_.validation(), Validation::kNotValid);
+  EXPECT_NE(model_.validation_text().find("reports no joints"), std::string::npos) << model_.validation_text();
+  EXPECT_FALSE(model_.can_execute());
+}
+
 TEST_F(ConsoleModelTest, ANotValidMotionShowsItsFirstFailingSampleAsTheCommandLineDoes) {
   load();
   aim_at(model_, 0.7, -0.2);

@@ -7,6 +7,9 @@
 //     (not under a panel) has the target colour where the view's own matrices project it,
 //     that the path is drawn between its points, that the arm at home has its colour at its
 //     joints (forward kinematics) and that the planned arm is drawn.
+//   screenshot_check video_differs A.png B.png VIEW.json   checks that the camera panel's
+//     picture (its rectangle in VIEW.json) differs between the two screenshots in at least
+//     a fifth of its pixels: the video is live, not a still.
 // Exit 0 when all holds; else 1 with what failed on stderr.
 #include <nlohmann/json.hpp>
 #include <stb_image.h>
@@ -176,12 +179,46 @@ int verify(const std::string& png, const std::string& view_file, const std::stri
 
 }  // namespace
 
+int video_differs(const std::string& a_png, const std::string& b_png, const std::string& view_file) {
+  int w = 0, h = 0, wb = 0, hb = 0, channels = 0;
+  unsigned char* a = stbi_load(a_png.c_str(), &w, &h, &channels, 3);
+  unsigned char* b = stbi_load(b_png.c_str(), &wb, &hb, &channels, 3);
+  if (!a || !b || w != wb || h != hb) {
+    std::cerr << "screenshot_check: " << a_png << ", " << b_png << ": cannot read, or sizes differ\n";
+    stbi_image_free(a);
+    stbi_image_free(b);
+    return 1;
+  }
+  // The video panel's rectangle (x, y from the top-left, width, height); its picture is the
+  // 320 x 240 inside it, below the window's title and the angles' line: the middle half of
+  // the rectangle in each direction lies within it.
+  const json panel = read_json(view_file).at("panels").at(1);
+  const int x0 = panel[0].get<int>(), y0 = panel[1].get<int>(), pw = panel[2].get<int>(), ph = panel[3].get<int>();
+  std::size_t total = 0, differ = 0;
+  for (int y = y0 + ph / 4; y < y0 + 3 * ph / 4; ++y)
+    for (int x = x0 + pw / 4; x < x0 + 3 * pw / 4; ++x) {
+      if (x < 0 || y < 0 || x >= w || y >= h) continue;
+      const std::size_t i = 3 * (static_cast<std::size_t>(y) * w + x);
+      ++total;
+      differ += std::abs(a[i] - b[i]) + std::abs(a[i + 1] - b[i + 1]) + std::abs(a[i + 2] - b[i + 2]) > 12;
+    }
+  stbi_image_free(a);
+  stbi_image_free(b);
+  std::cout << "video: " << differ << " of " << total << " pixels differ\n";
+  if (total == 0 || 5 * differ < total) {
+    std::cerr << "screenshot_check: the video is the same in " << a_png << " and " << b_png << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
     const std::string mode = argc > 1 ? argv[1] : "";
     if (mode == "script" && argc == 5) return make_script(argv[2], argv[3], argv[4]);
     if (mode == "verify" && argc == 5) return verify(argv[2], argv[3], argv[4]);
-    std::cerr << "usage: screenshot_check script TARGETS SURFACE TRAJ | verify PNG VIEW TRAJ\n";
+    if (mode == "video_differs" && argc == 5) return video_differs(argv[2], argv[3], argv[4]);
+    std::cerr << "usage: screenshot_check script TARGETS SURFACE TRAJ | verify PNG VIEW TRAJ | video_differs A B VIEW\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "screenshot_check: " << e.what() << "\n";

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <thread>
 #include <utility>
 
@@ -14,8 +15,10 @@ namespace aimpath::link::test_support {
 
 class ControllerThread {
  public:
-  explicit ControllerThread(ControllerOptions options = {})
+  /// setup (optional) sees the controller before it serves (e.g. its joint state).
+  explicit ControllerThread(ControllerOptions options = {}, const std::function<void(Controller&)>& setup = {})
       : socket_(0, "127.0.0.1"), controller_(std::move(options)) {
+    if (setup) setup(controller_);
     thread_ = std::thread(
         [this] { controller_.serve(socket_, std::chrono::seconds(20), [this] { return stop_.load(); }); });
   }

@@ -6,21 +6,29 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "aimpath/gui/camera_view.hpp"
 #include "aimpath/gui/console_model.hpp"
 
 namespace aimpath::gui {
 
-/// What a picture shows: the scene (null: no mesh, all water) from a pose.
+/// A picture made elsewhere than from the scene (the simulator's camera): the picture for
+/// a pose, and the pose it shows (the vehicle carrying the camera moves).
+using CameraSource = std::function<std::pair<CameraImage, CameraPose>(const CameraPose&, const CameraIntrinsics&)>;
+
+/// What a picture shows: the scene (null: no mesh, all water) from a pose; or, when source
+/// is set, what source makes for the pose.
 struct CameraRequest {
   std::shared_ptr<const SceneMesh> scene;
   CameraPose pose;
   CameraIntrinsics intrinsics;
+  CameraSource source;
 };
 
 /// A finished picture and the request it answers (its pose is what the window overlays
@@ -69,7 +77,8 @@ class CameraWorker {
 };
 
 /// The picture of request, made on the caller's thread (what the worker runs): the scene
-/// through render_camera with its bounds' heights, or water without a scene.
+/// through render_camera with its bounds' heights, or water without a scene. (A request
+/// with a source is made by the source, in CameraWorker.)
 CameraImage render_request(const CameraRequest& request, int threads);
 
 }  // namespace aimpath::gui

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "aimpath/gui/console_model.hpp"
@@ -13,6 +14,9 @@ namespace aimpath::gui {
 struct ConsoleOptions {
   std::string surface;     // a cloud or mesh to load at start; empty: none
   std::string connect;     // HOST:PORT of the arm's controller; empty: offline
+  /// Live: the simulator of this scenario (a built-in name or a file) on a thread of the
+  /// console's, its controller on a loopback port the console connects to (docs/console.md).
+  std::optional<std::string> sim;
   std::string script;      // actions to play (gui/script.hpp); empty: none
   std::string screenshot;  // with a script: write the window here as PNG when it ends, and exit
   bool frame_stats = false;  // report frame times when the window closes
@@ -28,7 +32,8 @@ struct ConsoleOptions {
 /// the script has played and the screenshot is written). Returns 0, or 5 when a scripted
 /// action failed (named by report as "FILE:LINE: ..."). Throws ScriptError (an
 /// InputError) for a malformed script before any window opens; ProcessingError when no
-/// window with OpenGL 3.3 core can be opened; InputError for a bad --connect.
+/// window with OpenGL 3.3 core can be opened; InputError for a bad --connect, an unknown or
+/// malformed --sim scenario, or --sim in a build without the simulator.
 int run_console(const ConsoleOptions& options);
 
 }  // namespace aimpath::gui

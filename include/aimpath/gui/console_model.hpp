@@ -97,6 +97,10 @@ class ConsoleModel {
   /// Loads a cloud or mesh file on the worker (Operation::load_scan) and prepares its
   /// display mesh. The result goes to last_result().
   void load(const std::string& path);
+  /// Takes a scan a front end made (the simulator's sonar: a mesh or a cloud) on the
+  /// worker, as load() takes a file's (Operation::set_scan); the result goes to
+  /// last_result() as "scan".
+  void set_scan(operation::Scan scan);
   /// The display mesh, null before a mesh is known.
   std::shared_ptr<const SceneMesh> scene() const;
   /// The most triangles SceneMesh::display has (> 0) for scenes made from now on.
@@ -163,6 +167,19 @@ class ConsoleModel {
   bool query_status();
   /// Re-arming is offered when connected and the controller's last state is HOLD.
   bool can_rearm() const;
+  /// Asks for the controller's STATUS as query_status() does, on a socket of its own and
+  /// without a log line (the live mode's periodic look at the arm); at most one at a time:
+  /// false while one is under way, a step runs, or not connected.
+  bool poll_status();
+  /// The arm's joints as the controller last reported them (STATUS with the joint state,
+  /// when its count is the check's arm's); nullopt when it reports none.
+  std::optional<Eigen::VectorXd> reported_joints() const;
+  std::optional<Eigen::VectorXd> reported_joint_speeds() const;
+  /// Live (a controller that reports the arm's joints): the check starts the motion where
+  /// the arm is, as its controller requires: a collision-free transit from the reported
+  /// joints to the path and back there (the vehicle's hull as the paper's box and the scan's
+  /// surface, docs/safety.md). Without reported joints the check is NOT VALID, saying so.
+  void set_start_at_reported_joints(bool on);
 
   // ---- Progress ----
   bool busy() const;
@@ -195,6 +212,7 @@ class ConsoleModel {
   void record(const std::string& name, const operation::Result& result);
   void make_scene_from(const TriangleMesh& mesh);
   bool command_async(link::MessageType type, const std::string& name);
+  void poll_loop();
 
   operation::Operation op_;
   mutable std::mutex mutex_;
@@ -222,6 +240,12 @@ class ConsoleModel {
   std::unique_ptr<link::ControllerClient> client_, stop_client_;
   std::optional<link::StatusPayload> status_;
   std::vector<std::thread> stoppers_;
+  bool start_at_reported_ = false;
+  std::unique_ptr<link::UdpSocket> poll_socket_;
+  std::unique_ptr<link::ControllerClient> poll_client_;
+  bool poll_wanted_ = false, polling_ = false;
+  std::condition_variable poll_cv_;
+  std::thread poller_;  // started by connect()
 
   std::thread worker_;  // last: started after everything it reads
 };
