@@ -607,6 +607,19 @@ TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
   ASSERT_TRUE(op.joints());
   EXPECT_FALSE(op.joints()->valid());
   EXPECT_EQ(op.joints()->issue->kind, arm::ValidationIssue::Kind::kCollision);
+
+  // The same with a transit from stow asked for and the arm known to be there: none is
+  // added to a path that collides, and what is said is that collision, not the distance
+  // of the path's first sample from where the arm is.
+  setup.transit_from = collision::paper_arm_stow();
+  setup.validation.q_current = collision::paper_arm_stow();
+  op.set_arm(setup);
+  const Result kept_out = op.solve();
+  EXPECT_EQ(kept_out.status, Status::kFailed);
+  EXPECT_EQ(kept_out.message.rfind("sample 0 (t = 0.000 s): collision in the path phase: link '", 0), 0u)
+      << kept_out.message;
+  ASSERT_TRUE(op.joints());
+  EXPECT_FALSE(op.joints()->transit_in);
 }
 
 }  // namespace
