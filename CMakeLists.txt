@@ -24,6 +24,7 @@ endif()
 
 include(GNUInstallDirs)
 include(cmake/aimpath_module.cmake)
+include(cmake/aimpath_build_speed.cmake)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -5,6 +5,9 @@ endforeach()
 if(AIMPATH_BUILD_GUI)
   add_subdirectory(gui)
 endif()
+# Every test executable above compiles with one shared precompiled header
+# (cmake/aimpath_build_speed.cmake).
+aimpath_test_precompiled_headers_under(${CMAKE_CURRENT_SOURCE_DIR})
 
 # find_package(aimpath) from an installed tree, by a project outside this one whose
 # CMakeLists.txt is the README's (tests/install/check-install.sh).
