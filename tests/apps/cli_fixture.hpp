@@ -1,7 +1,10 @@
 // What the end-to-end tests of the `aimpath` command share: a fresh folder per test, the
 // built binary run with stdout and stderr to files (no pipe to fill) and killed after a
 // timeout (every wait bounded), and the one-line error contract. AIMPATH_CLI is the
-// binary's path (tests/apps/CMakeLists.txt).
+// binary's path (tests/apps/CMakeLists.txt). Commands run with AIMPATH_QUIET=1: a step
+// over the progress printer's threshold (a second) would otherwise add progress lines to
+// stderr, so what a test reads would depend on the machine's speed (the sanitizers' build,
+// a loaded host); a test of the progress lines unsets it.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,6 +12,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +61,7 @@ class CliFixture : public ::testing::Test {
                                         std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
+    ::setenv("AIMPATH_QUIET", "1", 1);
   }
   void TearDown() override {
     std::error_code ec;

@@ -326,7 +326,9 @@ TEST_F(CliTest, PlanOnACleanCubeUsesItAsItIs) {
 
 // Progress on stderr: with AIMPATH_PROGRESS_AFTER_MS=0 every step shows (not a terminal
 // here: one plain line per phase, then "done in"); --quiet and AIMPATH_QUIET=1 silence it.
+// The fixture's AIMPATH_QUIET=1 is unset for the runs that show progress.
 TEST_F(CliTest, ProgressLinesAndQuiet) {
+  ::unsetenv("AIMPATH_QUIET");
   const std::string cube = std::string(AIMPATH_REAL_DATA) + "/cube.ply";
   spit(path("targets.json"), R"({"rays": [{"origin": [0.5, -0.5, 5], "direction": [0, 0, -1]},)"
                              R"( {"origin": [-0.5, 0.5, 5], "direction": [0, 0, -1]}]})");
