@@ -2,6 +2,9 @@
 # The README's `aimpath` commands, run exactly as written: the ```sh block under "The
 # `aimpath` command", top to bottom, in a scratch folder where `aimpath demo --out
 # out/demo` (what `make demo` runs) has written its files. Every line must succeed.
+# The one thing changed is the listener's port: the README's (`listen --port N`, and N
+# wherever the block names it) becomes one the kernel just gave as free, so that runs on
+# one host at the same time do not collide.
 #   readme_commands.sh AIMPATH README
 set -euo pipefail
 aimpath=$(realpath "$1") readme=$(realpath "$2")
@@ -18,6 +21,14 @@ ln -s "$aimpath" "$work/bin/aimpath"
 cd "$work"
 aimpath_quiet() { "$aimpath" "$@" > /dev/null; }
 aimpath_quiet demo --out out/demo
+if [[ $block =~ listen\ --port\ ([0-9]+) ]]; then
+  readme_port=${BASH_REMATCH[1]}
+  # `listen --port 0` binds a free port and names it; it is free again once listen ends.
+  port=$("$aimpath" listen --port 0 --duration 0.01 2>&1 >/dev/null |
+         sed -n 's/^listen: on [^ ]*:\([0-9][0-9]*\),.*/\1/p')
+  [[ -n "$port" ]] || { echo "readme_commands: no free port from 'aimpath listen --port 0'" >&2; exit 1; }
+  block=$(sed -E "s/--port $readme_port\b/--port $port/g; s/:$readme_port\b/:$port/g" <<< "$block")
+fi
 # A background job of the block (the listener) ends with the block, whatever happens.
 script="set -euo pipefail
 trap 'kill \$(jobs -p) 2> /dev/null || true' EXIT
