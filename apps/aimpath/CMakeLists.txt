@@ -14,6 +14,10 @@ add_executable(aimpath
   cmd_send.cpp
   cmd_listen.cpp)
 target_compile_options(aimpath PRIVATE -Wall -Wextra)
+# One translation unit for the whole command (CMake's unity build): CLI11 2.1's header
+# costs about 7 CPU s at -O3 in every file that includes it (its validators are objects
+# built in each file), once here. Names local to a file stay distinct across the files.
+set_target_properties(aimpath PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_compile_definitions(aimpath PRIVATE AIMPATH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(aimpath PRIVATE aimpath::aimpath CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(AIMPATH_BUILD_SIM)
