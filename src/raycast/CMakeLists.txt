@@ -7,6 +7,7 @@ aimpath_module(raycast
     bvh_builder.cpp
     bvh_collapse.cpp
     bvh_leaves.cpp
+    bvh_refit.cpp
     bvh_nearest.cpp
     bvh_traverse.cpp
     bvh_traverse.inc

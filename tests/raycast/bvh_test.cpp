@@ -393,6 +393,53 @@ TEST(Bvh, TreeIsDepthFirstAndBoxesNest) {
   EXPECT_GT(bvh.memory_bytes(), 3000u * 24u);
 }
 
+// A tree refitted to moved vertices answers as the brute force over the moved mesh, hit for
+// hit: a heightfield whose vertices in one patch move (as local smoothing moves them) and one
+// where every vertex moves by up to a few cells (boxes far from the built ones), and a soup
+// whose vertices all move; each under every instruction set. A refit to the vertices it was
+// built from is the tree as built, byte for byte in its boxes.
+TEST(Bvh, RefitAnswersAsTheBruteForceOverTheMovedMesh) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const TriangleMesh field = grid_mesh(48, 48, 0.1, [&](int i, int j) { return 0.05 * std::sin(0.3 * i + 0.2 * j); });
+  TriangleMesh patch = field, everywhere = field;
+  for (Vec3& p : patch.vertices) {
+    if (p.x() > 1.0 && p.x() < 2.5 && p.y() > 0.8 && p.y() < 3.0) p.z() += 0.02 * g(rng);
+  }
+  for (Vec3& p : everywhere.vertices) p += Vec3(0.03 * g(rng), 0.03 * g(rng), 0.2 * g(rng));
+  const TriangleMesh soup = random_soup(2000, 10.0, 0.8, 5);
+  TriangleMesh soup_moved = soup;
+  for (Vec3& p : soup_moved.vertices) p += 0.5 * Vec3(g(rng), g(rng), g(rng));
+  for (const auto& [built, moved] : {std::pair{&field, &patch}, std::pair{&field, &everywhere},
+                                     std::pair{&soup, &soup_moved}}) {
+    Bvh bvh(*built);
+    bvh.refit(*moved);
+    for (const detail::BvhIsa isa : {detail::BvhIsa::kScalar, detail::BvhIsa::kSse, detail::BvhIsa::kAvx2,
+                                     detail::BvhIsa::kAvx512}) {
+      if (!detail::force_bvh_isa(isa)) continue;  // not on this CPU or build
+      SCOPED_TRACE("isa " + std::to_string(static_cast<int>(isa)));
+      check_against_brute_force(*moved, bvh, 2000, 300);
+      if (HasFailure()) break;
+    }
+    detail::force_bvh_isa(detail::best_bvh_isa());
+    if (HasFailure()) return;
+  }
+  Bvh built(soup), refitted(soup);
+  refitted.refit(soup_moved);
+  refitted.refit(soup);
+  const auto a = BvhInternals::nodes(built), b = BvhInternals::nodes(refitted);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(std::memcmp(&a[i], &b[i], sizeof(BvhNode)), 0) << i;
+  // bad input leaves the tree as it was
+  TriangleMesh fewer = soup;
+  fewer.faces.pop_back();
+  EXPECT_THROW(refitted.refit(fewer), InputError);
+  TriangleMesh nan = soup;
+  nan.vertices[7].x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(refitted.refit(nan), InputError);
+  check_against_brute_force(soup, refitted, 2000, 301);
+}
+
 // The BVH's allocator leaves elements made without a value unwritten (the kernel has
 // zeroed fresh pages already), so every byte the build keeps must be written by it: a
 // build over heap blocks left dirty must equal, node for node and hit for hit, the first

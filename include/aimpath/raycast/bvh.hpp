@@ -55,6 +55,15 @@ class Bvh {
   void visit_nearest(const Vec3& p, double slack, double best,
                      const std::function<double(std::uint32_t face)>& visit) const;
 
+  /// The same tree over moved vertices: `mesh` has the faces the tree was built over
+  /// (same indices) with vertices moved; each leaf's copy of its vertices is replaced and
+  /// every box recomputed from them, bottom up, in one pass over the tree (no build).
+  /// Queries then answer as on a tree built over `mesh`, except that a face left out of
+  /// the build (degenerate then) stays out and a face degenerate after the move is never
+  /// hit; the tree's shape is the old one's (slower if the vertices moved far). Throws
+  /// InputError on a different face count or a vertex out of range or not finite (the
+  /// tree is then unchanged).
+  void refit(const TriangleMesh& mesh);
   /// Triangles in the tree (the mesh's faces less the degenerate ones).
   std::size_t num_triangles() const;
   /// Nodes of the 8-wide tree (0 for a tree without triangles).
