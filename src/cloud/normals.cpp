@@ -92,6 +92,18 @@ void parallel_for(std::size_t n, unsigned threads, const Body& body, std::size_t
 
 }  // namespace
 
+double NormalRegion::distance_xy(const Vec3& p_V) const {
+  const Eigen::Vector2d p = p_V.head<2>();
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : segments_xy) {
+    const Eigen::Vector2d ab = b - a;
+    const double length_sq = ab.squaredNorm();
+    const double t = length_sq > 0.0 ? std::clamp((p - a).dot(ab) / length_sq, 0.0, 1.0) : 0.0;
+    best = std::min(best, (p - (a + t * ab)).norm());
+  }
+  return best;
+}
+
 RadiusChoice choose_normal_radius(const PointCloud& cloud, const KnnIndex& index,
                                   const NormalOptions& options) {
   check_options(options);
@@ -256,6 +268,41 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   if (zero_fill.joinable()) zero_fill.join();
   const Grid* grid = grid_storage.usable() ? &grid_storage : nullptr;
 
+  // With a region: what each point is needed for, by its horizontal distance beyond the
+  // region (the header): 0 its result (in the region), 1 its final normal (the edge
+  // refits and projections read it), 2 its first-pass fit (the edge refits read it), 3 a
+  // seed's fit (the blends read it), 4 nothing. The passes then skip what is not needed;
+  // the every-point passes compute everything and only the results are cut to the region.
+  const double blend_r = kBlendRadius * r;
+  std::vector<std::uint8_t> level;  // empty: no region
+  if (options.region) {
+    const double final_reach = std::max(r, out.smooth_radius);
+    level.resize(n);
+    parallel_for(n, options.threads, [&](std::size_t i) {
+      const double d = points[i].allFinite() ? options.region->distance_xy(points[i]) - options.region->half_width
+                                             : std::numeric_limits<double>::infinity();
+      level[i] = d <= 0.0                                 ? 0
+                 : d <= final_reach                       ? 1
+                 : d <= final_reach + r                   ? 2
+                 : d <= final_reach + r + blend_r         ? 3
+                                                          : 4;
+    });
+  }
+  const bool local = !level.empty() && !options.every_point && grid != nullptr;
+  const auto needs = [&](std::size_t i, int what) { return !local || level[i] <= what; };
+  // the results outside the region as for a point not estimated
+  const auto finish = [&] {
+    if (level.empty()) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (level[i] == 0) continue;
+      out.normal[i] = Vec3::Constant(kNaN);
+      out.position[i] = points[i];
+      out.noise[i] = out.position_sigma[i] = out.angle_sigma_rad[i] = 0.0;
+      out.neighbours[i] = 0;
+      out.edge[i] = 0;
+    }
+  };
+
   // Pass 1: robust fits. By default at seeds (one per r/2 sub-cube of the grid) only, and
   // every other point blends the fits of the seeds within kBlendRadius · r: the fits of
   // points r/2 apart share most of their neighbours, so the blend is as good a fit at a
@@ -288,6 +335,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
       store(i, points[i].allFinite() ? fit_at(i) : Fit::none());
     });
     set_edge_noise(std::views::iota(std::size_t{0}, n));
+    out.scan_noise = scan_noise;
     parallel_for(n, options.threads, mark_edge);
   } else {
     const Grid seed_grid = grid->lattice(kSeedsPerRadius);
@@ -299,15 +347,33 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
     // the cosine of the angle by which a point's blend may differ from each seed (above)
     std::vector<double> cos_agree(seeds.size());
     parallel_for(seeds.size(), options.threads, [&](std::size_t k) {
+      if (!needs(seeds[k], 3)) {
+        seed_fits[k] = Fit::none();
+        cos_agree[k] = 1.0;
+        return;
+      }
       seed_fits[k] = fit_at(seeds[k]);
       store(seeds[k], seed_fits[k]);
       cos_agree[k] = std::cos(std::clamp(kBlendAgreementSigmas * seed_fits[k].angle_sigma,
                                          kBlendAgreementDeg * kRadPerDeg, kBlendAgreementMaxDeg * kRadPerDeg));
     });
-    set_edge_noise(seeds);
+    {
+      // the scan's noise from every stride-th seed (kNoiseSampleSeeds), fitted here when
+      // outside what the region needs
+      const std::size_t stride = std::max<std::size_t>(1, (seeds.size() + kNoiseSampleSeeds - 1) / kNoiseSampleSeeds);
+      std::vector<double> noises((seeds.size() + stride - 1) / stride, kNaN);
+      parallel_for(noises.size(), options.threads, [&](std::size_t j) {
+        const std::size_t k = j * stride;
+        const Fit f = needs(seeds[k], 3) ? seed_fits[k] : fit_at(seeds[k]);
+        if (f.ok && f.used > 0) noises[j] = f.noise;
+      }, kPilotChunk);
+      std::erase_if(noises, [](double x) { return std::isnan(x); });
+      scan_noise = median(std::move(noises));
+      edge_noise = options.crease_ratio * std::max(scan_noise, 0.02 * r);
+    }
+    out.scan_noise = scan_noise;
     std::vector<std::uint8_t> is_seed(n, 0);
     for (std::uint32_t i : seeds) is_seed[i] = 1;
-    const double blend_r = kBlendRadius * r;
     const auto blend = [&](std::size_t i, Fit& f) {
       thread_local std::vector<Neighbour> near;
       thread_local std::vector<Vec3> oriented;  // the seeds' normals on i's side
@@ -345,6 +411,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
       return true;
     };
     parallel_for(n, options.threads, [&](std::size_t i) {
+      if (!needs(i, 2)) return;
       if (!is_seed[i]) {
         Fit f;
         if (!points[i].allFinite()) {
@@ -363,7 +430,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   // the edge points, refitted into their own slots (few: no full-size copy of the fits)
   std::vector<std::size_t> edge_points;
   for (std::size_t i = 0; i < n; ++i) {
-    if (at_edge[i]) edge_points.push_back(i);
+    if (at_edge[i] && needs(i, 1)) edge_points.push_back(i);
   }
   std::vector<Fit> refits(edge_points.size(), Fit::none());
   parallel_for(edge_points.size(), options.threads, [&](std::size_t k) {
@@ -420,7 +487,10 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
       out.edge[edge_points[k]] = 1;
     }
   }
-  if (!smooth) return out;
+  if (!smooth) {
+    finish();
+    return out;
+  }
 
   // The optional projection onto a local quadratic. A point's own projection: its
   // quadratic's value at it (at an edge, over the neighbours on its side only).
@@ -448,8 +518,9 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   };
   if (options.every_point || grid == nullptr || out.smooth_radius < r) {
     parallel_for(n, options.threads, [&](std::size_t i) {
-      if (has_fit(i)) project_own(i);
+      if (has_fit(i) && needs(i, 0)) project_own(i);
     });
+    finish();
     return out;
   }
   // By default, as the normals: the quadratics are fitted at the seeds (one per r/2
@@ -463,15 +534,14 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
   std::vector<std::optional<Quadratic>> seed_quadratics(seeds.size());
   parallel_for(seeds.size(), options.threads, [&](std::size_t k) {
     const std::size_t i = seeds[k];
-    if (!has_fit(i) || out.edge[i]) return;
+    if (!has_fit(i) || out.edge[i] || !needs(i, 1)) return;
     thread_local Work w;
     gather(index, points, points[i], out.smooth_radius, options.min_neighbours, w, grid);
     seed_quadratics[k] = fit_quadratic(points, w, points[i], out.normal[i], std::max(out.noise[i], scan_noise));
   }, kPilotChunk);
-  const double blend_r = kBlendRadius * r;
   const double cos_agree = std::cos(kBlendAgreementMaxDeg * kRadPerDeg);
   parallel_for(n, options.threads, [&](std::size_t i) {
-    if (!has_fit(i)) return;
+    if (!has_fit(i) || !needs(i, 0)) return;
     thread_local std::vector<Neighbour> near;
     bool blended = false;
     if (!out.edge[i]) {
@@ -501,6 +571,7 @@ PointNormals estimate_normals(const PointCloud& cloud, const KnnIndex& index,
     }
     if (!blended) project_own(i);
   });
+  finish();
   return out;
 }
 

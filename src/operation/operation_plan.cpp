@@ -46,6 +46,23 @@ path::MeshSurfaceOptions mesh_options(const SurfaceOptions& options, path::Orien
   return out;
 }
 
+// Whether the mode plans a transect on the mesh (so that the model is needed only near
+// the targets' line, path::transect_region).
+bool transect_model(path::PlanMode mode, const SurfaceModel& model) {
+  return mode == path::PlanMode::kTransect ||
+         (mode == path::PlanMode::kAuto && !(model.plane_fit && model.plane_fit->flat));
+}
+
+// Whether every point of the trajectory lies on a face of the region the model was made
+// for (path::modelled; always without a region).
+bool on_model(const path::MeshSurface& surface, const path::Trajectory& trajectory) {
+  if (!surface.model_region) return true;
+  for (const path::TrajectoryPoint& point : trajectory.points) {
+    if (point.triangle && !path::modelled(surface, *point.triangle)) return false;
+  }
+  return true;
+}
+
 path::TrajectoryDocument plan_document(const path::PlanRequest& request, const path::PlanResult& result,
                                        const std::string& surface_file, std::vector<std::string> warnings) {
   path::TrajectoryDocument document;
@@ -142,6 +159,15 @@ Result Operation::plan() {
             path::require_targets_hit(measured, indications, what);
           };
         }
+        if (transect_model(mode, model)) {
+          // A transect touches the surface only near the line through its targets: the
+          // normals and the smoothing are made there (the same model there as made
+          // everywhere); a path that strays out of it is planned again below on a model
+          // made everywhere.
+          prepare.model_region = [&indications](const raycast::Bvh& measured) {
+            return path::transect_region(measured, indications);
+          };
+        }
         model.mesh = path::make_mesh_surface(std::move(raw), prepare);
         model.warnings.clear();
         if (model.mesh->faces_dropped > 0)
@@ -178,6 +204,25 @@ Result Operation::plan() {
     request.skip_off_surface = options.skip_off_surface;
     if (scan) request.scan_bounds_V = scan_bounds(*scan);
     path::PlanResult result = path::plan(request);
+    if (result.on_mesh && !on_model(*request.mesh, result.trajectory)) {
+      // The path left the region the model was made for (a cached model made for other
+      // targets, or a section that wandered): the model made everywhere, and again.
+      step.phase("preparing the surface everywhere", 0.7);
+      const path::MeshSurface& local = *request.mesh;
+      TriangleMesh measured;
+      measured.vertices = local.measured_vertices.empty() ? local.mesh.vertices : local.measured_vertices;
+      measured.faces = local.mesh.faces;
+      model.mesh = path::make_mesh_surface(std::move(measured), mesh_options(surface_options, options.orientation));
+      request.mesh = model.mesh;
+      if (scan) {
+        auto shared = std::make_shared<const SurfaceModel>(model);
+        std::lock_guard lock(state_->mutex);
+        if (state_->surface_epoch != surface_epoch) return status_result(Status::kStale, "the scan changed while planning");
+        state_->surface = shared;
+      }
+      step.phase("planning the path", 0.9);
+      result = path::plan(request);
+    }
 
     auto plan = std::make_shared<Plan>();
     if (scan) plan->warnings = scan->warnings;

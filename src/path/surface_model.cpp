@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <limits>
+#include <atomic>
+#include <mutex>
 #include <string>
 #include <utility>
 
@@ -116,9 +118,10 @@ double flatness_of(const TriangleMesh& mesh, const VertexFaces& vf, const std::v
                    double crease_angle_deg) {
   const double cos_crease = std::cos(crease_angle_deg * std::numbers::pi / 180.0);
   std::vector<double> measured;
-  measured.reserve(mesh.vertices.size());
-  for (std::uint32_t v = 0; v < mesh.vertices.size(); ++v) {
-    const double f = vertex_flatness(mesh, vf, cross, v, cos_crease);
+  const std::size_t stride = std::max<std::size_t>(1, (mesh.vertices.size() + kFlatnessSample - 1) / kFlatnessSample);
+  measured.reserve(mesh.vertices.size() / stride + 1);
+  for (std::size_t v = 0; v < mesh.vertices.size(); v += stride) {
+    const double f = vertex_flatness(mesh, vf, cross, static_cast<std::uint32_t>(v), cos_crease);
     if (f >= 0.0) measured.push_back(f);
   }
   if (measured.empty()) return 0.0;
@@ -169,11 +172,12 @@ struct MeshSurface::Prepared {
   std::vector<Vec3> face_normals_before;  // of the faces before smoothing moved vertices
   std::vector<Vec3> measured_vertices;    // before smoothing; empty when not smoothed
   std::optional<raycast::Bvh> measured_bvh;  // over the measured mesh
+  std::optional<cloud::NormalRegion> region;  // where the normals were estimated (none: everywhere)
   surface::MeshTopology topology;            // of mesh.faces as oriented
   bool noise_free = false;
   std::vector<Vec3> corner_normals;
 
-  void estimate(const MeshSurfaceOptions& options);
+  void estimate(const MeshSurfaceOptions& options, const std::optional<cloud::NormalRegion>& region);
 
   static Prepared from(TriangleMesh raw, const MeshSurfaceOptions& options);
 };
@@ -283,6 +287,8 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
   prepared.measured_bvh.emplace(mesh);
   if (options.check_measured) options.check_measured(*prepared.measured_bvh);
   if (options.estimate_normals) {
+    std::optional<cloud::NormalRegion> region;
+    if (options.model_region) region = options.model_region(*prepared.measured_bvh);
     const VertexFaces vf = vertex_faces(mesh);
     const std::vector<Vec3> cross = face_crosses(mesh);
     const double crease = options.normals.crease_angle_deg;
@@ -291,7 +297,7 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
     if (prepared.noise_free) {
       prepared.corner_normals = crease_normals(mesh, vf, cross, crease);
     } else {
-      prepared.estimate(options);
+      prepared.estimate(options, region);
     }
   }
   return prepared;
@@ -299,7 +305,8 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
 
 // The scan normals at the tool's scale from the vertices, turned to the oriented mesh's
 // side (its area-weighted vertex normals), and the optional smoothing of the vertices.
-void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options) {
+void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options,
+                                     const std::optional<cloud::NormalRegion>& where) {
   std::vector<Vec3> reference(mesh.vertices.size(), Vec3::Zero());
   face_normals_before.resize(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
@@ -307,11 +314,25 @@ void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options) {
     face_normals_before[f] = cross.normalized();
     for (std::uint32_t v : mesh.faces[f]) reference[v] += cross;
   }
+  // the vertices lent to the cloud for the estimate (no copy), and given back below
   PointCloud cloud;
-  cloud.points = mesh.vertices;
+  cloud.points = std::move(mesh.vertices);
   cloud.width = cloud.points.size();
-  cloud::PointNormals normals = cloud::estimate_normals(cloud, options.normals, reference);
+  cloud::NormalOptions normal_options = options.normals;
+  normal_options.region = where;
+  cloud::PointNormals normals = cloud::estimate_normals(cloud, normal_options, reference);
+  mesh.vertices = std::move(cloud.points);
   surface_normals = std::move(normals.normal);
+  // in the region: whether each vertex was estimated (the rest keep the measured faces' normals)
+  std::vector<std::uint8_t> inside;
+  if (where) {
+    region = where;
+    inside.resize(mesh.vertices.size());
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+      inside[v] = where->contains(mesh.vertices[v]);
+      if (!inside[v]) surface_normals[v] = reference[v].squaredNorm() > 0.0 ? Vec3(reference[v].normalized()) : Vec3::UnitZ();
+    }
+  }
   accuracy.noise = std::move(normals.noise);
   accuracy.position_sigma = std::move(normals.position_sigma);
   accuracy.angle_sigma_rad = std::move(normals.angle_sigma_rad);
@@ -321,18 +342,17 @@ void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options) {
   accuracy.automatic_radius = normals.automatic_radius;
   accuracy.spacing = normals.choice.spacing;
   accuracy.tool_radius = options.normals.min_radius;
-  std::vector<double> sorted = accuracy.noise;
-  if (!sorted.empty()) {
-    auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
-    std::nth_element(sorted.begin(), mid, sorted.end());
-    accuracy.noise_median = *mid;
-  }
+  accuracy.noise_median = normals.scan_noise;
   for (std::uint8_t e : normals.edge) accuracy.edge_vertices += e;
   if (accuracy.spacing == 0.0 && mesh.vertices.size() > 1) {
     // an explicit radius skips the pilot: density from the neighbour counts instead
-    double sum = 0.0;
-    for (std::uint32_t k : normals.neighbours) sum += k;
-    const double mean = sum / static_cast<double>(mesh.vertices.size());
+    double sum = 0.0, count = 0.0;
+    for (std::size_t v = 0; v < normals.neighbours.size(); ++v) {
+      if (!inside.empty() && !inside[v]) continue;
+      sum += normals.neighbours[v];
+      count += 1.0;
+    }
+    const double mean = count > 0.0 ? sum / count : 0.0;
     if (mean > 0.0) accuracy.spacing = normals.radius * std::sqrt(std::numbers::pi / mean);
   }
   if (normals.smooth_radius > 0.0) {
@@ -346,18 +366,17 @@ MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
 
 MeshSurface::MeshSurface(Prepared&& prepared)
     : mesh(std::move(prepared.mesh)),
-      // the measured mesh's tree is the model's unless smoothing moved the vertices
-      bvh(prepared.measured_vertices.empty() ? std::move(*prepared.measured_bvh) : raycast::Bvh(mesh)),
-      vertical(mesh),
+      // the measured mesh's tree, refitted below if smoothing moved the vertices
+      bvh(std::move(*prepared.measured_bvh)),
       topology(std::move(prepared.topology)),
       surface_normals(std::move(prepared.surface_normals)),
       accuracy(std::move(prepared.accuracy)),
       measured_vertices(std::move(prepared.measured_vertices)),
       faces_dropped(prepared.dropped),
       faces_flipped(prepared.flipped) {
-  if (!measured_vertices.empty()) {
-    measured_bvh = std::make_shared<const raycast::Bvh>(std::move(*prepared.measured_bvh));
-  }
+  model_region = std::move(prepared.region);
+  lazy_ = std::make_shared<Lazy>();
+  if (!measured_vertices.empty()) bvh.refit(mesh);
   noise_free = prepared.noise_free;
   corner_normals = std::move(prepared.corner_normals);
   face_normals.resize(mesh.faces.size());
@@ -377,7 +396,7 @@ MeshSurface::MeshSurface(Prepared&& prepared)
     n = n.norm() > 0.0 ? Vec3(n.normalized()) : Vec3::UnitZ();
   }
   bounds.setEmpty();
-  for (const Vec3& p : mesh.vertices) bounds.extend(p);
+  for (const Vec3& p : measured_vertices.empty() ? mesh.vertices : measured_vertices) bounds.extend(p);
   for (std::size_t v = 0; v < measured_vertices.size(); ++v) {
     measured_shift = std::max(measured_shift, (measured_vertices[v] - mesh.vertices[v]).norm());
   }
@@ -394,6 +413,52 @@ MeshSurfaceOptions mesh_surface_options_for(Orientation orientation) {
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
                                                      const MeshSurfaceOptions& options) {
   return std::make_shared<const MeshSurface>(std::move(raw), options);
+}
+
+struct MeshSurface::Lazy {
+  std::once_flag measured_once;
+  std::optional<raycast::Bvh> measured;
+  std::atomic<std::size_t> vertical_rays{0};
+  std::once_flag vertical_once;
+  std::optional<raycast::VerticalGrid> vertical;
+  std::atomic<bool> vertical_built{false};
+};
+
+const raycast::Bvh* MeshSurface::measured_bvh() const {
+  if (measured_vertices.empty()) return nullptr;
+  std::call_once(lazy_->measured_once, [this] {
+    TriangleMesh measured;
+    measured.vertices = measured_vertices;
+    measured.faces = mesh.faces;
+    lazy_->measured.emplace(measured);
+  });
+  return &*lazy_->measured;
+}
+
+std::optional<raycast::Hit> MeshSurface::first_hit_vertical(const raycast::Ray& ray) const {
+  if (!lazy_->vertical_built.load(std::memory_order_acquire)) {
+    if (lazy_->vertical_rays.fetch_add(1, std::memory_order_relaxed) < kVerticalGridAfter) {
+      if (ray.direction.x() != 0.0 || ray.direction.y() != 0.0) {
+        throw InputError("vertical grid: the ray's direction must be vertical, (0, 0, ±k)");
+      }
+      return bvh.first_hit(ray);
+    }
+    std::call_once(lazy_->vertical_once, [this] {
+      lazy_->vertical.emplace(mesh);
+      lazy_->vertical_built.store(true, std::memory_order_release);
+    });
+  }
+  return lazy_->vertical->first_hit(ray);
+}
+
+bool modelled(const MeshSurface& surface, std::uint32_t triangle) {
+  if (!surface.model_region) return true;
+  const std::vector<Vec3>& measured =
+      surface.measured_vertices.empty() ? surface.mesh.vertices : surface.measured_vertices;
+  for (std::uint32_t v : surface.mesh.faces[triangle]) {
+    if (!surface.model_region->contains(measured[v])) return false;
+  }
+  return true;
 }
 
 namespace {
@@ -448,7 +513,7 @@ std::optional<raycast::Hit> vertical_hit(const MeshSurface& surface, double x, d
                     direction_z < 0 ? surface.bounds.max().z() + margin
                                     : surface.bounds.min().z() - margin);
   ray.direction = Vec3(0.0, 0.0, direction_z);
-  return surface.vertical.first_hit(ray);  // equal to surface.bvh.first_hit(ray)
+  return surface.first_hit_vertical(ray);
 }
 
 const std::vector<Vec3>& vertex_normals(const MeshSurface& surface, Orientation orientation) {

@@ -120,12 +120,13 @@ raycast::Hit target_on_mesh(const MeshSurface& surface, const Indication& indica
   check_indication(indication, index);
   const raycast::Ray ray = camera_ray(indication);
   if (std::optional<raycast::Hit> hit = surface.bvh.first_hit(ray)) return *hit;  // Eq. 6–13
-  if (!surface.measured_bvh) {
+  const raycast::Bvh* measured_bvh = surface.measured_bvh();
+  if (!measured_bvh) {
     throw ProcessingError(miss_message(index, indication, "the mesh as measured (" + extent(surface) + ")"));
   }
   // Smoothing moved the vertices (a border may have drawn in): the ray's hit on the scan
   // as measured, carried to the same place (face and barycentrics) of the model.
-  const std::optional<raycast::Hit> measured = surface.measured_bvh->first_hit(ray);
+  const std::optional<raycast::Hit> measured = measured_bvh->first_hit(ray);
   if (!measured) {
     throw ProcessingError(miss_message(index, indication,
                                        "both the smoothed model and the mesh as measured (" + extent(surface) + ")"));
@@ -146,6 +147,22 @@ void require_targets_hit(const raycast::Bvh& measured, std::span<const Indicatio
       throw ProcessingError(miss_message(i, indications[i], surface));
     }
   }
+}
+
+std::optional<cloud::NormalRegion> transect_region(const raycast::Bvh& measured,
+                                                   std::span<const Indication> indications) {
+  cloud::NormalRegion region;
+  region.half_width = kTransectRegionMargin;
+  std::optional<Eigen::Vector2d> previous;
+  for (const Indication& indication : indications) {
+    const std::optional<raycast::Hit> hit = measured.first_hit(camera_ray(indication));
+    if (!hit) return std::nullopt;
+    const Eigen::Vector2d p = hit->point.head<2>();
+    region.segments_xy.push_back({previous.value_or(p), p});
+    previous = p;
+  }
+  if (region.segments_xy.empty()) return std::nullopt;
+  return region;
 }
 
 std::vector<raycast::Hit> targets_on_mesh(const MeshSurface& surface,

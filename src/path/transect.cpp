@@ -387,11 +387,14 @@ class SegmentWalker {
   std::vector<TrajectoryPoint> points_;
 };
 
+// Of the mesh as measured: the same whatever part of it was smoothed (model_region).
 double mean_edge_length(const MeshSurface& surface) {
+  const std::vector<Vec3>& vertices =
+      surface.measured_vertices.empty() ? surface.mesh.vertices : surface.measured_vertices;
   double sum = 0.0;
   for (const Face& f : surface.mesh.faces) {
     for (int e = 0; e < 3; ++e) {
-      sum += (surface.mesh.vertices[f[(e + 1) % 3]] - surface.mesh.vertices[f[e]]).norm();
+      sum += (vertices[f[(e + 1) % 3]] - vertices[f[e]]).norm();
     }
   }
   return sum / (3.0 * static_cast<double>(surface.mesh.faces.size()));

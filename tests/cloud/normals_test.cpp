@@ -292,6 +292,69 @@ TEST(Normals, ThreadsGiveTheSameResult) {
   }
 }
 
+// A region (a strip across the sample, over the valley's edge) gives, at each point in
+// it, the very result of the estimate over the whole cloud: every fit a point's result
+// depends on is made wherever it lies (NormalOptions::region), so nothing is compared
+// to a tolerance. A point outside is as if not estimated.
+TEST(Normals, RegionGivesTheSameResultInItAsEstimatingEverywhere) {
+  for (const auto& [surface, outliers, smooth, has_edge] :
+       {std::tuple{sinusoid(), 0.02, true, false}, std::tuple{valley(), 0.0, false, true},
+        std::tuple{valley(), 0.0, true, true}}) {
+    const Sampled s = sample(surface, 0.3, kSpacing, kSigma, outliers, 8);
+    NormalOptions everywhere;
+    everywhere.smooth_radius = smooth ? kSmoothAtNormalRadius : 0.0;
+    NormalOptions local = everywhere;
+    NormalRegion region;
+    region.segments_xy.push_back({Eigen::Vector2d(-0.2, -0.1), Eigen::Vector2d(0.15, 0.05)});
+    region.half_width = 0.04;
+    local.region = region;
+    const PointNormals a = estimate_normals(s.cloud, everywhere), b = estimate_normals(s.cloud, local);
+    ASSERT_EQ(a.radius, b.radius);
+    std::size_t inside = 0, edges = 0, smoothed = 0;
+    for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+      const Vec3& p = s.cloud.points[i];
+      if (region.contains(p)) {
+        ++inside;
+        ASSERT_EQ(a.normal[i], b.normal[i]) << i;
+        ASSERT_EQ(a.position[i], b.position[i]) << i;
+        ASSERT_EQ(a.noise[i], b.noise[i]) << i;
+        ASSERT_EQ(a.position_sigma[i], b.position_sigma[i]) << i;
+        ASSERT_EQ(a.angle_sigma_rad[i], b.angle_sigma_rad[i]) << i;
+        ASSERT_EQ(a.neighbours[i], b.neighbours[i]) << i;
+        ASSERT_EQ(a.edge[i], b.edge[i]) << i;
+        edges += b.edge[i];
+        smoothed += b.position[i] != p;
+      } else {
+        ASSERT_TRUE(std::isnan(b.normal[i].x())) << i;
+        ASSERT_EQ(b.position[i], p) << i;
+        ASSERT_EQ(b.neighbours[i], 0u) << i;
+        ASSERT_EQ(b.noise[i], 0.0) << i;
+      }
+    }
+    // the strip holds a fair share, its edge points were refitted, its points smoothed
+    EXPECT_GT(inside, 200u);
+    EXPECT_LT(inside, s.cloud.size() / 4);
+    if (has_edge) EXPECT_GT(edges, 0u);
+    if (smooth) EXPECT_GT(smoothed, inside / 2);
+  }
+}
+
+TEST(Normals, RegionDistanceIsToTheNearestSegment) {
+  NormalRegion region;
+  region.segments_xy.push_back({Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.0)});
+  region.segments_xy.push_back({Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(1.0, 1.0)});
+  region.half_width = 0.1;
+  EXPECT_DOUBLE_EQ(region.distance_xy(Vec3(0.5, 0.3, 7.0)), 0.3);   // beside the first, z ignored
+  EXPECT_DOUBLE_EQ(region.distance_xy(Vec3(-0.3, 0.4, 0.0)), 0.5);  // beyond its end
+  EXPECT_DOUBLE_EQ(region.distance_xy(Vec3(1.2, 0.5, 0.0)), 0.2);   // beside the second
+  EXPECT_TRUE(region.contains(Vec3(0.5, -0.1, 0.0)));
+  EXPECT_FALSE(region.contains(Vec3(0.5, -0.11, 0.0)));
+  NormalRegion disc;
+  disc.segments_xy.push_back({Eigen::Vector2d(2.0, 2.0), Eigen::Vector2d(2.0, 2.0)});
+  EXPECT_DOUBLE_EQ(disc.distance_xy(Vec3(5.0, 6.0, 0.0)), 5.0);
+  EXPECT_TRUE(std::isinf(NormalRegion{}.distance_xy(Vec3::Zero())));
+}
+
 TEST(Normals, NonFinitePointsOfAnOrganizedCloudKeepTheirPlace) {
   Sampled s = sample(tilted_plane(), 0.2, 0.02, 0.0, 0.0, 7);
   s.cloud.points[5] = Vec3::Constant(NAN);

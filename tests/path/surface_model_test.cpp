@@ -11,6 +11,7 @@
 #include "aimpath/core/error.hpp"
 #include "aimpath/io/mesh_io.hpp"
 #include "aimpath/path/targets.hpp"
+#include "aimpath/path/transect.hpp"
 #include "mesh_builders.hpp"
 
 namespace aimpath::path {
@@ -257,7 +258,7 @@ TEST(MeshSurfaceNoiseFree, RayThatHitsTheScanHitsTheModel) {
   options.normals.radius = 0.12;
   const auto surface = make_mesh_surface(sheet, options);
   ASSERT_FALSE(surface->measured_vertices.empty());
-  ASSERT_TRUE(surface->measured_bvh);
+  ASSERT_TRUE(surface->measured_bvh());
   TriangleMesh measured = surface->mesh;
   measured.vertices = surface->measured_vertices;
   int hits = 0, needed_measured = 0;
@@ -299,6 +300,124 @@ TEST(MeshSurfaceNoiseFree, MissSaysWhichSurface) {
   } catch (const ProcessingError& e) {
     EXPECT_NE(std::string(e.what()).find("target 2: ray misses the cube"), std::string::npos) << e.what();
   }
+}
+
+// The model made only along a transect (model_region from transect_region, as `plan`
+// makes it) is, at every vertex in the region, the model made everywhere, bit for bit
+// (cloud::NormalOptions::region: the fits a vertex depends on are made wherever they lie);
+// the transect planned on it is the same trajectory, point for point, on faces of the
+// region; its tree (the measured one refitted, not built again) answers rays as the brute
+// force over the smoothed mesh; outside the region the vertices are as measured. The
+// scan: 3 mm noise on 1.7 cm cells, waves and a ridge (an edge: refits), 29k faces.
+TEST(MeshSurfaceRegion, TransectModelIsTheModelMadeEverywhereNearThePath) {
+  GridSpec g;
+  g.x0 = g.y0 = -1.0;
+  g.x1 = g.y1 = 1.0;
+  g.nx = g.ny = 120;
+  TriangleMesh sheet = testing::grid_mesh(g, [](double x, double y) {
+    return -2.0 + 0.03 * std::sin(5.0 * x) + 0.02 * std::cos(7.0 * y) - 0.4 * std::abs(x - 0.1);
+  });
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  for (Vec3& v : sheet.vertices) v.z() += noise(rng);
+  const std::vector<Indication> targets = {down_at(-0.6, -0.3), down_at(0.5, 0.4)};
+  const MeshSurfaceOptions everywhere = mesh_surface_options_for(Orientation::kSurface);
+  MeshSurfaceOptions local = everywhere;
+  local.model_region = [&](const raycast::Bvh& measured) { return transect_region(measured, targets); };
+  const auto a = make_mesh_surface(sheet, everywhere), b = make_mesh_surface(sheet, local);
+  ASSERT_FALSE(a->model_region);
+  ASSERT_TRUE(b->model_region);
+  ASSERT_FALSE(b->noise_free);
+  ASSERT_EQ(a->mesh.faces, b->mesh.faces);
+  ASSERT_EQ(a->measured_vertices, b->measured_vertices);
+  ASSERT_EQ(a->accuracy.radius, b->accuracy.radius);
+  std::size_t inside = 0, moved = 0;
+  for (std::size_t v = 0; v < b->mesh.vertices.size(); ++v) {
+    if (b->model_region->contains(b->measured_vertices[v])) {
+      ++inside;
+      ASSERT_EQ(a->mesh.vertices[v], b->mesh.vertices[v]) << v;
+      ASSERT_EQ(a->surface_normals[v], b->surface_normals[v]) << v;
+      ASSERT_EQ(a->accuracy.noise[v], b->accuracy.noise[v]) << v;
+      ASSERT_EQ(a->accuracy.position_sigma[v], b->accuracy.position_sigma[v]) << v;
+      ASSERT_EQ(a->accuracy.angle_sigma_rad[v], b->accuracy.angle_sigma_rad[v]) << v;
+      moved += b->mesh.vertices[v] != b->measured_vertices[v];
+    } else {
+      ASSERT_EQ(b->mesh.vertices[v], b->measured_vertices[v]) << v;
+      ASSERT_NEAR(b->surface_normals[v].norm(), 1.0, 1e-12) << v;
+    }
+  }
+  EXPECT_GT(inside, 1000u);
+  EXPECT_LT(inside, b->mesh.vertices.size() / 2);
+  EXPECT_GT(moved, inside / 2);
+
+  // the transect: the same points on both models, on faces of the region
+  TransectOptions transect;
+  transect.orientation = Orientation::kSurface;
+  const Trajectory ta = plan_transect(*a, targets_on_mesh(*a, targets), transect);
+  const Trajectory tb = plan_transect(*b, targets_on_mesh(*b, targets), transect);
+  ASSERT_GT(ta.points.size(), 50u);
+  ASSERT_EQ(ta.points.size(), tb.points.size());
+  for (std::size_t k = 0; k < ta.points.size(); ++k) {
+    ASSERT_EQ(ta.points[k].p, tb.points[k].p) << k;
+    ASSERT_EQ(ta.points[k].a, tb.points[k].a) << k;
+    ASSERT_EQ(ta.points[k].n, tb.points[k].n) << k;
+    ASSERT_EQ(ta.points[k].triangle, tb.points[k].triangle) << k;
+    ASSERT_TRUE(tb.points[k].triangle && modelled(*b, *tb.points[k].triangle)) << k;
+  }
+  // a face far from the line between the targets is not of the region
+  const auto far = target_on_mesh(*b, down_at(0.8, -0.8));
+  EXPECT_FALSE(modelled(*b, far.triangle));
+  EXPECT_TRUE(modelled(*a, far.triangle));
+
+  // the refitted tree against the brute force over the smoothed mesh: vertical rays over
+  // the region and beyond, and oblique ones
+  std::uniform_real_distribution<double> unit(-1.1, 1.1);
+  int hits = 0;
+  for (int k = 0; k < 600; ++k) {
+    raycast::Ray ray;
+    ray.origin = Vec3(unit(rng), unit(rng), 1.0);
+    ray.direction = k % 2 ? Vec3(0.0, 0.0, -1.0) : Vec3(0.3 * unit(rng), 0.3 * unit(rng), -1.0);
+    const auto expected = raycast::first_hit_brute_force(b->mesh, ray);
+    const auto got = b->bvh.first_hit(ray);
+    ASSERT_EQ(expected.has_value(), got.has_value()) << k;
+    if (!expected) continue;
+    ++hits;
+    EXPECT_EQ(expected->triangle, got->triangle) << k;
+    EXPECT_EQ(expected->t, got->t) << k;
+    EXPECT_EQ(expected->point, got->point) << k;
+  }
+  EXPECT_GT(hits, 300);  // of 600 (some fall beside the sheet)
+}
+
+// Vertical rays go to the BVH until kVerticalGridAfter of them, then to a vertical grid
+// built then: the same hits either way (and the brute force's), before and after.
+TEST(MeshSurface, VerticalRaysHitAsTheBvhBeforeAndAfterTheGridIsBuilt) {
+  GridSpec g;
+  g.nx = g.ny = 24;
+  const auto surface =
+      make_mesh_surface(testing::grid_mesh(g, [](double x, double y) { return 0.2 * std::sin(4.0 * x) * y; }));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-0.1, 1.1);
+  int hits = 0;
+  for (std::size_t k = 0; k < kVerticalGridAfter + 3000; ++k) {
+    const double x = unit(rng), y = unit(rng);
+    raycast::Ray ray;
+    ray.origin = Vec3(x, y, k % 2 ? 3.0 : -3.0);
+    ray.direction = Vec3(0.0, 0.0, k % 2 ? -1.0 : 1.0);
+    const auto got = surface->first_hit_vertical(ray);
+    if (k % 97 != 0 && k < kVerticalGridAfter - 2000) continue;  // check a sample, and all near and past the switch
+    const auto expected = raycast::first_hit_brute_force(surface->mesh, ray);
+    ASSERT_EQ(got.has_value(), expected.has_value()) << k;
+    if (!got) continue;
+    ++hits;
+    ASSERT_EQ(got->triangle, expected->triangle) << k;
+    ASSERT_EQ(got->t, expected->t) << k;
+    ASSERT_EQ(got->point, expected->point) << k;
+  }
+  EXPECT_GT(hits, 3000);
+  raycast::Ray oblique;
+  oblique.direction = Vec3(0.1, 0.0, -1.0);
+  EXPECT_THROW((void)surface->first_hit_vertical(oblique), InputError);
 }
 
 }  // namespace

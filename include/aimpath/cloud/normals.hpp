@@ -48,6 +48,7 @@
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -63,6 +64,24 @@ inline constexpr double kDefaultToolRadius = 0.025;
 
 /// NormalOptions::smooth_radius: smooth over the normal fit radius.
 inline constexpr double kSmoothAtNormalRadius = -1.0;
+
+/// The scan's noise that decides the edge test (σ above crease_ratio times it) is the
+/// median σ_q of the seeds' fits, of every stride-th seed in the seeds' order when there
+/// are more than this many (stride the least that leaves at most this many): a sample
+/// that does not depend on NormalOptions::region.
+inline constexpr std::size_t kNoiseSampleSeeds = 20000;
+
+/// Where the normals are wanted (NormalOptions::region): the points whose horizontal
+/// distance (in x, y) to one of the segments is at most half_width (a strip along a
+/// path; a segment whose ends are equal is a disc).
+struct NormalRegion {
+  std::vector<std::array<Eigen::Vector2d, 2>> segments_xy;
+  double half_width = 0.0;  // metres
+
+  /// The horizontal distance from p_V to the nearest segment (inf without segments).
+  double distance_xy(const Vec3& p_V) const;
+  bool contains(const Vec3& p_V) const { return distance_xy(p_V) <= half_width; }
+};
 
 struct NormalOptions {
   /// Fit radius, metres; 0 = automatic (above). An explicit radius is used as given.
@@ -88,6 +107,14 @@ struct NormalOptions {
   /// Fit at every point rather than at seeds r/2 apart blended between (above): slower
   /// (every point is a full robust fit), for reference.
   bool every_point = false;
+  /// Estimate only at the points in this region. Every fit still draws on the whole
+  /// cloud, and the fits a point's result depends on (its seeds, its neighbours' normals
+  /// at an edge, the quadratics it blends: within 2r + smooth radius + 0.75 r) are made
+  /// wherever they lie, so a point in the region gets the same result, bit for bit, as
+  /// with no region (unless a neighbourhood so sparse that it took min_neighbours points
+  /// from beyond the radius reaches past them). A point outside gets a NaN normal, its
+  /// input position and zero statistics, as if not estimated.
+  std::optional<NormalRegion> region;
 };
 
 /// What the automatic radius was chosen from.
@@ -110,6 +137,9 @@ struct PointNormals {
   std::vector<std::uint8_t> edge;      // 1: refitted at an edge (normal-difference rejection)
   double radius = 0.0;                 // metres, the fit radius used
   double smooth_radius = 0.0;          // metres used, 0 = not smoothed
+  /// The scan's noise the edge test was made with (kNoiseSampleSeeds; the median σ_q of
+  /// every fit when fitting every point), metres; the same with or without a region.
+  double scan_noise = 0.0;
   RadiusChoice choice;                 // radius == choice.radius when it was automatic
   bool automatic_radius = false;
 };

@@ -29,10 +29,16 @@ enum class Orientation { kFace, kSmooth, kSurface };
 /// A mesh has no measurable noise when the median, over its vertices, of how far the
 /// vertices around one lie off the plane of its faces (each group of faces within the
 /// crease angle of each other taken apart, so a sharp edge is no noise), per length of
-/// its edges, is at most this (float rounding of the coordinates discounted): a CAD
+/// its edges (over every k-th vertex of a mesh of more than kFlatnessSample, k the least
+/// that leaves at most that many), is at most this (float rounding of the coordinates
+/// discounted): a CAD
 /// model or a clean plane. A scan's noise is a few percent of its spacing or more; a
 /// surface curved at 1000 spacings also passes.
 inline constexpr double kNoiseFreeFlatness = 1e-3;
+inline constexpr std::size_t kFlatnessSample = 100000;
+
+/// MeshSurface::first_hit_vertical builds its vertical grid after this many rays.
+inline constexpr std::size_t kVerticalGridAfter = 200000;
 
 struct MeshSurfaceOptions {
   double weld_tolerance = 1e-9;  // metres: vertices closer than this are one vertex
@@ -52,6 +58,13 @@ struct MeshSurfaceOptions {
   /// faces as MeshSurface::mesh) before the normals are estimated, e.g. to cast the
   /// targets' rays while it is cheap; an exception it throws ends the construction.
   std::function<void(const raycast::Bvh& measured)> check_measured = nullptr;
+  /// Called after check_measured with the same tree: where the model is needed (e.g. a
+  /// strip along the targets' transect, from their hits on the measured mesh). A region:
+  /// the normals and the smoothing are estimated for the vertices in it only
+  /// (cloud::NormalOptions::region: there they are the same, bit for bit, as with no
+  /// region); the vertices outside stay as measured, with the measured faces'
+  /// area-weighted normals as surface normals and zero accuracy. Null or nullopt: everywhere.
+  std::function<std::optional<cloud::NormalRegion>(const raycast::Bvh& measured)> model_region = nullptr;
 };
 
 /// How well the scan determines the surface, per vertex and in total (from the fit
@@ -65,7 +78,7 @@ struct SurfaceAccuracy {
   double smooth_radius = 0.0;  // 0: the vertices are as measured
   bool automatic_radius = false;
   double spacing = 0.0;        // metres between points (1/sqrt(density))
-  double noise_median = 0.0;   // median local noise, metres
+  double noise_median = 0.0;   // the scan's noise (cloud::PointNormals::scan_noise), metres
   std::size_t edge_vertices = 0;  // refitted at an edge (normal-difference rejection)
   double tool_radius = 0.0;    // the footprint the radius was kept above, metres
   /// The mesh's flatness (kNoiseFreeFlatness's measure; 0 when nothing could be measured).
@@ -86,7 +99,11 @@ struct MeshSurface {
 
   TriangleMesh mesh;                 // p_V; faces CCW seen from the outward side
   raycast::Bvh bvh;                  // over mesh.faces (same face indices)
-  raycast::VerticalGrid vertical;    // the same faces, for vertical rays (topmost_hit)
+  /// The first hit of a vertical ray (direction (0, 0, ±k)), equal to bvh.first_hit's:
+  /// by the BVH for the first kVerticalGridAfter such rays, then by a vertical grid over
+  /// the same faces built then (thread-safe; ~3× the BVH's rays per second, but its
+  /// build costs as many BVH rays). Throws as raycast::VerticalGrid::first_hit.
+  std::optional<raycast::Hit> first_hit_vertical(const raycast::Ray& ray) const;
   surface::MeshTopology topology;    // neighbour[f][e] across edge e of face f
   std::vector<Vec3> face_normals;    // unit, outward (sensor side), one per face
   std::vector<Vec3> surface_normals; // unit, outward, per vertex, at the tool's scale
@@ -98,7 +115,13 @@ struct MeshSurface {
   std::vector<Vec3> measured_vertices;
   /// The BVH over the measured mesh when the vertices were smoothed (null otherwise: bvh
   /// is over the measured mesh): a ray that hits the scan hits the model (target_on_mesh).
-  std::shared_ptr<const raycast::Bvh> measured_bvh;
+  /// Built on the first call (thread-safe): bvh is the measured mesh's tree refitted to
+  /// the smoothed vertices (raycast::Bvh::refit), so only a ray that misses the model
+  /// needs this one.
+  const raycast::Bvh* measured_bvh() const;
+  /// Where the normals and the smoothing were estimated (MeshSurfaceOptions::model_region;
+  /// nullopt: everywhere). Outside it the model is the mesh as measured (modelled()).
+  std::optional<cloud::NormalRegion> model_region;
   double measured_shift = 0.0;       // metres: the farthest smoothing moved a vertex
   /// No measurable noise (kNoiseFreeFlatness, with noise_free_as_measured): the vertices
   /// are as measured and, for kSurface, corner_normals give the approach.
@@ -108,13 +131,17 @@ struct MeshSurface {
   /// within the crease angle (normals.crease_angle_deg) of the face's own: a flat face
   /// keeps its normal exactly and a sharp edge stays sharp.
   std::vector<Vec3> corner_normals;
-  Eigen::AlignedBox3d bounds;        // of mesh.vertices
+  /// Of the vertices as measured (measured_vertices when smoothed, else mesh.vertices):
+  /// the same whatever part was smoothed; mesh.vertices lie within measured_shift of it.
+  Eigen::AlignedBox3d bounds;
   std::size_t faces_dropped = 0;     // degenerate faces removed from the input
   std::size_t faces_flipped = 0;     // faces re-wound to make orientation consistent
 
  private:
   struct Prepared;  // the cleaned, oriented mesh and its counts (surface_model.cpp)
   explicit MeshSurface(Prepared&& prepared);
+  struct Lazy;  // measured_bvh() and the vertical grid, built once on demand
+  std::shared_ptr<Lazy> lazy_;
 };
 
 /// How far the mesh's vertices lie off the planes of their faces, per edge length (the
@@ -129,6 +156,11 @@ double mesh_flatness(const TriangleMesh& mesh, double crease_angle_deg = 25.0);
 /// sharp);
 /// for kFace and kSmooth, the paper's method, the vertices as measured and no estimation.
 MeshSurfaceOptions mesh_surface_options_for(Orientation orientation);
+
+/// Whether face `triangle`'s vertices (as measured) all lie in surface.model_region (always
+/// true without one): a path on it is planned on the same model as with no region.
+/// @pre triangle < surface.mesh.num_faces().
+bool modelled(const MeshSurface& surface, std::uint32_t triangle);
 
 /// Builds the shared, immutable surface from a raw mesh (see MeshSurface's constructor).
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,

@@ -74,4 +74,15 @@ void require_targets_hit(const raycast::Bvh& measured, std::span<const Indicatio
 std::vector<raycast::Hit> targets_on_mesh(const MeshSurface& surface,
                                           std::span<const Indication> indications);
 
+/// How far either side of the line between neighbouring targets the model is made for a
+/// transect (transect_region), metres: the triangles the section crosses, the bridges'
+/// probes and where the section wanders from the straight line on a steep flank.
+inline constexpr double kTransectRegionMargin = 0.25;
+
+/// Where a transect through the targets runs, for MeshSurfaceOptions::model_region: the
+/// segments between the indications' hits on `measured` (in order; one target: a disc),
+/// kTransectRegionMargin either side. nullopt when a ray misses (the caller says which).
+std::optional<cloud::NormalRegion> transect_region(const raycast::Bvh& measured,
+                                                   std::span<const Indication> indications);
+
 }  // namespace aimpath::path
