@@ -97,6 +97,56 @@ TEST(Operation, FlatPlanHitsTheAnalyticPlaneWhereTheOperatorAimed) {
   EXPECT_FALSE(op.surface()->mesh);
 }
 
+// A noisy bottom (5 mm, 2 cm spacing over 2 m × 2 m): its model is made along a transect only.
+Scan noisy_bottom_scan() {
+  scene::Scene bottom;
+  bottom.z0 = kBottomZ;
+  scene::GridSampling sampling;
+  sampling.noise = 0.005;
+  sampling.spacing = 0.02;
+  sampling.region = {0.3, 2.3, -1.0, 1.0};
+  Scan scan;
+  scan.source = "noisy bottom";
+  scan.cloud = scene::sample_unorganized(bottom, sampling);
+  return scan;
+}
+
+// A console plans again, with targets 1 m away, on the model it published: a model made
+// along the first transect only, which the new path leaves. It is planned again on a model
+// made everywhere, and gives, point for point, the path a fresh operation plans for those
+// targets on a model made along its own transect only (the same there, bit for bit).
+TEST(Operation, TransectThatLeavesTheModelledStripIsPlannedAgainOnAModelMadeEverywhere) {
+  PlanOptions options;
+  options.mode = path::PlanMode::kTransect;
+  const std::vector<path::Indication> first = {aim_at(kAimA), aim_at(kAimB)};
+  const std::vector<path::Indication> second = {aim_at(Vec3(1.8, -0.6, kBottomZ)), aim_at(Vec3(1.9, 0.5, kBottomZ))};
+  Operation console, fresh;
+  for (Operation* op : {&console, &fresh}) {
+    op->set_scan(noisy_bottom_scan());
+    op->set_plan_options(options);
+  }
+  console.set_indications(first);
+  ASSERT_TRUE(console.plan().ok());
+  ASSERT_TRUE(console.surface() && console.surface()->mesh);
+  ASSERT_TRUE(console.surface()->mesh->model_region);
+  console.set_indications(second);
+  const Result again = console.plan();
+  ASSERT_TRUE(again.ok()) << again.message;
+  EXPECT_FALSE(console.surface()->mesh->model_region);  // made everywhere, and published
+  fresh.set_indications(second);
+  ASSERT_TRUE(fresh.plan().ok());
+  ASSERT_TRUE(fresh.surface()->mesh->model_region);
+  const path::Trajectory& a = console.plan_result()->document.trajectory;
+  const path::Trajectory& b = fresh.plan_result()->document.trajectory;
+  ASSERT_GT(a.points.size(), 20u);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t k = 0; k < a.points.size(); ++k) {
+    EXPECT_EQ(a.points[k].p, b.points[k].p) << k;
+    EXPECT_EQ(a.points[k].a, b.points[k].a) << k;
+    EXPECT_EQ(a.points[k].triangle, b.points[k].triangle) << k;
+  }
+}
+
 TEST(Operation, TransectEqualsThePlannerCalledDirectlyOnTheSameMesh) {
   Operation op;
   prepare(op, path::PlanMode::kTransect);
