@@ -40,7 +40,8 @@ nlohmann::json stats_json(const surface::MeshStats& s) {
           {"dropped_degenerate", s.dropped_degenerate},
           {"dropped_long_edges", s.dropped_long_edges},
           {"boundary_loops", s.boundary_loops},
-          {"max_edge", s.max_edge}};
+          {"max_edge", s.max_edge},
+          {"spacing_factor", s.spacing_factor}};
 }
 
 bool has_ply_extension(const std::string& path) {
@@ -83,6 +84,8 @@ int run_mesh(const MeshArgs& args) {
           << surface::to_string(s.method) << ", max edge ";
   if (s.max_edge > 0.0)
     summary << s.max_edge << " m";
+  else if (s.spacing_factor > 0.0)
+    summary << s.spacing_factor << " x local spacing";
   else
     summary << "none";
   summary << " (dropped " << s.dropped_degenerate << " degenerate, " << s.dropped_long_edges

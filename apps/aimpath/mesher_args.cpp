@@ -16,7 +16,8 @@ void add_mesher_options(CLI::App* app, MesherArgs& args) {
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "organized", "delaunay"}));
   app->add_option("--max-edge", args.max_edge,
-                  "Longest edge kept, metres (Delaunay default: 3 x median edge; organized: none)")
+                  "Longest edge kept in 3D, metres (Delaunay default: no one length, an edge is kept up to 5 x the local "
+                  "spacing of the points around it; organized: none)")
       ->check(positive_finite());
   app->add_option("--voxel", args.voxel,
                   "Voxel-downsample first, cube edge in metres (makes the cloud unorganized)")

@@ -11,6 +11,7 @@
 #include "aimpath/surface/topology.hpp"
 #include "delaunay2d.hpp"
 #include "hilbert_order.hpp"
+#include "local_spacing.hpp"
 #include "mesh_detail.hpp"
 
 namespace aimpath::surface {
@@ -18,7 +19,7 @@ namespace {
 
 void check_options(const DelaunayMeshOptions& options) {
   detail::require_positive("--max-edge", options.max_edge);
-  detail::require_positive("--max-edge-factor", options.max_edge_factor);
+  detail::require_positive("spacing_factor", options.spacing_factor);
   const double view_norm = options.view_V.norm();
   if (!(view_norm > 0.0) || !std::isfinite(view_norm)) {
     throw InputError("--view: must be a finite non-zero direction");
@@ -103,35 +104,28 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   const std::vector<detail::Triangle2>& triangles = dt.triangles;
   auto point_P = [&](std::uint32_t v) { return Vec3(xy[v].x, xy[v].y, sorted_z[v]); };
 
-  double max_edge = 0.0;
-  if (options.max_edge) {
-    max_edge = *options.max_edge;
-  } else {
-    // Median over the edges at the vertices of every stride-th place (each edge is met
-    // from either end, as it is from either face): within a fraction of a percent of the
-    // full median, without a pass over every face.
-    constexpr std::size_t kMaxSampleVertices = 10000;
-    const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
-    std::vector<double> length2;
-    length2.reserve(8 * (n_finite / sample_stride + 1));
-    for (std::size_t k = 0; k < n_finite; k += sample_stride) {
-      const std::uint32_t v = dt.vertex_of[k];
-      const Vec3 p = point_P(v);
-      detail::for_each_incident(dt, v, [&](std::uint32_t t, int i) {
-        const std::uint32_t neighbour = triangles[t].v[static_cast<std::size_t>((i + 1) % 3)];
-        if (neighbour != detail::kInfiniteVertex) length2.push_back((point_P(neighbour) - p).squaredNorm());
-      });
-    }
-    auto mid = length2.begin() + static_cast<std::ptrdiff_t>(length2.size() / 2);
-    std::nth_element(length2.begin(), mid, length2.end());
-    max_edge = options.max_edge_factor * std::sqrt(*mid);
-  }
+  // The edge limit: a length in 3D given by the caller, or by default the local rule, in
+  // the plane P: an edge is kept when its projection is at most spacing_factor × the
+  // larger local spacing of its two ends (local_spacing.hpp); reach2 holds that limit,
+  // squared, by place.
+  const bool global_limit = options.max_edge.has_value();
+  const double max_edge = options.max_edge.value_or(0.0);
   stats.max_edge = max_edge;
+  std::vector<double> reach2;
+  if (!global_limit) {
+    reach2 = detail::grid_spacing(xy.data(), n_finite);
+    const double factor2 = options.spacing_factor * options.spacing_factor;
+    for (double& s : reach2) s = factor2 * s * s;
+    stats.spacing_factor = options.spacing_factor;
+  }
+  auto too_long = [&](std::uint32_t u, std::uint32_t v, const Vec3& d_P) {
+    if (global_limit) return d_P.squaredNorm() > max_edge * max_edge;
+    return d_P.head<2>().squaredNorm() > std::max(reach2[u], reach2[v]);
+  };
 
   // Keep a face unless an edge is too long or it is degenerate in 3D. Output vertices are
   // numbered as kept faces first use them: the triangulation's creation order, which
   // follows the Hilbert order, so the mesh is memory-coherent whatever the input order.
-  const double max2 = max_edge * max_edge;
   TriangleMesh& mesh = result.mesh;
   reserve_huge(mesh.faces, triangles.size());
   reserve_huge(result.source_index, dt.vertices);
@@ -156,13 +150,14 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
         __builtin_prefetch(&xy[v]);
         __builtin_prefetch(&sorted_z[v]);
         __builtin_prefetch(&out_index[v]);
+        if (!global_limit) __builtin_prefetch(&reach2[v]);
       }
     }
     const detail::Triangle2& tri = triangles[t];
     kept.push_back(0);
     if (detail::Triangulation2::is_ghost(tri)) continue;
     const Vec3 a = point_P(tri.v[0]), b = point_P(tri.v[1]), c = point_P(tri.v[2]);
-    if ((b - a).squaredNorm() > max2 || (c - b).squaredNorm() > max2 || (a - c).squaredNorm() > max2) {
+    if (too_long(tri.v[0], tri.v[1], b - a) || too_long(tri.v[1], tri.v[2], c - b) || too_long(tri.v[2], tri.v[0], a - c)) {
       ++stats.dropped_long_edges;
       continue;
     }
@@ -193,7 +188,8 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     mesh.faces.push_back(face);
   }
   if (mesh.faces.empty()) {
-    throw ProcessingError("delaunay meshing: no triangle has all edges within max edge " + detail::format_number(max_edge) + " m");
+    throw ProcessingError(global_limit ? "delaunay meshing: no triangle has all edges within max edge " + detail::format_number(max_edge) + " m"
+                                       : "delaunay meshing: no triangle has all edges within " + detail::format_number(options.spacing_factor) + " local spacings");
   }
 
   if (options.compute_boundary_loops) {

@@ -49,7 +49,7 @@ MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options, const
   DelaunayMeshOptions delaunay;
   delaunay.view_V = options.view_V;
   delaunay.max_edge = options.max_edge;
-  delaunay.max_edge_factor = options.max_edge_factor;
+  delaunay.spacing_factor = options.spacing_factor;
   delaunay.compute_boundary_loops = options.compute_boundary_loops;
   return mesh_delaunay(cloud, delaunay);
 }

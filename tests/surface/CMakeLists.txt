@@ -6,6 +6,7 @@ aimpath_test(surface_tests
     mesh_ops_test.cpp
     organized_mesher_test.cpp
     delaunay_mesher_test.cpp
+    delaunay_holes_test.cpp
     mesher_test.cpp
     hilbert_order_test.cpp
     delaunay2d_test.cpp

@@ -7,6 +7,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <random>
 #include <set>
@@ -53,10 +54,9 @@ TEST(DelaunayMesher, SinusoidalSeabed) {
   EXPECT_EQ(r.stats.points_in, cloud.size());
   EXPECT_EQ(r.stats.points_used, cloud.size());  // a jittered grid has no isolated point
   EXPECT_EQ(r.stats.boundary_loops, 1u);
-  // Default max edge: 3 × median edge, and the median of a jittered grid's Delaunay edges
-  // lies between the spacing and its diagonal.
-  EXPECT_GT(r.stats.max_edge, 3.0 * kSpacing);
-  EXPECT_LT(r.stats.max_edge, 3.0 * std::sqrt(2.0) * kSpacing);
+  // By default no global length: the local rule (delaunay_holes_test.cpp).
+  EXPECT_EQ(r.stats.max_edge, 0.0);
+  EXPECT_EQ(r.stats.spacing_factor, 5.0);
 
   // Vertices are input points, hence exactly on the surface.
   for (const Vec3& p : r.mesh.vertices) EXPECT_EQ(p.z(), seabed_z(p.x(), p.y()));
@@ -149,17 +149,20 @@ TEST(DelaunayMesher, HoleStaysAHole) {
   EXPECT_EQ(count_boundary_loops(r.mesh, build_topology(r.mesh)), 2u);
   EXPECT_GT(r.stats.dropped_long_edges, 0u);
   for (const Face& f : r.mesh.faces) {
+    // Faces reach into the disc by chords between rim points, by about one spacing at
+    // most (the local rule keeps edges up to 5 × the rim's local spacing) ...
     const Vec3 c = (r.mesh.vertices[f[0]] + r.mesh.vertices[f[1]] + r.mesh.vertices[f[2]]) / 3.0;
-    EXPECT_GE(c.head<2>().norm(), kHoleRadius * 0.9);
-    // No edge crosses the disc: a chord between rim points may cut in by its sagitta
-    // L²/(8R) at most.
+    EXPECT_GE(c.head<2>().norm(), kHoleRadius - kSpacing);
+    // ... and no edge crosses it: a chord of length L between points on or outside the
+    // circle keeps sqrt(R² − L²/4) from the centre.
     for (int e = 0; e < 3; ++e) {
       const Eigen::Vector2d a = r.mesh.vertices[f[e]].head<2>();
       const Eigen::Vector2d b = r.mesh.vertices[f[(e + 1) % 3]].head<2>();
       const double t = std::clamp(-a.dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
       const double dist = (a + t * (b - a)).norm();
       const double length = (b - a).norm();
-      EXPECT_GE(dist, kHoleRadius - length * length / (8 * kHoleRadius) - 1e-12);
+      ASSERT_LT(length, 2.0 * kHoleRadius);
+      EXPECT_GE(dist, std::sqrt(kHoleRadius * kHoleRadius - length * length / 4.0) - 1e-12);
     }
   }
 }
@@ -201,18 +204,42 @@ std::set<std::array<std::uint32_t, 3>> face_set(const MeshResult& r) {
 
 TEST(DelaunayMesher, ArbitraryViewDirection) {
   // The seabed seen from above, then the same scene rotated: meshing along the rotated
-  // view gives the same triangles (by input index, same winding) facing the new view.
+  // view gives the same triangles (by input index, same winding) facing the new view,
+  // with a given max edge. The local rule counts density in a grid aligned with the
+  // projection plane's axes, which turn with the view: there a sliver of the hull at the
+  // limit may go either way.
   const PointCloud cloud = seabed_cloud(13);
-  const MeshResult reference = mesh_delaunay(cloud);
   const Mat3 R = (Eigen::AngleAxisd(0.7, Vec3(1, 2, 0.5).normalized())).toRotationMatrix();
   PointCloud rotated = cloud;
   for (Vec3& p : rotated.points) p = R * p;
-  DelaunayMeshOptions options;
-  options.view_V = R * Vec3(0, 0, -3);  // length does not matter
-  const MeshResult r = mesh_delaunay(rotated, options);
-  expect_valid_mesh(rotated, r, options.view_V.normalized());
-  EXPECT_NEAR(r.stats.max_edge, reference.stats.max_edge, 1e-9);
-  EXPECT_EQ(face_set(r), face_set(reference));
+  for (const bool local_rule : {false, true}) {
+    DelaunayMeshOptions options;
+    if (!local_rule) options.max_edge = 2.2 * kSpacing;
+    const MeshResult reference = mesh_delaunay(cloud, options);
+    options.view_V = R * Vec3(0, 0, -3);  // length does not matter
+    const MeshResult r = mesh_delaunay(rotated, options);
+    expect_valid_mesh(rotated, r, options.view_V.normalized());
+    const auto faces = face_set(r), expected = face_set(reference);
+    if (!local_rule) {
+      EXPECT_GT(reference.stats.dropped_long_edges, 0u);
+      EXPECT_EQ(faces, expected);
+      continue;
+    }
+    std::vector<std::array<std::uint32_t, 3>> differ;
+    std::set_symmetric_difference(faces.begin(), faces.end(), expected.begin(), expected.end(), std::back_inserter(differ));
+    // Only the hull's slivers, along the border of the square: inside, every triangle
+    // is far from the limit.
+    for (const auto& f : differ) {
+      double to_border = INFINITY;
+      for (const std::uint32_t v : f) {
+        const Vec3& p = cloud.points[v];
+        to_border = std::min({to_border, 1.0 - std::abs(p.x()), 1.0 - std::abs(p.y())});
+      }
+      EXPECT_LT(to_border, 2.0 * kSpacing);
+    }
+    EXPECT_LT(static_cast<double>(differ.size()), 0.01 * static_cast<double>(expected.size()));
+    EXPECT_EQ(r.stats.boundary_loops, 1u);
+  }
 }
 
 TEST(DelaunayMesher, CameraFrameLooksAlongPlusZ) {
@@ -310,7 +337,7 @@ TEST(DelaunayMesher, BadInput) {
   options.max_edge = std::nan("");
   EXPECT_THROW(mesh_delaunay(cloud, options), InputError);
   options = {};
-  options.max_edge_factor = -2.0;
+  options.spacing_factor = -2.0;
   EXPECT_THROW(mesh_delaunay(cloud, options), InputError);
   options = {};
   options.view_V = Vec3::Zero();

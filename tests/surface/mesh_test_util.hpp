@@ -39,6 +39,25 @@ inline PointCloud jittered_grid(double lo, double hi, double h, double jitter, s
   return cloud;
 }
 
+/// A uniformly random sampling (x, y uniform over [x_lo, x_hi] × [y_lo, y_hi], seeded) of
+/// the surface z = height(x, y): n points drawn, less those where keep(x, y) is false.
+/// Its typical spacing is sqrt(area / n) (1 / sqrt(density)).
+inline PointCloud random_field(double x_lo, double x_hi, double y_lo, double y_hi, std::size_t n, std::uint32_t seed,
+                               const std::function<double(double, double)>& height,
+                               const std::function<bool(double, double)>& keep = {}) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(x_lo, x_hi), uy(y_lo, y_hi);
+  PointCloud cloud;
+  cloud.points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = ux(rng), y = uy(rng);
+    if (!keep || keep(x, y)) cloud.points.emplace_back(x, y, height(x, y));
+  }
+  cloud.width = cloud.points.size();
+  cloud.height = 1;
+  return cloud;
+}
+
 /// A sonar-like organized scan from a sensor at the origin looking down: rows are pings
 /// (along-track angle), columns beams (across-track angle), both spanning ±half_angle.
 /// Each ray's range comes from range(direction); NaN means no return.

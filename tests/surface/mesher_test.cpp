@@ -107,7 +107,7 @@ TEST(Mesher, BadOptions) {
   EXPECT_THROW(build_mesh(cloud, options), InputError);
   EXPECT_THROW(build_mesh(plane_scan(), options), InputError);
   options = {};
-  options.max_edge_factor = 0.0;
+  options.spacing_factor = 0.0;
   EXPECT_THROW(build_mesh(cloud, options), InputError);
   options = {};
   options.discontinuity_k = -1.0;

@@ -14,19 +14,35 @@ struct DelaunayMeshOptions {
   /// Direction the sensor looks along (any length > 0). Default: down (a sonar or a
   /// camera above the seabed); a camera optical frame looks along +z.
   Vec3 view_V = -Vec3::UnitZ();
-  /// Triangles with an edge longer than this (metres, > 0) are dropped so holes and gaps
-  /// stay holes. Default: max_edge_factor × the median edge length of the triangulation.
+  /// Triangles with an edge longer than this in 3D (metres, > 0) are dropped, in place of
+  /// the local rule below. Unset: the local rule.
   std::optional<double> max_edge;
-  /// Default max_edge in median edges: 3 bridges the spread of a jittered grid's edges
-  /// (its diagonals are ~1.4 median) and cuts gaps of ~3 point spacings or more.
-  double max_edge_factor = 3.0;
+  /// The local rule (default): a triangle is dropped when an edge, projected on the plane
+  /// perpendicular to view_V, is longer than spacing_factor × the larger local spacing s of
+  /// its two ends, so that holes are decided by the sampling density around each edge,
+  /// not by one length for the whole cloud. s = 1 / sqrt(local density), the density
+  /// counted in the projection around the point over at least 8 neighbours (a grid of
+  /// about one cell per point: the smallest block of (2r + 1)² cells around the point's
+  /// cell holding 8 others). Why 5: in a uniformly random (Poisson) sampling, the ratio
+  /// of a Delaunay triangle's longest edge to that s (measured over 8M triangles, 4M
+  /// points) has median 1.36, 99th percentile 2.5, one in 10^6 above 4.0, largest 4.07;
+  /// 5 clears that tail with a margin of 1.2 (no triangle of a hole-free random sampling
+  /// of 10^7 points is expected to be dropped). On a hole's rim the block is half over the
+  /// gap and s reads up to √2 more, so chords up to ~7 spacings survive there: a disc with
+  /// no samples of radius 5 spacings stays a hole whose border lies within 1.5 spacings
+  /// of the true circle (within 0.9 at radius 10; centre never bridged), and a gap
+  /// narrower than ~5 spacings is bridged. A dense region next to a sparse one (16:1 in
+  /// density) is not torn at the seam: the larger spacing of an edge's ends decides.
+  /// Depth steps seen along view_V are not cut by this rule (their projection is short);
+  /// give max_edge to cut edges longer than a length in 3D.
+  double spacing_factor = 5.0;
   /// Count boundary loops (from the triangulation's own adjacency: cheap).
   bool compute_boundary_loops = true;
 };
 
 /// Triangulates the finite points of cloud (any cloud; NaN points skipped) by Delaunay
 /// on their projection onto the plane perpendicular to view_V, then drops triangles with
-/// an edge over max_edge and degenerate ones (including faces seen exactly edge-on). Faces CCW seen from the sensor (normal ·
+/// an edge too long (over max_edge, or by the local rule) and degenerate ones (including faces seen exactly edge-on). Faces CCW seen from the sensor (normal ·
 /// (−view_V) > 0). Of points sharing a projected position one is kept. Throws InputError
 /// on a bad option, ProcessingError with fewer than 3 finite points, all points collinear
 /// (in projection) or no triangle left.

@@ -27,7 +27,8 @@ struct MeshStats {
   std::size_t dropped_degenerate = 0;  // zero area, repeated index, NaN vertex
   std::size_t dropped_long_edges = 0;  // an edge longer than max_edge / across a depth step
   std::size_t boundary_loops = 0;
-  double max_edge = 0.0;  // metres, the limit applied (0 = none)
+  double max_edge = 0.0;  // metres, the global limit applied (0 = none)
+  double spacing_factor = 0.0;  // Delaunay's local rule: edges up to this × local spacing (0 = not applied)
   MeshMethod method = MeshMethod::kAuto;  // the method that ran (never kAuto)
 };
 

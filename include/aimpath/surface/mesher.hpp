@@ -16,12 +16,14 @@ namespace aimpath::surface {
 struct MeshOptions {
   /// kAuto: organized if cloud.organized(), else Delaunay.
   MeshMethod method = MeshMethod::kAuto;
-  /// Longest edge kept, metres (> 0). Delaunay default: max_edge_factor × median edge;
-  /// organized default: none (the depth-discontinuity test does the cutting).
+  /// Longest edge kept, metres (> 0). Delaunay default: none, the local rule
+  /// (spacing_factor, see DelaunayMeshOptions); organized default: none (the
+  /// depth-discontinuity test does the cutting).
   std::optional<double> max_edge;
   /// Delaunay: direction the sensor looks along (default down).
   Vec3 view_V = -Vec3::UnitZ();
-  double max_edge_factor = 3.0;
+  /// Delaunay's local rule: edges up to this × the local spacing (DelaunayMeshOptions).
+  double spacing_factor = 5.0;
   /// Organized: sensor origin (unset: the cloud's sensor_V, where its file put it) and
   /// depth-discontinuity factor (see OrganizedMeshOptions).
   std::optional<Vec3> p_VS;
