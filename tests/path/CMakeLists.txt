@@ -11,7 +11,7 @@ aimpath_test(path_tests
     trajectory_svg_test.cpp
     planner_test.cpp
     noisy_surface_test.cpp
-    rough_scan_test.cpp
+    random_scan_test.cpp
   DEPS aimpath::path aimpath::scene aimpath::io)
 # The picture tests decode the height raster's PNG (stb_image, header only).
 find_path(AIMPATH_STB_TEST_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)

@@ -21,18 +21,19 @@ using test::random_field;
 using test::seabed_z;
 using test::winding_normal;
 
-// A dense rough scan: 160,000 points over 0.8 m × 0.8 m (spacing h = 2 mm) of the
-// seabed with 1 cm of height noise (seeded), more than the spacing, as in a dense sonar
-// mosaic: 3D edges are long everywhere, which one length for the whole cloud (3 × the
-// median edge) read as 207 holes.
-constexpr double kHalf = 0.4;
+// 160,000 points uniformly at random over 4 m × 4 m of the seabed: spacing h = 1 cm. One
+// length for the whole cloud (3 × the median edge) read 194 holes in it, and 6,297 in the
+// same sampling with 1 cm of height noise (a dense rough scan: its 3D edges are long
+// everywhere); the local rule looks at the sampling in the plane only.
+constexpr double kHalf = 2.0;
 constexpr std::size_t kPoints = 160'000;
 const double kH = 2.0 * kHalf / std::sqrt(static_cast<double>(kPoints));
 
-PointCloud rough_field(std::uint32_t seed, const std::function<bool(double, double)>& keep = {}) {
+PointCloud field(std::uint32_t seed, double noise_sigma, const std::function<bool(double, double)>& keep = {}) {
   std::mt19937 rng(seed + 1000);
-  std::normal_distribution<double> noise(0.0, 0.01);
-  return random_field(-kHalf, kHalf, -kHalf, kHalf, kPoints, seed, [&](double x, double y) { return seabed_z(x, y) + noise(rng); }, keep);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  return random_field(-kHalf, kHalf, -kHalf, kHalf, kPoints, seed,
+                      [&](double x, double y) { return seabed_z(x, y) + noise_sigma * noise(rng); }, keep);
 }
 
 double area_xy(const MeshResult& r) {
@@ -59,17 +60,20 @@ double distance_xy(const TriangleMesh& mesh, const Face& f, const Eigen::Vector2
 }
 
 TEST(DelaunayHoles, RandomSamplingWithoutGapsIsOneSurface) {
-  const PointCloud cloud = rough_field(41);
-  const MeshResult r = mesh_delaunay(cloud);
-  EXPECT_EQ(r.stats.boundary_loops, 1u);
-  EXPECT_EQ(count_boundary_loops(r.mesh, build_topology(r.mesh)), 1u);
-  EXPECT_EQ(r.stats.max_edge, 0.0);  // no global length
-  EXPECT_EQ(r.stats.spacing_factor, 5.0);
-  EXPECT_EQ(r.stats.points_used, cloud.size());
-  // The mesh covers the square but for a strip of a few spacings along the border (the
-  // hull's slivers).
-  EXPECT_GT(area_xy(r), std::pow(2.0 * kHalf - 6.0 * kH, 2));
-  EXPECT_LE(area_xy(r), std::pow(2.0 * kHalf, 2));
+  for (const double noise : {0.0, 0.01}) {
+    SCOPED_TRACE(noise);
+    const PointCloud cloud = field(41, noise);
+    const MeshResult r = mesh_delaunay(cloud);
+    EXPECT_EQ(r.stats.boundary_loops, 1u);
+    EXPECT_EQ(count_boundary_loops(r.mesh, build_topology(r.mesh)), 1u);
+    EXPECT_EQ(r.stats.max_edge, 0.0);  // no global length
+    EXPECT_EQ(r.stats.spacing_factor, 5.0);
+    EXPECT_EQ(r.stats.points_used, cloud.size());
+    // The mesh covers the square but for a strip of a few spacings along the border (the
+    // hull's slivers).
+    EXPECT_GT(area_xy(r), std::pow(2.0 * kHalf - 6.0 * kH, 2));
+    EXPECT_LE(area_xy(r), std::pow(2.0 * kHalf, 2));
+  }
 }
 
 TEST(DelaunayHoles, DiscsWithoutSamplesStayHolesOfTheirSize) {
@@ -77,14 +81,14 @@ TEST(DelaunayHoles, DiscsWithoutSamplesStayHolesOfTheirSize) {
     Eigen::Vector2d centre;
     double radius;
   };
-  const std::vector<Disc> discs = {{{-0.2, -0.2}, 6 * kH}, {{0.2, 0.1}, 8 * kH}, {{-0.1, 0.25}, 12 * kH}};
+  const std::vector<Disc> discs = {{{-1.0, -1.0}, 6 * kH}, {{1.0, 0.5}, 8 * kH}, {{-0.5, 1.2}, 12 * kH}};
   auto outside_discs = [&](double x, double y) {
     for (const Disc& d : discs) {
       if ((Eigen::Vector2d(x, y) - d.centre).norm() < d.radius) return false;
     }
     return true;
   };
-  const PointCloud cloud = rough_field(43, outside_discs);
+  const PointCloud cloud = field(43, 0.0, outside_discs);
   const MeshResult r = mesh_delaunay(cloud);
   EXPECT_EQ(r.stats.boundary_loops, 1u + discs.size());
   EXPECT_EQ(count_boundary_loops(r.mesh, build_topology(r.mesh)), 1u + discs.size());
@@ -116,7 +120,8 @@ TEST(DelaunayHoles, DiscsWithoutSamplesStayHolesOfTheirSize) {
 }
 
 TEST(DelaunayHoles, DenseBesideSparseIsOneSurface) {
-  // Spacing 0.5 cm on the left half, 2 cm on the right (4 : 1, 16 : 1 in density).
+  // Spacing 0.5 cm on the left half, 2 cm on the right (4 : 1, 16 : 1 in density). One
+  // length for the whole cloud read 583 holes in the sparse half.
   constexpr double kDense = 0.005, kSparse = 0.02;
   PointCloud cloud = random_field(-1.0, 0.0, -1.0, 1.0, static_cast<std::size_t>(2.0 / (kDense * kDense)), 47, seabed_z);
   const PointCloud sparse = random_field(0.0, 1.0, -1.0, 1.0, static_cast<std::size_t>(2.0 / (kSparse * kSparse)), 53, seabed_z);
@@ -130,7 +135,7 @@ TEST(DelaunayHoles, DenseBesideSparseIsOneSurface) {
 }
 
 TEST(DelaunayHoles, GivenMaxEdgeReplacesTheLocalRule) {
-  const PointCloud cloud = random_field(-0.1, 0.1, -0.1, 0.1, 10'000, 59, seabed_z);
+  const PointCloud cloud = random_field(-0.5, 0.5, -0.5, 0.5, 10'000, 59, seabed_z);
   DelaunayMeshOptions options;
   options.max_edge = 1.2 * kH;
   const MeshResult r = mesh_delaunay(cloud, options);
