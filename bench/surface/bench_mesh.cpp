@@ -1,7 +1,8 @@
 // Meshing speed, one thread. Targets (docs/performance.md): a 256×512 organized range
 // image in ≤ 5 ms (a ping of a stream); 1M unorganized points in ≤ 1.3 s including our pre/post-processing,
 // against CGAL's Delaunay alone on the same points (BM_CgalDelaunayOnly); and the mesher's
-// own triangulator alone (BM_Delaunay2dOnly).
+// own triangulator alone (BM_Delaunay2dOnly); uniformly random points
+// (BM_DelaunayMeshRandom) and the local edge rule's spacing grid alone (BM_GridSpacing).
 #include <benchmark/benchmark.h>
 
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -14,6 +15,7 @@
 
 #include "../../src/surface/delaunay2d.hpp"      // private: the mesher's triangulator
 #include "../../src/surface/hilbert_order.hpp"   // private: its insertion order
+#include "../../src/surface/local_spacing.hpp"   // private: the local edge rule's spacing
 #include "../common/inputs.hpp"
 #include "aimpath/surface/delaunay_mesher.hpp"
 #include "aimpath/surface/organized_mesher.hpp"
@@ -91,6 +93,43 @@ void BM_DelaunayMesh(benchmark::State& state) {
   time_fresh(state, unorganized(static_cast<std::size_t>(state.range(0))), delaunay);
 }
 BENCHMARK(BM_DelaunayMesh)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Uniformly random points (no grid behind them) over the same 10 m square: the local edge
+// rule's case (local_spacing.hpp), one boundary loop; and the rule's spacing grid alone.
+PointCloud uniform_random(std::size_t n) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  PointCloud cloud;
+  cloud.points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = u(rng), y = u(rng);
+    cloud.points.emplace_back(x, y, seabed_z(x, y));
+  }
+  cloud.width = n;
+  return cloud;
+}
+
+void BM_DelaunayMeshRandom(benchmark::State& state) {
+  const PointCloud cloud = uniform_random(static_cast<std::size_t>(state.range(0)));
+  std::size_t loops = 0;
+  for (auto _ : state) {
+    const auto result = aimpath::surface::mesh_delaunay(cloud);
+    loops = result.stats.boundary_loops;
+    benchmark::DoNotOptimize(result.mesh.faces.data());
+  }
+  state.counters["boundary_loops"] = static_cast<double>(loops);
+}
+BENCHMARK(BM_DelaunayMeshRandom)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_GridSpacing(benchmark::State& state) {
+  std::vector<aimpath::surface::detail::Point2> xy;
+  for (const Vec3& p : uniform_random(static_cast<std::size_t>(state.range(0))).points) xy.push_back({p.x(), p.y()});
+  for (auto _ : state) {
+    const auto spacing = aimpath::surface::detail::grid_spacing(xy.data(), xy.size());
+    benchmark::DoNotOptimize(spacing.data());
+  }
+}
+BENCHMARK(BM_GridSpacing)->Arg(1000000)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 // CGAL alone: the same (Point_2, index) range insertion, no conversion back.
 void BM_CgalDelaunayOnly(benchmark::State& state) {
