@@ -1,7 +1,7 @@
 // aimpath demo: the built-in scenario (operation/demo.hpp) end to end: the seabed scene with
 // a pipe scanned, fitted and meshed, the three trajectory modes planned and checked against
 // the exact geometry, each path carried to the paper's arm. Writes its files into --out and
-// prints what it found.
+// prints what it found; progress on stderr as the other long commands.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -24,7 +24,11 @@ Command make_demo_command(CLI::App& parent) {
       ->capture_default_str();
   return Command{app, [args, out_dir]() -> int {
                    args->out_dir = *out_dir;
-                   std::cout << operation::run_demo(*args) << std::flush;
+                   ProgressPrinter printer;  // stderr, for a demo over a second (--quiet: none)
+                   args->progress = printer.listener();
+                   const std::string report = operation::run_demo(*args);
+                   args->progress = nullptr;
+                   std::cout << report << std::flush;
                    return kExitOk;
                  }};
 }

@@ -286,6 +286,10 @@ std::string run_demo(const DemoOptions& args) {
     throw IoError(args.out_dir.string() + ": cannot create the output directory" +
                   (ec ? ": " + ec.message() : std::string()));
 
+  auto progress = [&](const char* phase, double fraction) {
+    if (args.progress) args.progress(Progress{"demo", phase, fraction, true});
+  };
+  progress("scanning the scene", 0.0);
   const scene::Scene truth = scene::default_scene(args.seed);
   scene::SonarSpec sonar;
   sonar.seed = args.seed;
@@ -302,6 +306,7 @@ std::string run_demo(const DemoOptions& args) {
   io::write_ply(dir / "scan_organized.ply", multibeam.cloud);
   io::write_ply(dir / "scan.ply", grid.cloud);
 
+  progress("fitting the plane", 0.1);
   surface::PlaneFitOptions plane_options;
   plane_options.seed = args.seed;
   const surface::PlaneFit plane = surface::fit_plane(grid.cloud, plane_options);
@@ -309,6 +314,7 @@ std::string run_demo(const DemoOptions& args) {
   const surface::PlaneFit dvl_fit = surface::dvl_plane(dvl);
   write_all({{(dir / "dvl.json").string(), dvl_json(dvl)}});
 
+  progress("meshing the scans", 0.2);
   surface::MeshOptions organized;
   organized.method = surface::MeshMethod::kOrganized;
   organized.p_VS = sonar.X_VS.translation();
@@ -321,6 +327,7 @@ std::string run_demo(const DemoOptions& args) {
   io::write_ply(dir / "mesh_organized.ply", mesh_organized.mesh);
   io::write_ply(dir / "mesh.ply", mesh_unorganized.mesh);
 
+  progress("comparing the meshes with the scene", 0.3);
   const MeshAccuracy acc_organized = mesh_accuracy(truth, mesh_organized.mesh);
   const MeshAccuracy acc_unorganized = mesh_accuracy(truth, mesh_unorganized.mesh);
 
@@ -381,6 +388,7 @@ std::string run_demo(const DemoOptions& args) {
   // The operator's part: aim, plan, check. The plane path uses the fit above; the mesh
   // paths use the mosaic's mesh (the denser, wider of the two scans) as written to
   // mesh.ply, so that `aimpath plan` on the demo's files gives the same trajectories.
+  progress("planning the operations and carrying them to the arm", 0.4);
   Operation op;
   SurfaceModel model;
   model.source = "mesh.ply";
@@ -392,6 +400,7 @@ std::string run_demo(const DemoOptions& args) {
   surface_options.plane_fit = plane_options;
   op.set_surface_options(surface_options);
   summary["plans"] = plan_operations(op, dir, truth);
+  progress("choosing a mode as auto would", 0.9);
   const auto [auto_mode, auto_reason] = auto_choice(op, truth);
   summary["auto"] = {{"mode", auto_mode}, {"reason", auto_reason}};
   summary["camera"] = {{"position", to_json(kCamera_V)}, {"aim_resolution_deg", kAimResolutionDeg}};
@@ -459,6 +468,7 @@ std::string run_demo(const DemoOptions& args) {
   }
   report << "  auto would choose " << auto_mode << " (" << auto_reason << ")\n";
   report << "  summary.json\n";
+  if (args.progress) args.progress(Progress{"demo", "", 1.0, false});
   return report.str();
 }
 

@@ -359,6 +359,28 @@ TEST_F(CliTest, ProgressLinesAndQuiet) {
   EXPECT_EQ(without, quiet.err);
 }
 
+// The demo's progress: its phases as plain lines, then "done in"; --quiet silences them
+// and the report on stdout is the same either way.
+TEST_F(CliTest, DemoProgressLinesAndQuiet) {
+  ::setenv("AIMPATH_PROGRESS_AFTER_MS", "0", 1);
+  const Outcome shown = run({"demo", "--out", path("shown")});
+  const Outcome quiet = run({"demo", "--out", path("quiet"), "--quiet"});
+  ::unsetenv("AIMPATH_PROGRESS_AFTER_MS");
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  for (const char* line : {"aimpath: demo: scanning the scene (0 %", "aimpath: demo: meshing the scans (20 %",
+                           "aimpath: demo: planning the operations and carrying them to the arm (40 %",
+                           "aimpath: demo: done in "}) {
+    EXPECT_NE(shown.err.find(line), std::string::npos) << line << "\n" << shown.err;
+  }
+  EXPECT_EQ(quiet.err.find("aimpath: demo: "), std::string::npos) << quiet.err;
+  // stdout names the folder; otherwise the same report
+  std::string report = shown.out;
+  const std::string from = path("shown"), to = path("quiet");
+  for (std::size_t at = report.find(from); at != std::string::npos; at = report.find(from, at + to.size())) report.replace(at, from.size(), to);
+  EXPECT_EQ(report, quiet.out);
+}
+
 TEST_F(CliTest, MissingFileIsExit4) {
   expect_error(run({"plane", path("none.ply")}), 4, "none.ply");
   expect_error(run({"mesh", path("none.pcd"), "-o", path("m.ply")}), 4, "none.pcd");

@@ -8,13 +8,20 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "aimpath/operation/operation.hpp"
 
 namespace aimpath::operation {
 
 struct DemoOptions {
   std::filesystem::path out_dir = "aimpath-demo";
   std::uint64_t seed = 1;  // the rough patch's and the scans' noise
+  /// Where the scenario is (step "demo": its phase and the fraction done, running until
+  /// the last call), called from the calling thread; empty: none. A front end shows it as
+  /// it shows the Operation's progress.
+  std::function<void(const Progress&)> progress;
 };
 
 /// Runs the scenario and writes its files into out_dir (created if missing): the scans,
