@@ -105,22 +105,43 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   auto point_P = [&](std::uint32_t v) { return Vec3(xy[v].x, xy[v].y, sorted_z[v]); };
 
   // The edge limit: a length in 3D given by the caller, or by default the local rule, in
-  // the plane P: an edge is kept when its projection is at most spacing_factor × the
-  // larger local spacing of its two ends (local_spacing.hpp); reach2 holds that limit,
-  // squared, by place.
+  // P: an edge is kept when its projection on P's plane is at most spacing_factor × the
+  // larger local spacing of its two ends (local_spacing.hpp; reach2 holds that limit,
+  // squared, by place), and its rise along P's z at most that or, if more, the noise
+  // floor: kRiseOverMedian × the median rise of the edges.
   const bool global_limit = options.max_edge.has_value();
   const double max_edge = options.max_edge.value_or(0.0);
   stats.max_edge = max_edge;
   std::vector<double> reach2;
+  double rise_floor2 = 0.0;
   if (!global_limit) {
     reach2 = detail::grid_spacing(xy.data(), n_finite);
     const double factor2 = options.spacing_factor * options.spacing_factor;
     for (double& s : reach2) s = factor2 * s * s;
     stats.spacing_factor = options.spacing_factor;
+    // The median rise over the edges at the vertices of every stride-th place (each edge
+    // met from either end): within a fraction of a percent of the full median.
+    constexpr std::size_t kMaxSampleVertices = 10000;
+    const std::size_t sample_stride = std::max<std::size_t>(1, n_finite / kMaxSampleVertices);
+    std::vector<double> rise2;
+    rise2.reserve(8 * (n_finite / sample_stride + 1));
+    for (std::size_t k = 0; k < n_finite; k += sample_stride) {
+      const std::uint32_t v = dt.vertex_of[k];
+      detail::for_each_incident(dt, v, [&](std::uint32_t t, int i) {
+        const std::uint32_t neighbour = triangles[t].v[static_cast<std::size_t>((i + 1) % 3)];
+        if (neighbour != detail::kInfiniteVertex) rise2.push_back(std::pow(sorted_z[neighbour] - sorted_z[v], 2));
+      });
+    }
+    if (!rise2.empty()) {
+      auto mid = rise2.begin() + static_cast<std::ptrdiff_t>(rise2.size() / 2);
+      std::nth_element(rise2.begin(), mid, rise2.end());
+      rise_floor2 = detail::kRiseOverMedian * detail::kRiseOverMedian * *mid;
+    }
   }
   auto too_long = [&](std::uint32_t u, std::uint32_t v, const Vec3& d_P) {
     if (global_limit) return d_P.squaredNorm() > max_edge * max_edge;
-    return d_P.head<2>().squaredNorm() > std::max(reach2[u], reach2[v]);
+    const double limit2 = std::max(reach2[u], reach2[v]);
+    return d_P.head<2>().squaredNorm() > limit2 || d_P.z() * d_P.z() > std::max(limit2, rise_floor2);
   };
 
   // Keep a face unless an edge is too long or it is degenerate in 3D. Output vertices are

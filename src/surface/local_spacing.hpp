@@ -17,6 +17,13 @@ namespace aimpath::surface::detail {
 /// Neighbours a spacing estimate counts at least (where the cloud has them).
 inline constexpr std::size_t kSpacingNeighbours = 8;
 
+/// The Delaunay mesher's rise limit never falls below this × the median rise of the
+/// edges along the view: the scan's noise floor. With Gaussian height noise σ the rise of
+/// an edge is ~N(0, 2σ²), its median 0.95 σ, so 9 medians are 6 standard deviations of
+/// a rise: noise alone is not cut (one edge in 5·10^8) however it compares to the spacing,
+/// while an outlier's spike far above the noise is.
+inline constexpr double kRiseOverMedian = 9.0;
+
 /// For each of the n points xy (finite, n >= 1): the local spacing, the side of the square
 /// each point has to itself around it, 1 / sqrt(local density). The density is counted in
 /// a grid of square cells over the points' bounding box, one cell per point on average:
