@@ -102,7 +102,7 @@ std::vector<Task> demo_tasks() {
   return {
       {"flat", path::PlanMode::kFlat, "straight passes on the bottom before the pipe (plane, §3)",
        {{0.45, 0.40}, {0.45, -0.30}, {0.70, -0.30}}, ""},
-      {"transect", path::PlanMode::kTransect, "a transect over the pipe (mesh, §4)",
+      {"transect", path::PlanMode::kTransect, "a transect over the pipe, its hidden flanks bridged (mesh, §4)",
        {{0.55, 0.25}, {1.45, 0.25}, {1.45, 0.60}}, ""},
       {"template", path::PlanMode::kTemplate, "a cleaning pattern along the top of the pipe (template, §5)",
        {{1.0, -0.35}, {1.0, 0.35}}, "0.06*sin(45*x)"},
