@@ -116,6 +116,11 @@ std::uint32_t CapsuleBvh::build(std::vector<std::uint32_t>& order, std::vector<V
 }
 
 double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double cap) const {
+  return distance(a, b, radius, cap, {}, TriangleDistance());
+}
+
+double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double cap, std::span<const Slab> slabs,
+                            const TriangleDistance& exact) const {
   // The segment lies in the union of the boxes of its pieces (at most kPiece long, at most
   // kMaxPieces): a box's distance to it is at least the smallest gap to one of them.
   const double length = (b - a).norm();
@@ -126,14 +131,28 @@ double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double 
     lo[i] = p.cwiseMin(q);
     hi[i] = p.cwiseMax(q);
   }
+  // Lower bounds on the capsule's distance (the segment's less the radius, at least 0).
   const auto lower = [&](const Eigen::AlignedBox3d& box) {
     double best_sq = 1e300;
     for (int i = 0; i < pieces; ++i)
       best_sq = std::min(best_sq, (lo[i] - box.max()).cwiseMax(box.min() - hi[i]).cwiseMax(0.0).squaredNorm());
-    return std::sqrt(best_sq);
+    double lb = std::max(0.0, std::sqrt(best_sq) - radius);
+    for (const Slab& slab : slabs) {
+      const double mid = slab.u.dot(box.center()), reach = slab.u.cwiseAbs().dot(0.5 * box.sizes());
+      lb = std::max(lb, std::max(mid - reach - (slab.centre + slab.half), (slab.centre - slab.half) - (mid + reach)));
+    }
+    return lb;
   };
-  const double limit = cap + radius;  // on the segment's distance
-  double best = limit;
+  const auto slab_gap = [&](const Vec3& p, const Vec3& q, const Vec3& r) {
+    double gap = 0.0;
+    for (const Slab& slab : slabs) {
+      const double x = slab.u.dot(p), y = slab.u.dot(q), z = slab.u.dot(r);
+      gap = std::max(gap, std::max(std::min({x, y, z}) - (slab.centre + slab.half),
+                                   (slab.centre - slab.half) - std::max({x, y, z})));
+    }
+    return gap;
+  };
+  double best = cap;
   std::uint32_t stack[2 * kMaxDepth + 2];
   double stack_lb[2 * kMaxDepth + 2];
   int top = 0;
@@ -145,8 +164,10 @@ double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double 
     const Node& node = nodes_[stack[top]];
     if (node.count > 0) {
       for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const double d = segment_triangle(a, b, tri_[3 * i], tri_[3 * i + 1], tri_[3 * i + 2]);
-        best = std::min(best, d);
+        const Vec3 &p = tri_[3 * i], &q = tri_[3 * i + 1], &r = tri_[3 * i + 2];
+        const double d = std::max({0.0, segment_triangle(a, b, p, q, r) - radius, slab_gap(p, q, r)});
+        if (d >= best) continue;
+        best = exact ? std::min(best, std::max(d, exact(p, q, r))) : d;
       }
       continue;
     }
@@ -160,8 +181,7 @@ double CapsuleBvh::distance(const Vec3& a, const Vec3& b, double radius, double 
       if (r < best) { stack[top] = node.right; stack_lb[top++] = r; }
     }
   }
-  if (best >= limit) return cap;  // exactly: callers compare it with the margin
-  return std::min(cap, std::max(0.0, best - radius));
+  return best;  // cap exactly when nothing is nearer: callers compare it with the margin
 }
 
 }  // namespace aimpath::collision::detail

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "aimpath/core/types.hpp"
@@ -21,6 +23,20 @@ class CapsuleBvh {
   /// The distance from the capsule (segment a–b grown by radius) to the nearest triangle,
   /// at least 0, at most cap: the search stops there and returns cap exactly.
   double distance(const Vec3& a, const Vec3& b, double radius, double cap = 1e300) const;
+
+  /// A slab {x : |u·x − centre| <= half} (u a unit vector) that holds the shape.
+  struct Slab {
+    Vec3 u = Vec3::UnitZ();
+    double centre = 0.0, half = 0.0;
+  };
+  /// The exact distance of a convex shape that lies in the capsule and in every slab to the
+  /// nearest triangle, at least 0, at most cap (returned exactly when nothing is nearer).
+  /// The larger of the capsule's and the slabs' distances to a box or a triangle is the
+  /// lower bound that prunes; `exact` (the shape's distance to one triangle) is asked only
+  /// of the triangles whose bound is below the nearest found so far.
+  using TriangleDistance = std::function<double(const Vec3&, const Vec3&, const Vec3&)>;
+  double distance(const Vec3& a, const Vec3& b, double radius, double cap, std::span<const Slab> slabs,
+                  const TriangleDistance& exact) const;
 
   std::size_t triangles() const { return tri_.size() / 3; }
 

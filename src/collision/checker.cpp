@@ -92,10 +92,40 @@ Iso3 Checker::Impl::shape_pose(std::size_t s, const std::vector<Iso3>& frames) c
 
 double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o, double cap) const {
   const Shape& shape = shapes[s];
-  if (o == kSurface) return surface->distance(X_VS * shape.a_S, X_VS * shape.b_S, shape.radius, cap);
+  const fcl::Transform3d X(X_VS.matrix());
+  if (o == kSurface) {
+    const Vec3 a = X_VS * shape.a_S, b = X_VS * shape.b_S;
+    const arm::CollisionShape::Type type = model.collision[s].type;
+    // A box or a cylinder: its capsule prunes, and the triangles it leaves open are measured
+    // against the shape itself (GJK), so a short, wide cylinder is not taken for the capsule
+    // reaching its radius beyond each end face. A sphere is its capsule; a mesh keeps its
+    // bounding sphere.
+    if (type != arm::CollisionShape::Type::kBox && type != arm::CollisionShape::Type::kCylinder)
+      return surface->distance(a, b, shape.radius, cap);
+    // The shape lies in the slab along each of its axes it has an extent on: the cylinder's
+    // axis, the box's three.
+    detail::CapsuleBvh::Slab slabs[3];
+    std::size_t n_slabs = 0;
+    const Vec3 centre = X_VS.translation();
+    const Vec3 half = 0.5 * model.collision[s].size;
+    for (int k = 0; k < 3; ++k) {
+      if (type == arm::CollisionShape::Type::kCylinder && k != 2) continue;
+      const Vec3 u = X_VS.linear().col(k);
+      slabs[n_slabs++] = {u, u.dot(centre), type == arm::CollisionShape::Type::kCylinder ? half.y() : half[k]};
+    }
+    const fcl::detail::GJKSolver_libccd<double> solver;
+    const auto exact = [&](const Vec3& p, const Vec3& q, const Vec3& r) {
+      double d = 0.0;
+      const bool apart = type == arm::CollisionShape::Type::kBox
+                             ? solver.shapeTriangleDistance(static_cast<const fcl::Boxd&>(*shape.geometry), X, p, q, r, &d)
+                             : solver.shapeTriangleDistance(static_cast<const fcl::Cylinderd&>(*shape.geometry), X, p, q,
+                                                            r, &d);
+      return apart && d > 0.0 ? d : 0.0;
+    };
+    return surface->distance(a, b, shape.radius, cap, std::span(slabs, n_slabs), exact);
+  }
   fcl::DistanceRequestd request;
   fcl::DistanceResultd result;
-  const fcl::Transform3d X(X_VS.matrix());
   fcl::distance(shape.geometry.get(), X, hull.get(), X_V_hull, request, result);
   // FCL leaves min_distance implementation-defined for a penetrating pair (−1, or a
   // denormal seen for a sphere into a mesh): a small or negative distance is confirmed by
@@ -209,16 +239,19 @@ double Checker::clearance_margin() const { return impl_->clearance; }
 bool Checker::has_surface() const { return impl_->surface != nullptr; }
 bool Checker::has_hull() const { return impl_->hull != nullptr; }
 
-Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const {
+Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const { return query(Iso3::Identity(), q, phase); }
+
+Clearance Checker::query(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) const {
   const Impl& m = *impl_;
   std::vector<Iso3> frames;
   m.body_frames(q, frames);
   Clearance out;
   for (std::size_t s = 0; s < m.shapes.size(); ++s) {
+    // Against the hull the arm and the hull move together: the unmoved poses.
     const Iso3 X_VS = m.shape_pose(s, frames);
     for (int o = 0; o < 2; ++o) {
       if (!m.checks(s, o, phase)) continue;
-      const double d = m.distance(s, X_VS, o);
+      const double d = m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o);
       if (d < out.distance) {
         out.distance = d;
         out.link = m.model.collision[s].link;
@@ -228,6 +261,19 @@ Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const {
   }
   out.collision = out.distance < m.clearance;
   return out;
+}
+
+bool Checker::clear(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) const {
+  const Impl& m = *impl_;
+  std::vector<Iso3> frames;
+  m.body_frames(q, frames);
+  for (std::size_t s = 0; s < m.shapes.size(); ++s) {
+    const Iso3 X_VS = m.shape_pose(s, frames);
+    for (int o = 0; o < 2; ++o)
+      if (m.checks(s, o, phase) && m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o, m.clearance) < m.clearance)
+        return false;
+  }
+  return true;
 }
 
 double Checker::motion_bound(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const {

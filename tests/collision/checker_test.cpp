@@ -74,11 +74,11 @@ TEST(Checker, SphereLinkCrossingAPlaneAtAKnownAngle) {
   EXPECT_NEAR(checker.query(q1(1.2), Phase::kTransit).distance, 0.4 * std::sin(1.2) - 0.3 - 0.05, kGjkTol);
 }
 
-TEST(Checker, CylinderLinkIsExactAgainstTheHullAndACapsuleAgainstTheSurface) {
-  // A cylinder r = 0.04 from x = 0 to 0.4. Against a hull whose top is the plane z = −0.5:
-  // its lowest point, the far rim, at z = −0.4 sin q − 0.04 cos q for q in (0, π/2).
-  // Against a surface at z = −0.5: its capsule (the axis grown by r), lowest at
-  // z = −0.4 sin q − 0.04.
+TEST(Checker, CylinderLinkIsExactAgainstTheHullAndTheSurface) {
+  // A cylinder r = 0.04 from x = 0 to 0.4. Against a hull whose top is the plane z = −0.5,
+  // and against a surface at z = −0.5: its lowest point, the far rim, at
+  // z = −0.4 sin q − 0.04 cos q for q in (0, π/2) — not the capsule's −0.4 sin q − 0.04,
+  // which reaches r beyond the end face.
   const arm::ArmModel arm = one_joint_arm(
       R"(<collision><origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.04" length="0.4"/></geometry></collision>)");
   Obstacles hull;
@@ -88,9 +88,43 @@ TEST(Checker, CylinderLinkIsExactAgainstTheHullAndACapsuleAgainstTheSurface) {
   surface.surface = std::make_shared<TriangleMesh>(plane_mesh(-0.5));
   const Checker by_hull(arm, Iso3::Identity(), hull), by_surface(arm, Iso3::Identity(), surface);
   for (double q = 0.1; q < 1.5; q += 0.2) {
-    EXPECT_NEAR(by_hull.query(q1(q), Phase::kTransit).distance, 0.5 - 0.4 * std::sin(q) - 0.04 * std::cos(q), kGjkTol)
-        << q;
-    EXPECT_NEAR(by_surface.query(q1(q), Phase::kTransit).distance, 0.5 - 0.4 * std::sin(q) - 0.04, 1e-12) << q;
+    const double rim = 0.5 - 0.4 * std::sin(q) - 0.04 * std::cos(q);
+    EXPECT_NEAR(by_hull.query(q1(q), Phase::kTransit).distance, rim, kGjkTol) << q;
+    EXPECT_NEAR(by_surface.query(q1(q), Phase::kTransit).distance, rim, kGjkTol) << q;
+  }
+  // Pointing straight down (q = π/2) the end face is flat on: 0.5 − 0.4 = 0.1 m, where the
+  // capsule would say 0.06 m.
+  EXPECT_NEAR(by_surface.query(q1(M_PI / 2), Phase::kTransit).distance, 0.1, kGjkTol);
+}
+
+TEST(Checker, ShortWideCylinderAndBoxAboveABumpAreExact) {
+  // The paper's wrist: a cylinder r = 0.03, 0.04 long, its axis vertical, its lower end
+  // face 0.05 m above a plane with a bump (a tent of two triangles) whose ridge rises to
+  // 0.02 m under the face's edge: the distance is from the ridge to the face, 0.03 m, where
+  // its capsule would reach 0.03 m lower and touch. Then a box 0.06 × 0.06 × 0.04 in its
+  // place: its bottom face is as far.
+  const std::string cyl = R"(<collision><origin xyz="0.5 0 -0.07"/><geometry><cylinder radius="0.03" length="0.04"/></geometry></collision>)";
+  const std::string box = R"(<collision><origin xyz="0.5 0 -0.07"/><geometry><box size="0.06 0.06 0.04"/></geometry></collision>)";
+  TriangleMesh bump;
+  // Ground at z = −0.14, ridge along y at x = 0.52, z = −0.12 (0.05 below the face at −0.09 … less 0.02).
+  bump.vertices = {Vec3(0.40, -1, -0.14), Vec3(0.52, -1, -0.12), Vec3(0.64, -1, -0.14),
+                   Vec3(0.40, 1, -0.14),  Vec3(0.52, 1, -0.12),  Vec3(0.64, 1, -0.14)};
+  bump.faces = {Face{0, 1, 4}, Face{0, 4, 3}, Face{1, 2, 5}, Face{1, 5, 4}};
+  Obstacles o;
+  o.surface = std::make_shared<TriangleMesh>(bump);
+  o.clearance = 0.02;
+  for (const std::string& shape : {cyl, box}) {
+    const Checker checker(one_joint_arm(shape), Iso3::Identity(), o);
+    const Clearance c = checker.query(q1(0.0), Phase::kTransit);
+    // The face at z = −0.09; the ridge at −0.12: 0.03 m, within the face's footprint.
+    EXPECT_NEAR(c.distance, 0.03, kGjkTol) << shape;
+    EXPECT_FALSE(c.collision) << shape;
+    // Lowered by 0.015 m (a prismatic-free way: a mount 0.015 m lower), 0.015 m: under the margin.
+    Iso3 lower = Iso3::Identity();
+    lower.translation() = Vec3(0, 0, -0.015);
+    const Checker low(one_joint_arm(shape), lower, o);
+    EXPECT_NEAR(low.query(q1(0.0), Phase::kTransit).distance, 0.015, kGjkTol) << shape;
+    EXPECT_TRUE(low.query(q1(0.0), Phase::kTransit).collision) << shape;
   }
 }
 

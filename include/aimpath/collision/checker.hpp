@@ -86,6 +86,14 @@ class Checker {
   /// q.size() == model().dof().
   Clearance query(const Eigen::VectorXd& q, Phase phase) const;
 
+  /// As query(q, phase) with the vehicle moved by X_VVm (the moved vehicle frame Vm in V):
+  /// the arm and the hull move with it, the surface stays where it is in V. For a hover
+  /// pose's check (arm::PlaceOptions::collision_free).
+  Clearance query(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) const;
+  /// Whether every pair the phase checks keeps the margin with the vehicle moved by X_VVm
+  /// (stops at the first that does not: faster than query).
+  bool clear(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) const;
+
   /// An upper bound on how far any point of any link shape moves when the joints go in a
   /// straight line from q_a to q_b: Σ_j |Δq_j| · (the farthest a shape beyond joint j
   /// reaches from it), 1 per metre for a prismatic joint.
