@@ -6,8 +6,9 @@
 // report names those stretches and the limit that holds each. The tool comes down onto the
 // path's first point along its approach axis from --approach metres off, and backs off the
 // same way after the last, part of the motion (each JOINTS.json sample names its phase).
-// --surface, --hull, --clearance check every sample against the scan and the vehicle's hull
-// (docs/safety.md); --transit-from adds transits from there to the path and back to stow.
+// Every sample is checked against the vehicle's hull (--hull, the Table 1 box by default) and,
+// with --surface, the scan, keeping --clearance (docs/safety.md); --transit-from adds
+// transits from there to the path and back to stow.
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,27 +34,19 @@ struct IkArgs {
   double approach_speed = 0.0;
   std::string output_path;
   std::string csv_path;
-  std::string surface_path;
-  std::string hull = "none";
-  double clearance = collision::Obstacles{}.clearance;
+  CollisionArgs collision;
   std::string transit_from;
   std::string stow;
 };
 
-// The collision options as the operation takes them; nothing set when none was given.
+// The collision options as the operation takes them: the hull box by default; none at
+// all only with --hull none and neither --surface nor --transit-from (unsafe, said so).
 void set_collision(const IkArgs& args, operation::ArmSetup& arm) {
-  const bool wanted = !args.surface_path.empty() || args.hull != "none" || !args.transit_from.empty();
-  if (!wanted) return;
-  collision::Obstacles o;
-  o.clearance = args.clearance;
-  if (args.hull == "box") {
-    o.hull_box = collision::paper_hull();
-  } else if (args.hull != "none") {
-    o.hull_mesh = std::make_shared<const TriangleMesh>(io::read_mesh(args.hull).mesh);
+  arm.collision = obstacles(args.collision);
+  if (!arm.collision && !args.transit_from.empty()) {  // transits keep the joint limits at least
+    arm.collision = collision::Obstacles{};
+    arm.collision->clearance = args.collision.clearance;
   }
-  if (!args.surface_path.empty())
-    o.surface = std::make_shared<const TriangleMesh>(io::read_mesh(args.surface_path).mesh);
-  arm.collision = std::move(o);
   if (args.transit_from.empty()) return;
   const std::size_t dof = arm.model->dof();
   const auto joints = [&](const std::string& text, const std::string& option) {
@@ -83,7 +76,7 @@ void set_collision(const IkArgs& args, operation::ArmSetup& arm) {
 }
 
 int run_ik(const IkArgs& args) {
-  check_outputs({{"timed", args.timed_path}, {"--arm", args.arm.urdf_path}, {"--surface", args.surface_path}},
+  check_outputs({{"timed", args.timed_path}, {"--arm", args.arm.urdf_path}, {"--surface", args.collision.surface_path}},
                 {{"-o", args.output_path}, {"--csv", args.csv_path}});
   operation::ArmSetup arm;
   arm.X_VB = parse_mount(args.arm.mount);
@@ -143,16 +136,7 @@ Command make_ik_command(CLI::App& parent) {
   app->add_option("--approach-speed", args->approach_speed,
                   "Tool speed of the approach and retreat, m/s, at most the trajectory's (default: the trajectory's)")
       ->check(positive_finite());
-  app->add_option("--surface", args->surface_path,
-                  "The scanned surface as a mesh (PLY/OBJ/STL, vehicle frame): every sample keeps --clearance "
-                  "from it (the tool link's shapes may touch it on the path)");
-  app->add_option("--hull", args->hull,
-                  "The vehicle's hull the arm keeps --clearance from: box (Table 1's 1.2 x 0.9 x 1.5 m, centred "
-                  "on the vehicle origin), none, or a mesh file (vehicle frame)")
-      ->capture_default_str();
-  app->add_option("--clearance", args->clearance, "Smallest distance of any link to the surface and the hull (m)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  add_collision_options(app, args->collision, "every sample");
   app->add_option("--transit-from", args->transit_from,
                   "Add collision-free transits: from stow, current (--current) or \"q1 ... qn\" to the path's "
                   "first sample, and from its last back to stow (RRT-Connect in joint space, seeded)");

@@ -3,7 +3,9 @@
 // Summary on stderr; the report (aimpath.reach/1) on stdout or -o, optional CSV and picture.
 // --place searches where the vehicle should hover instead (a move within --bounds from
 // which every point is reachable with margins) and says it in the report and in words;
-// --moved writes the trajectory as seen from there, for reach, smooth and ik as they are.
+// --moved writes the trajectory as seen from there, for reach, smooth and ik as they are. The
+// hover pose keeps the arm clear of the hull (--hull, the Table 1 box by default) and, with
+// --surface, the scan at every point.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -30,16 +32,18 @@ struct ReachArgs {
   double min_manipulability = arm::PlaceOptions{}.min_manipulability;
   double limit_margin_deg = arm::PlaceOptions{}.limit_margin * 180.0 / M_PI;
   double approach = arm::PlaceOptions{}.standoff;
+  CollisionArgs collision;
 };
 
 int run_reach(const ReachArgs& args) {
-  check_outputs({{"trajectory", args.trajectory_path}, {"--arm", args.arm.urdf_path}},
+  check_outputs({{"trajectory", args.trajectory_path}, {"--arm", args.arm.urdf_path}, {"--surface", args.collision.surface_path}},
                 {{"-o", args.output_path}, {"--csv", args.csv_path}, {"--svg", args.svg_path}, {"--moved", args.moved_path}});
   operation::Operation op;
   ProgressPrinter printer(op);  // stderr, for steps over a second (--quiet: none)
   operation::ArmSetup arm;
   arm.X_VB = parse_mount(args.arm.mount);
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));
+  if (args.place) arm.collision = obstacles(args.collision);
   op.set_arm(arm);
   if (!args.moved_path.empty() && !args.place) throw UsageError("--moved: needs --place");
   arm::PlaceOptions place;
@@ -88,7 +92,7 @@ Command make_reach_command(CLI::App& parent) {
   app->add_option("--csv", args->csv_path, "Also write the per-point report as CSV")->check(output_file());
   app->add_option("--svg", args->svg_path, "Also write a picture of the path coloured by reach (top view and profile)")
       ->check(output_file());
-      app->add_flag("--place", args->place,
+  app->add_flag("--place", args->place,
                 "Search where the vehicle should hover: the move (x, y, z, yaw within --bounds, in the vehicle "
                 "frame now) from which every point is reachable, away from joint limits and singularities");
   app->add_option("--moved", args->moved_path,
@@ -111,6 +115,7 @@ Command make_reach_command(CLI::App& parent) {
                   "points are reached too, m")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
+  add_collision_options(app, args->collision, "with --place, the arm at every point");
   return Command{app, [args]() -> int { return run_reach(*args); }};
 }
 

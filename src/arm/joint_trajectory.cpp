@@ -13,13 +13,13 @@ namespace {
 JointTrajectory follow(const ArmModel& model, const Iso3& X_VB, const motion::TimedTrajectory& timed,
                        const IkSolution& first, const IkOptions& options);
 
-// How well a joint trajectory fits the arm: unsolved samples first, then the largest ratio
-// of |q̇| and sqrt|q̈| to their limits.
-std::pair<std::size_t, double> score(const ArmModel& model, const JointTrajectory& tr) {
+// How well a joint trajectory fits the arm: unsolved (or colliding) samples first, then the
+// largest ratio of |q̇| and sqrt|q̈| to their limits.
+std::pair<std::size_t, double> score(const ArmModel& model, const JointTrajectory& tr, const SolveOptions& options) {
   std::size_t unsolved = 0;
   double ratio = 0.0;
   for (const JointSample& s : tr.samples) {
-    if (s.status != IkStatus::kSolved) ++unsolved;
+    if (s.status != IkStatus::kSolved || (options.collision_free && !options.collision_free(s.q))) ++unsolved;
     for (std::size_t j = 0; j < model.dof(); ++j) {
       ratio = std::max(ratio, std::abs(s.qd[j]) / model.joints[j].velocity);
       ratio = std::max(ratio, std::sqrt(std::abs(s.qdd[j]) / model.joints[j].acceleration));
@@ -54,7 +54,7 @@ JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
     return follow(model, X_VB, timed, first, options.ik);
   }
   // Free to choose: every branch of the first sample is followed, and the one that fits
-  // the arm best wins (fewest unsolved samples, then the lowest limit ratio; ties to the
+  // the arm best wins (fewest unsolved or colliding samples, then the lowest limit ratio; ties to the
   // branch nearest home). A branch that passes near a wrist singularity loses.
   const std::vector<IkSolution> branches = solve_ik_branches(model, X_VB, target0, home(model), options.ik);
   if (branches.empty())
@@ -69,7 +69,7 @@ JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
   std::size_t best = 0;
   std::pair<std::size_t, double> best_score{0, 0.0};
   for (std::size_t b = 0; b < branches.size() && b < 16; ++b) {
-    const auto sc = score(model, follow(model, X_VB, coarse, branches[b], options.ik));
+    const auto sc = score(model, follow(model, X_VB, coarse, branches[b], options.ik), options);
     if (b == 0 || sc.first < best_score.first || (sc.first == best_score.first && sc.second < best_score.second * 0.999)) {
       best = b;
       best_score = sc;

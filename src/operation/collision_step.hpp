@@ -19,6 +19,11 @@ std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& 
                                                 const std::shared_ptr<const SurfaceModel>& surface,
                                                 std::optional<arm::ValidationIssue>& collision_issue);
 
+/// The obstacles of setup.collision (set) with the operation's surface model's mesh when
+/// they name no surface of their own.
+collision::Obstacles obstacles_with_surface(const collision::Obstacles& obstacles,
+                                            const std::shared_ptr<const SurfaceModel>& surface);
+
 /// What the check kept the motion clear of: "the hull", "the surface", "the hull and the surface".
 std::string obstacles_text(const Joints& joints);
 

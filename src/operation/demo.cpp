@@ -153,7 +153,8 @@ void require(const Result& result) {
 }
 
 // §6 for the operation's plan on the paper's arm at its default mount: reach of every
-// point, then smoothing, timing, IK and validation (slowing down where the limits ask).
+// point, then smoothing, timing, IK, validation (slowing down where the limits ask) and the
+// collision check against the hull of Table 1 and the scan's mesh.
 // Writes timed_<op>.json and, when the arm can do it, joints_<op>.json; returns the
 // summary's "motion" entry.
 nlohmann::json carry_to_the_arm(Operation& op, const fs::path& dir, const std::string& stem) {
@@ -184,6 +185,9 @@ nlohmann::json carry_to_the_arm(Operation& op, const fs::path& dir, const std::s
           {"slow_down_factor", joints->slow_down_factor},
           {"duration", joints->timed.duration()},
           {"samples", joints->timed.samples.size()},
+          {"min_clearance", joints->collision && joints->collision->closest
+                                ? nlohmann::json(joints->collision->closest->clearance.distance)
+                                : nlohmann::json(nullptr)},
           {"files", files}};
 }
 
@@ -448,6 +452,7 @@ std::string run_demo(const DemoOptions& args) {
       report << "; valid: " << m["samples"].get<std::size_t>() << " samples, "
                 << fixed(m["duration"].get<double>(), 1) << " s at " << fixed(m["speed"].get<double>() * 1e3, 1)
                 << " mm/s";
+      if (!m["min_clearance"].is_null()) report << ", clearance " << mm(m["min_clearance"]);
       if (m["slow_down_factor"].get<double>() < 1.0)
         report << " (slowed to " << fixed(100.0 * m["slow_down_factor"].get<double>(), 0)
                   << " % overall, where the joint limits ask)";

@@ -5,6 +5,16 @@
 #include "aimpath/arm/validation.hpp"
 #include "collision_step.hpp"
 
+namespace aimpath::operation {
+
+collision::Obstacles default_obstacles() {
+  collision::Obstacles o;
+  o.hull_box = collision::paper_hull();
+  return o;
+}
+
+}  // namespace aimpath::operation
+
 namespace aimpath::operation::detail {
 namespace {
 
@@ -30,6 +40,14 @@ std::string transit_line(const char* which, const collision::Transit& t) {
 
 }  // namespace
 
+collision::Obstacles obstacles_with_surface(const collision::Obstacles& obstacles,
+                                            const std::shared_ptr<const SurfaceModel>& surface) {
+  collision::Obstacles out = obstacles;
+  if (!out.surface && surface && surface->mesh)
+    out.surface = std::shared_ptr<const TriangleMesh>(surface->mesh, &surface->mesh->mesh);
+  return out;
+}
+
 std::string obstacles_text(const Joints& joints) {
   return joints.collision_hull && joints.collision_surface ? "the hull and the surface"
          : joints.collision_hull                           ? "the hull"
@@ -39,10 +57,7 @@ std::string obstacles_text(const Joints& joints) {
 std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& setup,
                                                 const std::shared_ptr<const SurfaceModel>& surface,
                                                 std::optional<arm::ValidationIssue>& collision_issue) {
-  collision::Obstacles obstacles = *setup.collision;
-  if (!obstacles.surface && surface && surface->mesh)
-    obstacles.surface = std::shared_ptr<const TriangleMesh>(surface->mesh, &surface->mesh->mesh);
-  const collision::Checker checker(*joints.model, joints.X_VB, obstacles);
+  const collision::Checker checker(*joints.model, joints.X_VB, obstacles_with_surface(*setup.collision, surface));
   joints.collision_hull = checker.has_hull();
   joints.collision_surface = checker.has_surface();
   std::vector<arm::JointSample>& samples = joints.joints.samples;

@@ -220,8 +220,29 @@ Result Operation::place(const arm::PlaceOptions& options) {
     const path::Trajectory& trajectory = start.plan->document.trajectory;
     reach.report = arm::check_reach(*reach.model, reach.X_VB, trajectory);
     step.phase("searching the hover pose", 0.1);
-    reach.place = arm::find_place(*reach.model, reach.X_VB, trajectory, options);
+    // The arm setup's collision check at every pose judged, unless the caller gave its own:
+    // the points of the path and the standoff points in the phases the tool works the
+    // surface (the tool tip may touch it), the hull moving with the vehicle.
+    arm::PlaceOptions search = options;
+    std::shared_ptr<const collision::Checker> checker;
+    if (!search.collision_free && start.collision) {
+      checker = std::make_shared<const collision::Checker>(
+          *reach.model, reach.X_VB, detail::obstacles_with_surface(*start.collision, start.surface));
+      if (checker->has_hull() || checker->has_surface())
+        search.collision_free = [checker](const Iso3& X_VVm, const Eigen::VectorXd& q, long) {
+          return checker->clear(X_VVm, q, collision::Phase::kPath);
+        };
+    }
+    reach.place = arm::find_place(*reach.model, reach.X_VB, trajectory, search);
     const arm::PlaceResult& p = *reach.place;
+    std::string collisions = "; collisions not checked (unsafe)";
+    if (p.collisions_checked) {
+      collisions = p.found ? ", clear at every point of " : ", collisions checked against ";
+      collisions += !checker                                          ? "what the caller's check knows"
+                    : checker->has_hull() && checker->has_surface() ? "the hull and the surface"
+                    : checker->has_hull()                           ? "the hull"
+                                                                    : "the surface";
+    }
     std::ostringstream move;
     move << std::fixed << std::showpos << std::setprecision(3) << "x " << p.move_xyz.x() << " m, y " << p.move_xyz.y()
          << " m, z " << p.move_xyz.z() << " m, yaw " << std::setprecision(1) << p.move_yaw * 180.0 / M_PI << " deg";
@@ -231,7 +252,7 @@ Result Operation::place(const arm::PlaceOptions& options) {
           << " reachable on one branch, manipulability at least " << p.min_manipulability << " (margin "
           << options.min_manipulability << "), joint limits at least " << std::setprecision(1)
           << p.min_limit_margin * 180.0 / M_PI << " deg away (margin " << options.limit_margin * 180.0 / M_PI
-          << " deg)" << (p.collisions_checked ? ", collision-free" : "; collisions not checked") << "; "
+          << " deg)" << collisions << "; "
           << p.evaluations << " poses tried";
     if (!p.found)
       return status_result(Status::kFailed, "place: no hover pose within the bounds meets every margin; the best, " +
@@ -321,6 +342,17 @@ Result Operation::solve_step(StepScope& step) {
   }
   if (!timed) return status_result(Status::kNotReady, "no timed path: smooth the plan first");
   joints->X_VB = setup.X_VB;
+  // The IK branch is chosen clear of what the motion is checked against (the tool may
+  // touch the surface on the path), where the first sample leaves the choice free.
+  std::shared_ptr<const collision::Checker> branch_checker;
+  if (setup.collision && !setup.solve.collision_free) {
+    branch_checker = std::make_shared<const collision::Checker>(
+        *joints->model, setup.X_VB, detail::obstacles_with_surface(*setup.collision, surface));
+    if (branch_checker->has_hull() || branch_checker->has_surface())
+      setup.solve.collision_free = [branch_checker](const Eigen::VectorXd& q) {
+        return branch_checker->clear(Iso3::Identity(), q, collision::Phase::kPath);
+      };
+  }
   motion::TimedTrajectory path_timed;
   try {
     path_timed = path_phase(timed->timed);
@@ -396,6 +428,8 @@ Result Operation::solve_step(StepScope& step) {
   if (setup.collision) {
     step.phase("checking collisions", 0.9);
     collision_lines = detail::add_transits_and_check(*joints, setup, surface, collision_issue);
+  } else {
+    collision_lines.push_back("collisions: not checked (unsafe: nothing keeps the links off the hull or the scan)");
   }
   step.phase("validating", 0.95);
   // A transit from the arm's joints was asked for but not added (the path itself is not

@@ -119,6 +119,8 @@ struct Operation::State {
   struct ReachStart {
     std::shared_ptr<const Plan> plan;
     std::shared_ptr<Reach> reach = std::make_shared<Reach>();
+    std::optional<collision::Obstacles> collision;  // the arm setup's
+    std::shared_ptr<const SurfaceModel> surface;
     std::uint64_t epoch = 0;
   };
   ReachStart reach_start() {
@@ -127,6 +129,8 @@ struct Operation::State {
     start.plan = plan;
     start.reach->model = arm_model;
     start.reach->X_VB = arm.X_VB;
+    start.collision = arm.collision;
+    start.surface = surface;
     start.epoch = reach_epoch;
     return start;
   }

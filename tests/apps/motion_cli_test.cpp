@@ -67,8 +67,15 @@ TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
   }
   EXPECT_EQ(slurp(path("timed.csv")).substr(0, 10), "t,s,px,py,");
 
-  r = run({"ik", path("timed.json"), "-o", path("joints.json"), "--csv", path("joints.csv")});
+  // By default the hull is checked: from 5 cm above this line's start link 2 comes within
+  // 17.6 mm of it. Refused, nothing written.
+  expect_error(run({"ik", path("timed.json"), "-o", path("joints.json")}), 5,
+               "sample 0 (t = 0.000 s): collision in the approach phase: link 'link2' is 17.6 mm from the hull");
+  EXPECT_FALSE(fs::exists(path("joints.json")));
+  // The file's phases, with the check off (unsafe, and said so).
+  r = run({"ik", path("timed.json"), "--hull", "none", "-o", path("joints.json"), "--csv", path("joints.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("collisions: not checked (unsafe"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("valid: "), std::string::npos);
   const nlohmann::json joints = nlohmann::json::parse(slurp(path("joints.json")));
   EXPECT_EQ(joints["format"], "aimpath.joints/1");
@@ -106,7 +113,7 @@ TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
   // Starting where the arm is: its current joints are the first sample's.
   std::string current;
   for (const auto& q : joints["samples"][0]["q"]) current += std::to_string(q.get<double>()) + " ";
-  r = run({"ik", path("timed.json"), "--current", current, "-o", path("joints2.json")});
+  r = run({"ik", path("timed.json"), "--current", current, "--hull", "none", "-o", path("joints2.json")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 
   r = run({"reach", traj});
@@ -149,7 +156,7 @@ TEST_F(MotionCliTest, IkRefusesWhatTheArmCannotDoAndWritesNothing) {
   ASSERT_EQ(run({"smooth", near, "--speed", "1.5", "--accel", "4", "-o", path("fast.json")}).exit_code, 0);
   expect_error(run({"ik", path("fast.json"), "-o", path("j.json")}), 5, "exceeds");
   EXPECT_FALSE(fs::exists(path("j.json")));
-  const Outcome slowed = run({"ik", path("fast.json"), "--slow-down", "-o", path("j.json")});
+  const Outcome slowed = run({"ik", path("fast.json"), "--slow-down", "--approach", "0", "-o", path("j.json")});
   ASSERT_EQ(slowed.exit_code, 0) << slowed.err;
   EXPECT_NE(slowed.err.find("slow-down: time-optimal under the joint limits, "), std::string::npos) << slowed.err;
   EXPECT_NE(slowed.err.find("\nslow: "), std::string::npos) << slowed.err;

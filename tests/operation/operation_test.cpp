@@ -5,6 +5,8 @@
 // publishes; and a reference controller on loopback for the upload.
 #include <gtest/gtest.h>
 
+#include "aimpath/arm/kinematics.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -65,6 +67,14 @@ void prepare(Operation& op, path::PlanMode mode) {
   options.mode = mode;
   options.step = 0.02;
   op.set_plan_options(options);
+}
+
+// The arm at its default mount on the path alone: from 5 cm above this path's start link 2
+// comes within 17.6 mm of the hull, which the default collision check refuses.
+ArmSetup path_alone() {
+  ArmSetup setup;
+  setup.approach.standoff = 0.0;
+  return setup;
 }
 
 // Rounding of the fit and of the ray–plane intersection; far below the scan's 4 cm spacing.
@@ -203,6 +213,7 @@ TEST(Operation, EachChangeDiscardsExactlyWhatDependsOnIt) {
   MotionOptions motion;
   motion.timing.speed = 0.05;
   op.set_motion_options(motion);
+  op.set_arm(path_alone());
   auto run_all = [&] {
     ASSERT_TRUE(op.plan().ok());
     ASSERT_TRUE(op.reach().ok());
@@ -214,7 +225,7 @@ TEST(Operation, EachChangeDiscardsExactlyWhatDependsOnIt) {
   EXPECT_TRUE(op.joints()->valid());
 
   // A new mount re-solves: the plan and the timed path stay.
-  ArmSetup moved;
+  ArmSetup moved = path_alone();
   moved.X_VB = arm::mount_pose(0.4, 0.0, -0.25, 180.0, 0.0, 0.0);
   op.set_arm(moved);
   EXPECT_TRUE(op.plan_result() && op.timed());
@@ -222,7 +233,7 @@ TEST(Operation, EachChangeDiscardsExactlyWhatDependsOnIt) {
   EXPECT_FALSE(op.reach_result());
 
   // New timing re-times and re-solves.
-  op.set_arm(ArmSetup{});
+  op.set_arm(path_alone());
   run_all();
   op.set_motion_options(motion);
   EXPECT_TRUE(op.plan_result() && op.reach_result());
@@ -381,15 +392,15 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   MotionOptions motion;
   motion.timing.speed = 0.05;
   op.set_motion_options(motion);
-  ArmSetup path_alone;
-  path_alone.approach.standoff = 0.0;
-  op.set_arm(path_alone);
+  op.set_arm(path_alone());
   ASSERT_TRUE(op.plan().ok());
   ASSERT_TRUE(op.smooth().ok());
   const Result solved = op.solve();
   ASSERT_TRUE(solved.ok()) << solved.message;
-  ASSERT_EQ(solved.details.size(), 2u);
-  EXPECT_EQ(solved.details[1], "valid: every sample reachable, joints within position, velocity and acceleration limits");
+  ASSERT_EQ(solved.details.size(), 3u);
+  EXPECT_EQ(solved.details[1].rfind("clearance: smallest ", 0), 0u) << solved.details[1];
+  EXPECT_EQ(solved.details[2],
+            "valid: every sample reachable, joints within position, velocity and acceleration limits, clear of the hull");
 
   // The reference: the arm stage on the same timed path.
   const arm::JointTrajectory reference =
@@ -401,10 +412,15 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   // With the approach and retreat (the default): the same path's joints between them,
   // every sample naming its phase, tool samples and joint samples one for one, and the
   // JOINTS.json the controller gets read by the link's reader as before, sample for sample.
-  op.set_arm(ArmSetup{});
+  // (Without the collision check: from 5 cm above this path link 2 comes within 17.6 mm of
+  // the hull, refused by default; CollisionsAreCheckedAgainstTheHullByDefault... asserts it.)
+  ArmSetup with_approach;
+  with_approach.collision.reset();
+  op.set_arm(with_approach);
   const Result whole = op.solve();
   ASSERT_TRUE(whole.ok()) << whole.message;
-  ASSERT_EQ(whole.details.size(), 3u);
+  ASSERT_EQ(whole.details.size(), 4u);
+  EXPECT_EQ(whole.details[2].rfind("collisions: not checked", 0), 0u) << whole.details[2];
   EXPECT_EQ(whole.details[1].rfind("approach: 0.050 m along a in ", 0), 0u) << whole.details[1];
   const auto joints = op.joints();
   ASSERT_EQ(joints->timed.samples.size(), joints->joints.samples.size());
@@ -511,6 +527,7 @@ TEST(Operation, UploadsOnlyAValidCurrentMotionAndNeverExecutesAStaleOne) {
   motion.timing.speed = 0.05;
   op.set_motion_options(motion);
   EXPECT_EQ(op.upload(client).status, Status::kNotReady);  // nothing solved yet
+  op.set_arm(path_alone());
   ASSERT_TRUE(op.plan().ok());
   ASSERT_TRUE(op.smooth_and_solve().ok());
   EXPECT_EQ(op.execute(client).status, Status::kNotReady);  // nothing uploaded yet
@@ -620,6 +637,115 @@ TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
       << kept_out.message;
   ASSERT_TRUE(op.joints());
   EXPECT_FALSE(op.joints()->transit_in);
+}
+
+}  // namespace
+}  // namespace aimpath::operation
+
+namespace aimpath::operation {
+namespace {
+
+TEST(Operation, CollisionsAreCheckedAgainstTheHullByDefaultAndNotCheckedOnlyWhenUnset) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth().ok());
+  ArmSetup setup;
+  ASSERT_TRUE(setup.collision && setup.collision->hull_box && !setup.collision->surface);
+  EXPECT_EQ(setup.collision->hull_box->size, collision::paper_hull().size);
+  EXPECT_EQ(setup.collision->clearance, 0.02);
+  setup.approach.standoff = 0.0;
+  op.set_arm(setup);
+  const Result solved = op.solve();
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  ASSERT_TRUE(op.joints()->collision);
+  EXPECT_TRUE(op.joints()->collision_hull);
+  EXPECT_EQ(solved.details.back(), "valid: every sample reachable, joints within position, velocity and acceleration "
+                                   "limits, clear of the hull");
+  // The hull's exact distance, checked by a checker of its own at the closest sample.
+  const collision::MotionPlace& closest = *op.joints()->collision->closest;
+  const collision::Checker hull_only(*op.arm_model(), setup.X_VB, default_obstacles());
+  EXPECT_NEAR(hull_only.query(op.joints()->joints.samples[closest.sample].q, closest.phase).distance,
+              closest.clearance.distance, 1e-9);
+
+  // From 5 cm above this path's start link 2 comes within 17.6 mm of the hull: refused by default.
+  setup.approach.standoff = 0.05;
+  op.set_arm(setup);
+  const Result refused = op.solve();
+  EXPECT_EQ(refused.status, Status::kFailed);
+  EXPECT_NE(refused.message.find("link 'link2' is 17.6 mm from the hull (clearance 20.0 mm)"), std::string::npos)
+      << refused.message;
+
+  // Unset: nothing checked, and the report says so.
+  setup.collision.reset();
+  op.set_arm(setup);
+  const Result unchecked = op.solve();
+  ASSERT_TRUE(unchecked.ok()) << unchecked.message;
+  EXPECT_FALSE(op.joints()->collision);
+  bool said = false;
+  for (const std::string& line : unchecked.details) said = said || line.rfind("collisions: not checked (unsafe", 0) == 0;
+  EXPECT_TRUE(said);
+}
+
+TEST(Operation, PlaceKeepsTheArmClearOfWhatTheCollisionBlindPoseHits) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  ASSERT_TRUE(op.plan().ok());
+  arm::PlaceOptions options;
+  options.bounds = arm::PlaceBounds{0.3, 0.3, 0.1, 0.0};
+  // Collision-blind: no collision check at all.
+  ArmSetup blind;
+  blind.collision.reset();
+  op.set_arm(blind);
+  const Result free = op.place(options);
+  ASSERT_TRUE(free.ok()) << free.message;
+  const arm::PlaceResult blind_place = *op.reach_result()->place;
+  EXPECT_FALSE(blind_place.collisions_checked);
+
+  // A post (a vertical square 0.12 m wide) where the elbow is at the first point from the
+  // blind pose, in the current vehicle frame.
+  const std::shared_ptr<const arm::ArmModel> held = op.arm_model();
+  const arm::ArmModel& model = *held;
+  const Iso3 X_VBm = blind_place.X_VVm * blind.X_VB;
+  const Eigen::VectorXd q0 = blind_place.reach.points.front().q;
+  ASSERT_EQ(q0.size(), 5);
+  arm::ArmModel to_elbow = model;  // the chain up to the elbow joint's origin
+  to_elbow.joints.resize(2);
+  to_elbow.X_LT = model.joints[2].X_PJ;
+  to_elbow.collision.clear();
+  const Vec3 elbow = arm::forward_kinematics(to_elbow, X_VBm, q0.head(2)).translation();
+  auto post = std::make_shared<TriangleMesh>();
+  post->vertices = {elbow + Vec3(0, -0.06, -0.06), elbow + Vec3(0, 0.06, -0.06), elbow + Vec3(0, 0.06, 0.06),
+                    elbow + Vec3(0, -0.06, 0.06)};
+  post->faces = {Face{0, 1, 2}, Face{0, 2, 3}};
+  collision::Obstacles obstacles = default_obstacles();
+  obstacles.surface = post;
+  // Checked by the collision stage on its own: the blind pose puts the elbow in the post.
+  const auto check = [&](const arm::PlaceResult& p) {
+    collision::Obstacles moved = obstacles;
+    moved.hull_box->X_VH = p.X_VVm * moved.hull_box->X_VH;  // the hull moves with the vehicle
+    const collision::Checker checker(model, p.X_VVm * blind.X_VB, moved);
+    std::size_t hits = 0;
+    for (const arm::ReachPoint& point : p.reach.points) hits += checker.query(point.q, collision::Phase::kPath).collision;
+    return hits;
+  };
+  EXPECT_GT(check(blind_place), 0u);
+
+  ArmSetup seeing;
+  seeing.collision = obstacles;
+  op.set_arm(seeing);
+  const Result placed = op.place(options);
+  ASSERT_TRUE(placed.ok()) << placed.message;
+  const arm::PlaceResult& p = *op.reach_result()->place;
+  EXPECT_TRUE(p.collisions_checked);
+  EXPECT_TRUE(p.found);
+  EXPECT_GT((p.move_xyz - blind_place.move_xyz).norm(), 1e-3);
+  EXPECT_EQ(check(p), 0u);
+  EXPECT_NE(placed.details.back().find("clear at every point of the hull and the surface"), std::string::npos)
+      << placed.details.back();
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // never switches), q̇ and q̈ by finite differences on the sample times.
 #pragma once
 
+#include <functional>
+
 #include <Eigen/Core>
 
 #include <optional>
@@ -39,12 +41,16 @@ struct JointTrajectory {
 struct SolveOptions {
   IkOptions ik;
   std::optional<Eigen::VectorXd> q_current;  // the arm's joints now: seeds the first sample
+  // Where the branch is free to choose: false for joints at which the arm collides (the
+  // collision stage's check, given by the operation); such a sample counts against its
+  // branch as an unsolved one does. Empty: not asked.
+  std::function<bool(const Eigen::VectorXd& q)> collision_free;
 };
 
 /// IK for every sample, each seeded by the previous solution. The first sample: from
 /// q_current when given (the global solve if that fails); else every IK branch of it is
-/// followed and the one fitting the arm best is kept (fewest unreachable samples, then the
-/// lowest limit ratio: away from wrist singularities).
+/// followed and the one fitting the arm best is kept (fewest unreachable or colliding
+/// samples, then the lowest limit ratio: away from wrist singularities).
 /// A sample IK cannot solve keeps its best miss and status; nothing is thrown for it
 /// (validate() reports it). Throws InputError if q_current has the wrong size or is not
 /// finite.

@@ -125,6 +125,11 @@ struct MotionOptions {
   motion::TimingOptions timing;
 };
 
+/// What ArmSetup::collision holds unless a front end says otherwise: the hull of Table 1 as
+/// a box (collision::paper_hull()), no surface of its own (the operation's surface model's
+/// mesh is taken), the default 2 cm clearance.
+collision::Obstacles default_obstacles();
+
 /// The arm, where it is mounted on the vehicle, and how its motion is solved and checked.
 struct ArmSetup {
   std::shared_ptr<const arm::ArmModel> model;  // null: the paper's 5-DOF arm
@@ -137,11 +142,14 @@ struct ArmSetup {
   // The approach onto the path's first point along a from a standoff, and the retreat
   // from its last (arm::with_approach_and_retreat); standoff 0: the path alone.
   arm::ApproachOptions approach;
-  // Collisions (the collision stage, docs/safety.md). Set: every sample of the motion, and
-  // the steps between, is checked against its hull and surface with its clearance; a null
+  // Collisions (the collision stage, docs/safety.md): every sample of the motion, and the
+  // steps between, is checked against its hull and surface with its clearance; a null
   // surface is the operation's surface model's mesh when there is one. A motion closer than
-  // the margin is not valid (arm::ValidationIssue::Kind::kCollision, naming the phase).
-  std::optional<collision::Obstacles> collision;
+  // the margin is not valid (arm::ValidationIssue::Kind::kCollision, naming the phase). On
+  // by default: the hull of Table 1 (collision::paper_hull()) with the 2 cm margin, and the
+  // surface model's mesh. Unset: nothing is checked for collisions (unsafe; an explicit
+  // choice of the front end).
+  std::optional<collision::Obstacles> collision = default_obstacles();
   // Transits (collision::plan_transit, needs `collision`): from transit_from to the path's
   // first sample, and from its last back to transit_back; prepended and appended to the
   // joint motion (Joints::phases says which sample is which).
@@ -297,7 +305,8 @@ class Operation {
   /// kFailed naming why). A motion that is not valid is published (a console shows its
   /// first failing sample) and returned as kFailed with the issue's message. kNotReady
   /// without a timed path. details: "ik: ...", ["approach: ...",] ["slow-down: ...",
-  /// "slow: <stretch>" per slow stretch,] ["transit: ...",] ["clearance: ...",] "valid: ...".
+  /// "slow: <stretch>" per slow stretch,] ["transit: ...",] "clearance: ..." (or "collisions: not checked ..." with
+  /// ArmSetup::collision unset), "valid: ...".
   Result solve();
   /// smooth() then solve() in one step, as §6 does for a planned path; with
   /// ArmSetup::slow_down the tool slows only where the limits ask.

@@ -55,12 +55,14 @@ step reach-moved reach transect_moved.json -o reach_moved.json
 step smooth smooth template.json --speed 0.05 -o timed.json --csv timed.csv
 step smooth-flat smooth flat.json --speed 0.05 --accel 0.2 -o timed_flat.json
 step smooth-jerk smooth flat.json --speed 0.05 --accel 0.2 --jerk 0.5 -o timed_jerk.json
-step ik ik timed.json --slow-down -o joints.json --csv joints.csv
+step ik ik timed.json --slow-down --hull none -o joints.json --csv joints.csv
+step ik-template-hull ik timed.json --slow-down -o never_template.json
 step ik-flat ik timed_flat.json -o joints_flat.json
 step ik-mount ik timed_flat.json --mount "0.3 0 -0.9 180 0 0" -o joints_mount.json
 step ik-jerk ik timed_jerk.json --approach 0.03 --approach-speed 0.02 -o joints_jerk.json --csv joints_jerk.csv
 step ik-transit ik timed_flat.json --hull box --transit-from stow -o joints_transit.json
-step ik-collision ik timed_flat.json --hull box --surface demo/mesh.ply -o never_collision.json
+step ik-surface ik timed_flat.json --hull box --surface demo/mesh.ply -o joints_surface.json
+step ik-collision ik timed_flat.json --surface demo/mesh.ply --clearance 0.06 -o never_collision.json
 step plane plane demo/scan.ply
 step mesh mesh demo/scan.ply -o mesh_again.ply
 cp "$real/cube.ply" cube.ply  # named relative to the scratch folder in every message
