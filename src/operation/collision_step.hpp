@@ -15,8 +15,10 @@ namespace aimpath::operation::detail {
 /// joints.collision and the transits, and returns the report lines ("transit: ...",
 /// "clearance: ..."). The collision issue, if any, is returned for the caller to publish
 /// after the limits' validation. Throws ProcessingError when a transit cannot be planned.
+/// checker: of joints.model at joints.X_VB against obstacles_with_surface(*setup.collision,
+/// surface), built once by the caller.
 std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& setup,
-                                                const std::shared_ptr<const SurfaceModel>& surface,
+                                                const collision::Checker& checker,
                                                 std::optional<arm::ValidationIssue>& collision_issue);
 
 /// The obstacles of setup.collision (set) with the operation's surface model's mesh when

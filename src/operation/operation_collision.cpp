@@ -55,9 +55,8 @@ std::string obstacles_text(const Joints& joints) {
 }
 
 std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& setup,
-                                                const std::shared_ptr<const SurfaceModel>& surface,
+                                                const collision::Checker& checker,
                                                 std::optional<arm::ValidationIssue>& collision_issue) {
-  const collision::Checker checker(*joints.model, joints.X_VB, obstacles_with_surface(*setup.collision, surface));
   joints.collision_hull = checker.has_hull();
   joints.collision_surface = checker.has_surface();
   std::vector<arm::JointSample>& samples = joints.joints.samples;

@@ -344,13 +344,15 @@ Result Operation::solve_step(StepScope& step) {
   joints->X_VB = setup.X_VB;
   // The IK branch is chosen clear of what the motion is checked against (the tool may
   // touch the surface on the path), where the first sample leaves the choice free.
-  std::shared_ptr<const collision::Checker> branch_checker;
-  if (setup.collision && !setup.solve.collision_free) {
-    branch_checker = std::make_shared<const collision::Checker>(
+  // One checker (the scan's box tree built once) for the branch and the motion's check.
+  std::shared_ptr<const collision::Checker> motion_checker;
+  if (setup.collision)
+    motion_checker = std::make_shared<const collision::Checker>(
         *joints->model, setup.X_VB, detail::obstacles_with_surface(*setup.collision, surface));
-    if (branch_checker->has_hull() || branch_checker->has_surface())
-      setup.solve.collision_free = [branch_checker](const Eigen::VectorXd& q) {
-        return branch_checker->clear(Iso3::Identity(), q, collision::Phase::kPath);
+  if (motion_checker && !setup.solve.collision_free) {
+    if (motion_checker->has_hull() || motion_checker->has_surface())
+      setup.solve.collision_free = [motion_checker](const Eigen::VectorXd& q) {
+        return motion_checker->clear(Iso3::Identity(), q, collision::Phase::kPath);
       };
   }
   motion::TimedTrajectory path_timed;
@@ -427,7 +429,7 @@ Result Operation::solve_step(StepScope& step) {
   std::optional<arm::ValidationIssue> collision_issue;
   if (setup.collision) {
     step.phase("checking collisions", 0.9);
-    collision_lines = detail::add_transits_and_check(*joints, setup, surface, collision_issue);
+    collision_lines = detail::add_transits_and_check(*joints, setup, *motion_checker, collision_issue);
   } else {
     collision_lines.push_back("collisions: not checked (unsafe: nothing keeps the links off the hull or the scan)");
   }
