@@ -364,10 +364,12 @@ TEST_F(CliTest, ProgressLinesAndQuiet) {
 // The demo's progress: its phases as plain lines, then "done in"; --quiet silences them
 // and the report on stdout is the same either way.
 TEST_F(CliTest, DemoProgressLinesAndQuiet) {
+  ::unsetenv("AIMPATH_QUIET");  // the fixture's; --quiet alone silences the second run
   ::setenv("AIMPATH_PROGRESS_AFTER_MS", "0", 1);
   const Outcome shown = run({"demo", "--out", path("shown")});
   const Outcome quiet = run({"demo", "--out", path("quiet"), "--quiet"});
   ::unsetenv("AIMPATH_PROGRESS_AFTER_MS");
+  ::setenv("AIMPATH_QUIET", "1", 1);
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
   for (const char* line : {"aimpath: demo: scanning the scene (0 %", "aimpath: demo: meshing the scans (20 %",

@@ -133,8 +133,10 @@ TEST_F(LinkCliTest, SendExecuteRunsToDoneWhileListenStreamsTheSetpoints) {
       start({"listen", "--port", port, "--bind", "127.0.0.1", "--once", "--duration", "20", "--watchdog-ms", "500",
              "--stream", "127.0.0.1:" + std::to_string(subscriber.local_port())},
             "listen");
+  ::unsetenv("AIMPATH_QUIET");  // the fixture's: this run's progress lines are checked
   const Outcome sent =
       run({"send", path("joints.json"), "--to", "127.0.0.1:" + port, "--timeout", "10", "--execute"});
+  ::setenv("AIMPATH_QUIET", "1", 1);
   receive.join();
   EXPECT_EQ(sent.exit_code, 0) << sent.err;
   EXPECT_NE(sent.err.find("send: EXECUTING 0 % of 0.39 s"), std::string::npos) << sent.err;

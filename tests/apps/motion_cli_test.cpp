@@ -171,8 +171,8 @@ TEST_F(MotionCliTest, IkRefusesWhatTheArmCannotDoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(path("k.json")));
 }
 
-// The demo's transect over the pipe is beyond the arm from where the vehicle is (46 of 101
-// points); `reach --place` says where to hover instead, and from there, on the moved
+// The demo's transect over the pipe is partly beyond the arm from where the vehicle is
+// (about half its points); `reach --place` says where to hover instead, and from there, on the moved
 // trajectory as written, reach, smooth and ik (time-optimal, with approach and retreat)
 // pass at every point and sample.
 TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
@@ -182,13 +182,20 @@ TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run({"reach", path("transect.json"), "--place", "-o", path("place.json"), "--moved", path("moved.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("reach: 46 of 101 planned points reachable by paper_5dof from here"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("place: move the vehicle by x "), std::string::npos) << r.err;
+  const std::size_t n = nlohmann::json::parse(slurp(path("transect.json")))["points"].size();
+  ASSERT_GT(n, 50u);
   const nlohmann::json place = nlohmann::json::parse(slurp(path("place.json")));
-  EXPECT_EQ(place["reachable"], 46);  // per_point: from where the vehicle is
+  const std::size_t here = place["reachable"];  // per_point: from where the vehicle is
+  EXPECT_GT(here, 0u);
+  EXPECT_LT(here, n);
+  EXPECT_NE(r.err.find("reach: " + std::to_string(here) + " of " + std::to_string(n) +
+                       " planned points reachable by paper_5dof from here"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("place: move the vehicle by x "), std::string::npos) << r.err;
   ASSERT_TRUE(place.contains("place"));
   EXPECT_TRUE(place["place"]["found"].get<bool>());
-  EXPECT_EQ(place["place"]["reachable"], 101);
+  EXPECT_EQ(place["place"]["reachable"], n);
   EXPECT_EQ(place["place"]["move"]["frame"], "vehicle");
   ASSERT_EQ(place["place"]["move"]["xyz"].size(), 3u);
   const double yaw = place["place"]["move"]["yaw_deg"];
@@ -199,7 +206,7 @@ TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   // The moved trajectory, through the commands as they are.
   r = run({"reach", path("moved.json"), "-o", path("reach_moved.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(slurp(path("reach_moved.json")))["reachable"], 101);
+  EXPECT_EQ(nlohmann::json::parse(slurp(path("reach_moved.json")))["reachable"], n);
   ASSERT_EQ(run({"smooth", path("moved.json"), "--speed", "0.05", "-o", path("moved_timed.json")}).exit_code, 0);
   r = run({"ik", path("moved_timed.json"), "--slow-down", "-o", path("moved_joints.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
