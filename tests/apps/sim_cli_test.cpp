@@ -60,5 +60,16 @@ TEST_F(Sim, AShortScenarioRunsTheWholeLoopAndPasses) {
   EXPECT_EQ(mesh.exit_code, 0) << mesh.err;
 }
 
+// `make demo` runs the default scenario, and each built-in is a rehearsal a user starts
+// from: as shipped (their seeds, with collisions checked by default), each runs to its end
+// and meets its own thresholds.
+TEST_F(Sim, EveryBuiltInScenarioPassesAsShipped) {
+  for (const std::string name : {"pipeline-cleaning", "sediment-sampling", "rough-transect"}) {
+    const Outcome r = run({"sim", "--scenario", name, "--out", path("out-" + name)});
+    EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find("outcome: done; PASS"), std::string::npos) << name << "\n" << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace aimpath::testing_cli
