@@ -26,7 +26,8 @@ std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& 
 collision::Obstacles obstacles_with_surface(const collision::Obstacles& obstacles,
                                             const std::shared_ptr<const SurfaceModel>& surface);
 
-/// What the check kept the motion clear of: "the hull", "the surface", "the hull and the surface".
-std::string obstacles_text(const Joints& joints);
+/// What a check kept clear of: "the hull", "the surface", "the hull and the surface"
+/// (at least one of hull and surface).
+std::string obstacles_text(bool hull, bool surface);
 
 }  // namespace aimpath::operation::detail

@@ -48,10 +48,8 @@ collision::Obstacles obstacles_with_surface(const collision::Obstacles& obstacle
   return out;
 }
 
-std::string obstacles_text(const Joints& joints) {
-  return joints.collision_hull && joints.collision_surface ? "the hull and the surface"
-         : joints.collision_hull                           ? "the hull"
-                                                           : "the surface";
+std::string obstacles_text(bool hull, bool surface) {
+  return hull && surface ? "the hull and the surface" : hull ? "the hull" : "the surface";
 }
 
 std::vector<std::string> add_transits_and_check(Joints& joints, const ArmSetup& setup,

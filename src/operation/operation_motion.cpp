@@ -238,10 +238,8 @@ Result Operation::place(const arm::PlaceOptions& options) {
     std::string collisions = "; collisions not checked (unsafe)";
     if (p.collisions_checked) {
       collisions = p.found ? ", clear at every point of " : ", collisions checked against ";
-      collisions += !checker                                          ? "what the caller's check knows"
-                    : checker->has_hull() && checker->has_surface() ? "the hull and the surface"
-                    : checker->has_hull()                           ? "the hull"
-                                                                    : "the surface";
+      collisions += checker ? detail::obstacles_text(checker->has_hull(), checker->has_surface())
+                            : "what the caller's check knows";
     }
     std::ostringstream move;
     move << std::fixed << std::showpos << std::setprecision(3) << "x " << p.move_xyz.x() << " m, y " << p.move_xyz.y()
@@ -453,7 +451,8 @@ Result Operation::solve_step(StepScope& step) {
     out.details.insert(out.details.end(), slow_lines.begin(), slow_lines.end());
     out.details.insert(out.details.end(), collision_lines.begin(), collision_lines.end());
     std::string valid = "valid: every sample reachable, joints within position, velocity and acceleration limits";
-    if (joints->collision && joints->collision->closest) valid += ", clear of " + detail::obstacles_text(*joints);
+    if (joints->collision && joints->collision->closest)
+      valid += ", clear of " + detail::obstacles_text(joints->collision_hull, joints->collision_surface);
     out.details.push_back(valid);
   }
   std::lock_guard lock(state_->mutex);
