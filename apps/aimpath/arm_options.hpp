@@ -93,7 +93,7 @@ inline void add_collision_options(CLI::App* app, CollisionArgs& args, const std:
       ->capture_default_str();
   app->add_option("--clearance", args.clearance, "Smallest distance of any link to the surface and the hull (m)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_finite());
 }
 
 /// The obstacles the options name; nullopt for --hull none without --surface (nothing

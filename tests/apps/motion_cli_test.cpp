@@ -108,6 +108,12 @@ TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
   EXPECT_EQ(nlohmann::json::parse(slurp(path("joints0.json")))["samples"].size(), samples.size());
   expect_error(run({"ik", path("timed.json"), "--approach", "-1", "-o", path("k.json")}), 2, "--approach");
   expect_error(run({"ik", path("timed.json"), "--approach-speed", "0.5", "-o", path("k.json")}), 3, "speed");
+  // An infinite clearance would refuse every motion for a reason no one meant: a usage error.
+  for (const char* bad : {"-0.01", "inf", "nan", "x"}) {
+    SCOPED_TRACE(bad);
+    expect_error(run({"ik", path("timed.json"), "--clearance", bad, "-o", path("k.json")}), 2, "--clearance");
+    expect_error(run({"reach", path("timed.json"), "--place", "--clearance", bad}), 2, "--clearance");
+  }
   EXPECT_FALSE(fs::exists(path("k.json")));
 
   // Starting where the arm is: its current joints are the first sample's.
