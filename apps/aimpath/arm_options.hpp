@@ -7,12 +7,12 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/collision/checker.hpp"
+#include "aimpath/core/text_numbers.hpp"
 #include "aimpath/io/mesh_io.hpp"
 #include "cli_common.hpp"
 
@@ -34,34 +34,23 @@ inline void add_arm_options(CLI::App* app, ArmArgs& args) {
       ->capture_default_str();
 }
 
-/// Numbers separated by spaces and/or commas; UsageError naming option otherwise.
+/// Numbers separated by blanks and/or commas (parse_number_list); UsageError naming option
+/// otherwise.
 inline std::vector<double> parse_numbers(const std::string& text, const std::string& option) {
-  std::string t = text;
-  for (char& c : t)
-    if (c == ',') c = ' ';
-  std::istringstream in(t);
-  std::vector<double> out;
-  std::string word;
-  while (in >> word) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(word, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != word.size() || !std::isfinite(v))
-      throw UsageError(option + ": '" + word + "' is not a finite number");
-    out.push_back(v);
+  try {
+    return parse_number_list(text, option);
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
   }
-  return out;
 }
 
+/// X_VB from --mount's "x y z roll pitch yaw" (parse_xyz_rpy_deg); UsageError otherwise.
 inline Iso3 parse_mount(const std::string& text) {
-  const std::vector<double> v = parse_numbers(text, "--mount");
-  if (v.size() != 6)
-    throw UsageError("--mount: expected \"x y z roll pitch yaw\" (6 numbers), got '" + text + "'");
-  return arm::mount_pose(v[0], v[1], v[2], v[3], v[4], v[5]);
+  try {
+    return parse_xyz_rpy_deg(text, "--mount");
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
 }
 
 inline arm::ArmModel load_arm(const ArmArgs& args) {

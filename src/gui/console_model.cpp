@@ -4,10 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
-#include <sstream>
 #include <utility>
 
 #include "aimpath/collision/checker.hpp"
+#include "aimpath/core/text_numbers.hpp"
 #include "aimpath/gui/mesh_lod.hpp"
 #include "aimpath/path/planner.hpp"
 #include "aimpath/path/template_curve.hpp"
@@ -355,26 +355,12 @@ PlanForm ConsoleModel::form() const {
 }
 
 std::string ConsoleModel::set_arm_form(const ArmForm& form) {
-  std::vector<double> v;
-  {
-    std::string t = form.mount;
-    for (char& c : t)
-      if (c == ',') c = ' ';
-    std::istringstream in(t);
-    std::string word;
-    while (in >> word) {
-      std::size_t used = 0;
-      double x = 0.0;
-      try {
-        x = std::stod(word, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != word.size() || !std::isfinite(x)) return "mount: '" + word + "' is not a finite number";
-      v.push_back(x);
-    }
+  Iso3 X_VB;
+  try {
+    X_VB = parse_xyz_rpy_deg(form.mount, "mount");
+  } catch (const InputError& e) {
+    return e.what();
   }
-  if (v.size() != 6) return "mount: expected \"x y z roll pitch yaw\" (6 numbers), found " + std::to_string(v.size());
   std::shared_ptr<const arm::ArmModel> model;
   try {
     arm::UrdfOptions options;
@@ -389,7 +375,7 @@ std::string ConsoleModel::set_arm_form(const ArmForm& form) {
   if (busy()) return "a step is running";
   operation::ArmSetup setup = op_.arm_setup();
   setup.model = std::move(model);
-  setup.X_VB = arm::mount_pose(v[0], v[1], v[2], v[3], v[4], v[5]);
+  setup.X_VB = X_VB;
   setup.solve.q_current.reset();  // the joints of another arm do not fit this one
   op_.set_arm(setup);
   std::lock_guard lock(mutex_);

@@ -8,6 +8,7 @@
 
 #include "aimpath/core/error.hpp"
 #include "aimpath/core/geometry.hpp"
+#include "aimpath/core/text_numbers.hpp"
 #include "detail.hpp"
 
 namespace aimpath::io {
@@ -59,15 +60,6 @@ std::string with_blanks(std::string_view text) {
   return s;
 }
 
-Iso3 parse_xyz_rpy(const std::vector<std::string_view>& tok, std::string_view what) {
-  static constexpr const char* kNames[] = {"x", "y", "z", "roll", "pitch", "yaw"};
-  double v[6];
-  for (std::size_t i = 0; i < 6; ++i)
-    if (!detail::parse_double(tok[i], v[i]) || !std::isfinite(v[i]))
-      bad(what, std::string(kNames[i]) + ": " + detail::shown(tok[i]) + " is not a finite number");
-  return pose_from_xyz_rpy_deg(v[0], v[1], v[2], v[3], v[4], v[5]);
-}
-
 }  // namespace
 
 Iso3 parse_rigid_matrix(std::string_view text, std::string_view what) {
@@ -112,7 +104,7 @@ Iso3 parse_load_transform(std::string_view spec, std::string_view what) {
   if (!looks_numeric) return named_frame_conversion(s, what);
   const std::string blanks = with_blanks(s);
   const std::vector<std::string_view> tok = number_tokens(blanks);
-  if (tok.size() == 6) return parse_xyz_rpy(tok, what);
+  if (tok.size() == 6) return parse_xyz_rpy_deg(blanks, what);
   if (tok.size() != 16)
     bad(what, "expected 6 numbers \"x y z roll pitch yaw\" (m, deg) or 16 (a row-major 4x4 matrix), found " +
                   std::to_string(tok.size()));

@@ -178,9 +178,9 @@ TEST_F(ConsoleModelTest, TheFormCarriesTheCommandLinesTemplateTimingAndArmOption
 
   ArmForm arm;
   arm.mount = "0.3 0 -0.8 180 0";
-  EXPECT_EQ(model_.set_arm_form(arm), "mount: expected \"x y z roll pitch yaw\" (6 numbers), found 5");
+  EXPECT_EQ(model_.set_arm_form(arm), "mount: expected \"x y z roll pitch yaw\" (6 numbers: m, deg), found 5");
   arm.mount = "0.3 0 -0.8 180 0 x";
-  EXPECT_EQ(model_.set_arm_form(arm), "mount: 'x' is not a finite number");
+  EXPECT_EQ(model_.set_arm_form(arm), "mount: yaw: 'x' is not a finite number");
   arm.mount = "0.4, 0.1, -0.7, 180, 0, 90";
   arm.urdf = "/nonexistent/arm.urdf";
   EXPECT_NE(model_.set_arm_form(arm).find("/nonexistent/arm.urdf"), std::string::npos);
