@@ -19,6 +19,8 @@ using detail::JsonScanner;
 
 // Absolute floor of the speed checks (m/s): rounding of positions written to 17 digits.
 constexpr double kSpeedFloor = 1e-9;
+// The shortest valid sample: {"t":0,"q":[0],"qd":[0],"qdd":[0]} and a comma.
+constexpr std::size_t kMinSampleBytes = 35;
 
 std::string fmt(double v) {
   char buf[32];
@@ -41,8 +43,9 @@ class TopLevel {
       const std::size_t start = scan.offset();
       offsets_[std::string(key)] = start;
       if (key == "samples" && (scan.peek() == '[' || scan.peek() == '{')) {
-        scan.fast_skip();
+        const std::size_t elements = scan.fast_skip();
         unchecked_.push_back({start, scan.offset()});
+        samples_hint_ = std::min(elements, (scan.offset() - start) / kMinSampleBytes);
       } else {
         scan.skip(1);
       }
@@ -70,6 +73,10 @@ class TopLevel {
     }
     unchecked_.clear();
   }
+  /// How many samples to reserve room for: the last "samples" array's element count,
+  /// bounded by what its bytes can hold (memory never beyond what a valid document of
+  /// this size needs).
+  std::size_t samples_hint() const { return samples_hint_; }
   std::size_t offset_of(const std::string& key) const { return offsets_.at(key); }
   bool has(const std::string& key) const { return offsets_.count(key) != 0; }
   /// Positions the scanner at key's value; fails `missing "<key>"`.
@@ -92,6 +99,7 @@ class TopLevel {
   JsonScanner& scan_;
   std::map<std::string, std::size_t> offsets_;
   std::vector<std::pair<std::size_t, std::size_t>> unchecked_;  // [start, end) passed over
+  std::size_t samples_hint_ = 0;
 };
 
 // An array of exactly `expected` numbers (at most N) into out; messages as the DOM
@@ -142,6 +150,8 @@ void read_timed(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
     if (top.has(optional)) top.number(optional);
   top.at("samples");
   if (scan.peek() != '[') scan.fail("samples", "expected an array");
+  out.setpoints.reserve(top.samples_hint());
+  out.sample_speeds.reserve(top.samples_hint());
 
   scan.array([&](std::size_t i) {
     if (scan.peek() != '{') scan.fail_expected(sample_path(i), "an object");
@@ -258,6 +268,8 @@ void read_joints(JsonScanner& scan, TopLevel& top, ReceivedDocument& out) {
 
   top.at("samples");
   if (scan.peek() != '[') scan.fail("samples", "expected an array");
+  out.setpoints.reserve(top.samples_hint());
+  out.joints.reserve(top.samples_hint());
   scan.array([&](std::size_t i) {
     if (scan.peek() != '{') scan.fail_expected(sample_path(i), "an object");
     Setpoint sp;

@@ -218,10 +218,12 @@ class JsonScanner {
   /// Moves past an array or object (the next character '[' or '{') by matching brackets
   /// outside strings, without judging what is inside: a fast pass over a value that is
   /// parsed (and so validated) later; the caller must check that parse ends at the same
-  /// offset. Fails only on an unterminated value.
-  void fast_skip() {
+  /// offset. Fails only on an unterminated value. Returns the number of commas directly
+  /// inside it plus one (the element count of a well-formed non-empty array: a size hint
+  /// for what the later parse stores, never trusted beyond that).
+  std::size_t fast_skip() {
     if (peek() != '[' && peek() != '{') fail_at("expected an array or object");
-    std::size_t depth = 0;
+    std::size_t depth = 0, commas = 0;
     for (; at_ < text_.size(); ++at_) {
       const char c = text_[at_];
       if (c == '"') {
@@ -233,8 +235,10 @@ class JsonScanner {
       } else if (c == ']' || c == '}') {
         if (--depth == 0) {
           ++at_;
-          return;
+          return commas + 1;
         }
+      } else if (c == ',' && depth == 1) {
+        ++commas;
       }
     }
     fail_at("unterminated value");
