@@ -7,7 +7,9 @@
 #include "aimpath/arm/joint_trajectory.hpp"
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/kinematics.hpp"
+#include "aimpath/arm/ik.hpp"
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/parallel_for.hpp"
 #include "common/json_rules.hpp"
 
 namespace aimpath::link_checks {
@@ -172,10 +174,7 @@ ReceivedTrajectory check_joints(link::ReceivedDocument doc, std::string_view nam
   return out;
 }
 
-// A TIMED document: every point reachable by the controller's arm at its mount (the arm
-// stage's IK, each sample seeded by the one before, as the planner solves it).
-void check_timed_reach(const link::ReceivedDocument& doc, std::string_view name, const TrajectoryChecks& checks) {
-  const arm::ArmModel& model = checks.arm != nullptr ? *checks.arm : arm::paper_arm();
+motion::TimedTrajectory timed_of(const link::ReceivedDocument& doc) {
   motion::TimedTrajectory timed;
   timed.samples.reserve(doc.setpoints.size());
   for (const link::Setpoint& sp : doc.setpoints) {
@@ -187,11 +186,24 @@ void check_timed_reach(const link::ReceivedDocument& doc, std::string_view name,
     s.o = s.a.cross(s.n);
     timed.samples.push_back(s);
   }
+  return timed;
+}
+
+arm::SolveOptions solve_options(const TrajectoryChecks& checks) {
   arm::SolveOptions solve;
   solve.ik.position_tolerance = checks.position_tolerance;
   solve.ik.angle_tolerance = checks.angle_tolerance;
   solve.q_current = checks.validation.q_current;
-  const arm::JointTrajectory jt = arm::solve_joint_trajectory(model, checks.X_VB, timed, solve);
+  return solve;
+}
+
+// A TIMED document: every point reachable by the controller's arm at its mount (the arm
+// stage's IK, each sample seeded by the one before, as the planner solves it). The
+// reference: the planner's own solve, the judge of every refusal.
+void check_timed_reach_by_planner(const motion::TimedTrajectory& timed, std::string_view name,
+                                  const TrajectoryChecks& checks) {
+  const arm::ArmModel& model = checks.arm != nullptr ? *checks.arm : arm::paper_arm();
+  const arm::JointTrajectory jt = arm::solve_joint_trajectory(model, checks.X_VB, timed, solve_options(checks));
   for (std::size_t i = 0; i < jt.samples.size(); ++i) {
     const arm::JointSample& s = jt.samples[i];
     if (s.status == arm::IkStatus::kSolved) continue;
@@ -202,6 +214,177 @@ void check_timed_reach(const link::ReceivedDocument& doc, std::string_view name,
   }
 }
 
+// The same judgment, fast: the planner's branch (chosen by the planner's rule), then along
+// the samples one damped Newton step of the planner's IK from the previous sample's joints,
+// kept when forward kinematics puts the tool within the IK's accept tolerances inside the
+// joint limits (the planner's kSolved), else the planner's full local solve from the same
+// seed. The samples are followed in `threads` segments, each after the first starting from
+// the planner's converged solve at a sample of the branch's coarse pass. Every step is a
+// point the arm reaches; the first point not reached stops it (the planner's solve then
+// judges and names it). 5-DOF arms (position + approach); others: false without a verdict.
+class ReachFollower {
+ public:
+  ReachFollower(const arm::ArmModel& model, const Iso3& X_VB, const arm::IkOptions& ik)
+      : model_(model), X_VB_(X_VB), ik_(ik) {}
+
+  // q_seed: the previous sample's joints (dof()); on true, q holds joints reaching t.
+  bool step(const arm::IkTarget& t, const Eigen::VectorXd& q_seed, Eigen::VectorXd& q, arm::Jacobian& J) const {
+    const Iso3 X = arm::forward_kinematics(model_, X_VB_, q_seed, J);
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = t.p_VT - X.translation();
+    const Vec3 a = X.linear().col(2);
+    const Vec3 c = a.cross(t.a);
+    const double s = c.norm();
+    if (!(s > 1e-15)) {
+      e.tail<3>().setZero();
+      if (a.dot(t.a) < 0.0) return false;  // opposite: the full solve
+    } else {
+      e.tail<3>() = c * (std::atan2(s, a.dot(t.a)) / s);
+    }
+    const Mat3 P = Mat3::Identity() - a * a.transpose();
+    J.bottomRows<3>() = P * J.bottomRows<3>();
+    using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, arm::kMaxDof, arm::kMaxDof>;
+    using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, arm::kMaxDof, 1>;
+    MatN H = J.transpose() * J;
+    H.diagonal().array() += 0.5 * e.squaredNorm() + ik_.damping;
+    const VecN g = J.transpose() * e;
+    const VecN dq = H.ldlt().solve(g);
+    for (Eigen::Index i = 0; i < q.size(); ++i) {
+      const arm::ArmJoint& joint = model_.joints[static_cast<std::size_t>(i)];
+      q[i] = std::clamp(q_seed[i] + dq[i], joint.lower, joint.upper);
+    }
+    if (!q.allFinite()) return false;
+    const Iso3 Xn = arm::forward_kinematics(model_, X_VB_, q);
+    const double position = (t.p_VT - Xn.translation()).norm();
+    const Vec3 an = Xn.linear().col(2);
+    const double approach = std::atan2(an.cross(t.a).norm(), an.dot(t.a));
+    return position <= ik_.position_tolerance && approach <= ik_.angle_tolerance;
+  }
+
+  // Joints for every sample of [begin, end) from q (the joints at begin − 1), written to
+  // out[i] when out is given. Returns how many samples were not reached (they keep the
+  // planner's best miss and seed the next, as in the planner); stops at the first when
+  // stop_at_first.
+  std::size_t follow(const motion::TimedTrajectory& timed, std::size_t begin, std::size_t end, Eigen::VectorXd q,
+                     std::vector<Eigen::VectorXd>* out, bool stop_at_first) const {
+    Eigen::VectorXd next(q.size());
+    arm::Jacobian J;
+    std::size_t missed = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      const motion::TimedSample& s = timed.samples[i];
+      const arm::IkTarget target{s.p, s.a, s.n};
+      if (!step(target, q, next, J)) {
+        const arm::IkSolution sol = arm::solve_ik(model_, X_VB_, target, q, ik_);
+        if (sol.status != arm::IkStatus::kSolved) {
+          ++missed;
+          if (stop_at_first) return missed;
+        }
+        next = sol.q;
+      }
+      q.swap(next);
+      if (out != nullptr) (*out)[i] = q;
+    }
+    return missed;
+  }
+
+ private:
+  const arm::ArmModel& model_;
+  const Iso3& X_VB_;
+  const arm::IkOptions& ik_;
+};
+
+// True when every point of timed is reached along the planner's branch (see ReachFollower);
+// false when one is not or the arm is not a 5-DOF one: the planner's solve judges then.
+bool timed_reach_by_newton_steps(const motion::TimedTrajectory& timed, const TrajectoryChecks& checks) {
+  const arm::ArmModel& model = checks.arm != nullptr ? *checks.arm : arm::paper_arm();
+  if (model.dof() != 5 || timed.samples.empty()) return false;
+  const arm::SolveOptions solve = solve_options(checks);
+  const ReachFollower follower(model, checks.X_VB, solve.ik);
+  const std::size_t n = timed.samples.size();
+  const motion::TimedSample& s0 = timed.samples.front();
+  const arm::IkTarget target0{s0.p, s0.a, s0.n};
+
+  // The first sample's branch, by arm::solve_joint_trajectory's rule.
+  std::vector<arm::IkSolution> branches;
+  if (solve.q_current) {
+    if (static_cast<std::size_t>(solve.q_current->size()) != model.dof() || !solve.q_current->allFinite())
+      return false;  // the planner's solve refuses it with its message
+    arm::IkSolution first = arm::solve_ik(model, checks.X_VB, target0, *solve.q_current, solve.ik);
+    if (first.status != arm::IkStatus::kSolved)
+      first = arm::solve_ik_global(model, checks.X_VB, target0, *solve.q_current, solve.ik);
+    branches.push_back(std::move(first));
+  } else {
+    branches = arm::solve_ik_branches(model, checks.X_VB, target0, arm::home(model), solve.ik);
+  }
+  if (branches.empty() || branches.front().status != arm::IkStatus::kSolved) return false;
+
+  // Coarse passes (every stride-th sample) of each branch, scored as the planner scores
+  // them: unreached samples first, then the largest ratio of |q̇| and sqrt|q̈| to the limits.
+  const std::size_t stride = std::max<std::size_t>(1, n / 400);
+  std::vector<std::size_t> coarse;
+  for (std::size_t i = 0; i < n; i += stride) coarse.push_back(i);
+  if (coarse.back() != n - 1) coarse.push_back(n - 1);
+  motion::TimedTrajectory coarse_timed;
+  coarse_timed.samples.reserve(coarse.size());
+  for (std::size_t i : coarse) coarse_timed.samples.push_back(timed.samples[i]);
+  const std::size_t candidates = branches.size() == 1 ? 1 : std::min<std::size_t>(branches.size(), 16);
+  std::vector<arm::JointTrajectory> passes(candidates);
+  std::vector<std::size_t> missed(candidates, 0);
+  std::vector<double> ratios(candidates, 0.0);
+  parallel_for(candidates, checks.threads, 1, [&](std::size_t b) {
+    std::vector<Eigen::VectorXd> q(coarse.size());
+    q[0] = branches[b].q;
+    missed[b] = follower.follow(coarse_timed, 1, coarse.size(), branches[b].q, &q, false);
+    arm::JointTrajectory& jt = passes[b];
+    jt.samples.resize(coarse.size());
+    for (std::size_t k = 0; k < coarse.size(); ++k) {
+      jt.samples[k].t = coarse_timed.samples[k].t;
+      jt.samples[k].q = std::move(q[k]);
+    }
+    arm::differentiate(jt);
+    double ratio = 0.0;
+    for (const arm::JointSample& s : jt.samples)
+      for (std::size_t j = 0; j < model.dof(); ++j) {
+        ratio = std::max(ratio, std::abs(s.qd[j]) / model.joints[j].velocity);
+        ratio = std::max(ratio, std::sqrt(std::abs(s.qdd[j]) / model.joints[j].acceleration));
+      }
+    ratios[b] = std::isfinite(ratio) ? ratio : 1e300;
+  });
+  std::size_t best = 0;
+  for (std::size_t b = 1; b < candidates; ++b)
+    if (missed[b] < missed[best] || (missed[b] == missed[best] && ratios[b] < ratios[best] * 0.999)) best = b;
+  // The winner misses a coarse sample: a refusal, the planner's to word.
+  if (missed[best] != 0) return false;
+
+  // Every sample along the winner, in segments starting at coarse samples.
+  const unsigned segments = std::max(1u, std::min<unsigned>(checks.threads, static_cast<unsigned>(coarse.size())));
+  std::vector<std::size_t> starts(segments + 1, n);
+  starts[0] = 0;
+  for (unsigned k = 1; k < segments; ++k) starts[k] = coarse[coarse.size() * k / segments];
+  std::vector<char> ok(segments, 0);
+  parallel_for(segments, checks.threads, 1, [&](std::size_t k) {
+    if (k == 0) {
+      ok[k] = follower.follow(timed, 1, starts[1], branches[best].q, nullptr, true) == 0;
+      return;
+    }
+    const std::size_t m = starts[k];
+    const std::size_t c = static_cast<std::size_t>(std::find(coarse.begin(), coarse.end(), m) - coarse.begin());
+    const motion::TimedSample& s = timed.samples[m];
+    const arm::IkSolution at =
+        arm::solve_ik(model, checks.X_VB, arm::IkTarget{s.p, s.a, s.n}, passes[best].samples[c].q, solve.ik);
+    ok[k] = at.status == arm::IkStatus::kSolved && follower.follow(timed, m + 1, starts[k + 1], at.q, nullptr, true) == 0;
+  });
+  return std::all_of(ok.begin(), ok.end(), [](char v) { return v != 0; });
+}
+
+// True when the fast path accepted; else the planner's solve judged (and accepted).
+bool check_timed_reach(const link::ReceivedDocument& doc, std::string_view name, const TrajectoryChecks& checks) {
+  const motion::TimedTrajectory timed = timed_of(doc);
+  if (checks.timed_reach_fast && timed_reach_by_newton_steps(timed, checks)) return true;
+  check_timed_reach_by_planner(timed, name, checks);
+  return false;
+}
+
 }  // namespace
 
 ReceivedTrajectory check_trajectory(std::span<const std::uint8_t> document, std::string_view name,
@@ -209,8 +392,9 @@ ReceivedTrajectory check_trajectory(std::span<const std::uint8_t> document, std:
   link::ReceivedDocument doc = link::read_document(document, name);
   if (doc.format == link::kJointsFormat) return check_joints(std::move(doc), name, checks);
   link::check_tool_motion(doc, name);
-  if (checks.timed_reach) check_timed_reach(doc, name, checks);
+  const bool fast = checks.timed_reach && check_timed_reach(doc, name, checks);
   ReceivedTrajectory out;
+  out.reached_by_newton_steps = fast;
   out.format = std::move(doc.format);
   out.setpoints = std::move(doc.setpoints);
   out.duration_s = doc.duration_s;

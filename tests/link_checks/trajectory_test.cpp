@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "aimpath/arm/ik.hpp"
 #include "aimpath/arm/joint_trajectory.hpp"
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/kinematics.hpp"
@@ -332,6 +333,105 @@ TEST(LinkChecks, TimedPointsTheArmCannotReachAreRefused) {
   TrajectoryChecks unchecked;
   unchecked.timed_reach = false;
   EXPECT_EQ(refusal(motion::timed_to_json(far), unchecked), "");
+}
+
+// The bench's figure-of-eight (bench/link): 10,000 samples at 100 Hz, tool pointing
+// down, below the cruise speed, inside the paper's arm's reach at its default mount.
+motion::TimedTrajectory figure_of_eight(int n, double x0 = 0.7, double z = -1.2) {
+  motion::TimedTrajectory timed;
+  timed.timing.rate = 100.0;
+  const double w = 0.2;
+  for (int k = 0; k < n; ++k) {
+    motion::TimedSample s;
+    s.t = k / 100.0;
+    s.s = 0.04 * s.t;
+    s.p = Vec3(x0 + 0.1 * std::sin(w * s.t), 0.1 * std::sin(2.0 * w * s.t), z);
+    s.v = Vec3(0.1 * w * std::cos(w * s.t), 0.2 * w * std::cos(2.0 * w * s.t), 0.0);
+    s.speed = s.v.norm();
+    s.n = s.v.normalized();
+    s.a = Vec3(0.0, 0.0, -1.0);
+    s.o = s.a.cross(s.n);
+    timed.samples.push_back(s);
+  }
+  timed.length = timed.samples.back().s;
+  return timed;
+}
+
+TrajectoryChecks planner_only() {
+  TrajectoryChecks c;
+  c.timed_reach_fast = false;
+  return c;
+}
+
+TEST(LinkChecks, FastReachGivesThePlannersVerdictOnTheWholeBenchDocument) {
+  const std::string text = motion::timed_to_json(figure_of_eight(10000));
+  EXPECT_EQ(refusal(text, planner_only()), "");
+  EXPECT_EQ(refusal(text), "");
+  EXPECT_TRUE(check_trajectory(bytes(text), "doc").reached_by_newton_steps);  // not by the planner
+  TrajectoryChecks one_thread;
+  one_thread.threads = 1;
+  EXPECT_TRUE(check_trajectory(bytes(text), "doc", one_thread).reached_by_newton_steps);
+  EXPECT_FALSE(check_trajectory(bytes(text), "doc", planner_only()).reached_by_newton_steps);
+}
+
+TEST(LinkChecks, FastReachRefusesOneUnreachablePointNamingItAsThePlannerDoes) {
+  // One sample of 10,000 placed 2 m further out than the arm reaches, the trajectory
+  // pausing 100 s before and after it (so that no speed check sees it: 2 m in 100 s is
+  // 0.02 m/s); every other point is the accepted figure-of-eight's.
+  for (const std::size_t k : {std::size_t{0}, std::size_t{3217}, std::size_t{9999}}) {
+    motion::TimedTrajectory timed = figure_of_eight(10000);
+    timed.samples[k].p.x() += 2.0;
+    for (std::size_t i = k; i < timed.samples.size(); ++i) timed.samples[i].t += i == k ? 100.0 : 200.0;
+    const std::string text = motion::timed_to_json(timed);
+    const std::string planner = refusal(text, planner_only());
+    const std::string fast = refusal(text);
+    EXPECT_NE(planner.find("doc: samples[" + std::to_string(k) + "]: the controller's arm 'paper_5dof' cannot reach"),
+              std::string::npos)
+        << "[" << planner << "]";
+    EXPECT_EQ(fast, planner);
+  }
+}
+
+TEST(LinkChecks, FastReachGivesThePlannersVerdictOnSeededPasses) {
+  // Brute force against the fast path: passes across the workspace's edge (out of reach at
+  // one end, in reach at the other), tilted approach axes, from the arm's current joints or
+  // free to choose the branch; the fast check's verdict and message are the planner's.
+  std::mt19937 rng(2718);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int accepted = 0, refused = 0, fast_accepted = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 200 + static_cast<int>(rng() % 1800);
+    motion::TimedTrajectory timed = figure_of_eight(n, 0.3 + 1.0 * u(rng), -0.6 - 0.9 * u(rng));
+    const Vec3 a = Vec3(0.6 * (u(rng) - 0.5), 0.6 * (u(rng) - 0.5), -1.0).normalized();
+    for (motion::TimedSample& s : timed.samples) {
+      s.a = a;
+      s.n = (s.n - s.n.dot(a) * a).normalized();
+      s.o = s.a.cross(s.n);
+    }
+    TrajectoryChecks fast;
+    if (trial % 3 == 0) {
+      // The arm's joints now: the planner's solve of the first point from home.
+      const auto& s0 = timed.samples.front();
+      fast.validation.q_current =
+          arm::solve_ik_global(arm::paper_arm(), fast.X_VB, arm::IkTarget{s0.p, s0.a, s0.n},
+                               arm::home(arm::paper_arm()))
+              .q;
+    }
+    TrajectoryChecks planner = fast;
+    planner.timed_reach_fast = false;
+    const std::string text = motion::timed_to_json(timed);
+    const std::string expected = refusal(text, planner);
+    EXPECT_EQ(refusal(text, fast), expected) << "trial " << trial;
+    if (expected.empty()) {
+      ++accepted;
+      fast_accepted += check_trajectory(bytes(text), "doc", fast).reached_by_newton_steps ? 1 : 0;
+    } else {
+      ++refused;
+    }
+  }
+  EXPECT_GT(accepted, 5);
+  EXPECT_GT(refused, 5);
+  EXPECT_EQ(fast_accepted, accepted);  // the fast path judged every accepted pass itself
 }
 
 TEST(LinkChecks, TheControllersOwnArmJudgesNotTheLimitsInTheDocument) {

@@ -58,8 +58,19 @@ struct TrajectoryChecks {
   /// IK of a TIMED point within these of it (the IK's own accept tolerances, arm::IkOptions).
   double position_tolerance = 1e-4;  // m
   double angle_tolerance = 1e-3;     // rad
-  /// TIMED documents: solve the IK of every point (about 10 µs a sample).
+  /// TIMED documents: solve the IK of every point (the planner's solve,
+  /// arm::solve_joint_trajectory, about 10 µs a sample).
   bool timed_reach = true;
+  /// The same verdict, fast (5-DOF arms): the planner's branch, then one damped Newton
+  /// step of its IK from the previous sample's joints, kept where forward kinematics puts
+  /// the tool within the tolerances inside the joint limits, else the planner's local
+  /// solve; a point not reached hands the verdict to the planner's solve (the refusal and
+  /// its message are the planner's). false: the planner's solve alone.
+  bool timed_reach_fast = true;
+  /// Threads of the fast reach check (this one included; the segments of the samples and
+  /// the branches' coarse passes): the check runs inside the controller's handling of END,
+  /// and STOP is handled right after it (docs/protocol.md).
+  unsigned threads = 2;
 };
 
 struct ReceivedTrajectory {
@@ -69,6 +80,9 @@ struct ReceivedTrajectory {
   /// joints) for JOINTS. Executed at their times t.
   std::vector<link::Setpoint> setpoints;
   double duration_s = 0.0;  // t of the last sample
+  /// TIMED: the reach check accepted every point by the fast path (timed_reach_fast)
+  /// without handing the verdict to the planner's solve.
+  bool reached_by_newton_steps = false;
 };
 
 /// Reads and checks document (name stands for it in messages). Throws InputError naming
