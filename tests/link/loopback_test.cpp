@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <future>
 #include <random>
 #include <thread>
 
@@ -251,6 +252,50 @@ TEST(LinkLoopback, WatchdogTripsWhenHeartbeatsStopAndReArmWorks) {
   EXPECT_EQ(client.command(MessageType::kExecute).state, ControllerState::kExecuting);
   server.stop();
   EXPECT_EQ(server.controller().counters().watchdog_trips, 1u);
+}
+
+// The receiver's checks run inside the controller's handling of END (its one thread), and
+// only when the arm is not moving: an END while EXECUTING is refused without a check, so a
+// check never delays a STOP of a moving arm. A STOP that arrives while a check runs is
+// handled right after it, before any later datagram: the arm holds, and the document just
+// accepted is not executed until ARM.
+TEST(LinkLoopback, StopDuringALongCheckHoldsBeforeAnythingElseRuns) {
+  std::promise<void> checking, release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<int> checks{0};
+  ControllerOptions o;
+  o.watchdog = 2000ms;
+  o.validate = [&](std::span<const std::uint8_t>) {
+    if (checks++ == 0) {
+      checking.set_value();
+      released.wait_for(10s);  // bounded: the test releases it at once
+    }
+    return DocumentInfo{60.0, {}};
+  };
+  ControllerThread server(o);
+  UdpSocket socket(0, "127.0.0.1");
+  ControllerClient client(socket, server.endpoint());
+  SendOptions patient;
+  patient.retransmit = 1000ms;  // END is not resent while the check holds the controller
+  std::thread uploader([&] { client.upload(random_document(20000, 12), patient); });
+  ASSERT_EQ(checking.get_future().wait_for(10s), std::future_status::ready);
+  // From another sender, with no session: STOP always works.
+  UdpSocket operator_socket(0, "127.0.0.1");
+  ASSERT_TRUE(operator_socket.send_to(encode_datagram({MessageType::kStop, 4242, 1}, {}), server.endpoint()));
+  release.set_value();
+  uploader.join();  // accepted: the check passed
+  const StatusPayload after = client.command(MessageType::kExecute);
+  EXPECT_EQ(after.state, ControllerState::kHold);
+  EXPECT_EQ(after.last_error, LinkError::kHold);  // EXECUTE refused in HOLD
+  EXPECT_EQ(client.command(MessageType::kArm).state, ControllerState::kReady);
+  EXPECT_EQ(client.command(MessageType::kExecute).state, ControllerState::kExecuting);
+  // While it runs, a new upload is refused at END without being checked.
+  ControllerClient second(operator_socket, server.endpoint());
+  EXPECT_THROW(second.upload(random_document(3000, 13)), ControllerRefused);
+  EXPECT_EQ(checks.load(), 1);
+  EXPECT_EQ(client.command(MessageType::kStop).state, ControllerState::kHold);
+  server.stop();
+  EXPECT_EQ(server.controller().counters().uploads_accepted, 1u);
 }
 
 // Four 40-byte BEGINs declaring 64 MiB each, from another host (127.0.0.2: Linux routes
