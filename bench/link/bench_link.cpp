@@ -4,6 +4,8 @@
 // Sender and reference controller in one process on two threads. Plain main: one line
 // per figure (best of the repeats for the uploads).
 //   bench_link [samples=10000] [repeats=5] [stream_seconds=3]
+//  0. the receiver's check alone, in process: TIMED.json on 2 threads (the default), on 1,
+//     and with the planner's solve for the reach (TrajectoryChecks::timed_reach_fast off);
 //  1. upload of TIMED.json: transport only; with link_checks::check_trajectory (what `aimpath
 //     listen` runs); with the motion stage's DOM parser (the previous check) for comparison;
 //  2. upload of JOINTS.json with check_trajectory (the arm's limits, forward kinematics);
@@ -149,20 +151,34 @@ int main(int argc, char** argv) {
   // The receiver's check alone, in process (best of the repeats).
   for (const std::string* text : {&timed, &joints}) {
     const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text->data()), text->size());
-    double best_link = 1e300, best_motion = 1e300;
+    double best_link = 1e300, best_one = 1e300, best_planner = 1e300, best_motion = 1e300;
+    link_checks::TrajectoryChecks one_thread, planner;
+    one_thread.threads = 1;
+    planner.timed_reach_fast = false;
     for (int r = 0; r < repeats; ++r) {
       auto t0 = Clock::now();
       (void)link_checks::check_trajectory(doc, "bench");
       best_link = std::min(best_link, ms(Clock::now() - t0));
       if (text == &timed) {
         t0 = Clock::now();
+        (void)link_checks::check_trajectory(doc, "bench", one_thread);
+        best_one = std::min(best_one, ms(Clock::now() - t0));
+        t0 = Clock::now();
+        (void)link_checks::check_trajectory(doc, "bench", planner);
+        best_planner = std::min(best_planner, ms(Clock::now() - t0));
+        t0 = Clock::now();
         (void)motion::parse_timed_json(*text, "bench");
         best_motion = std::min(best_motion, ms(Clock::now() - t0));
       }
     }
+    char extra[256] = "";
+    if (text == &timed)
+      std::snprintf(extra, sizeof extra,
+                    " (2 threads; 1 thread %.2f ms; the planner's solve for the reach %.2f ms); "
+                    "motion::parse_timed_json %.2f ms",
+                    best_one, best_planner, best_motion);
     std::printf("receiver's check alone, %s, %s samples (%zu bytes): check_trajectory %.2f ms%s\n",
-                text == &timed ? "TIMED.json" : "JOINTS.json", n.c_str(), text->size(), best_link,
-                text == &timed ? (", motion::parse_timed_json " + std::to_string(best_motion) + " ms").c_str() : "");
+                text == &timed ? "TIMED.json" : "JOINTS.json", n.c_str(), text->size(), best_link, extra);
   }
   bench_upload(("TIMED.json, " + n + " samples, transport only (CRC-verified)").c_str(), timed, {}, repeats);
   bench_upload(("TIMED.json, " + n + " samples, receiver's checks (link_checks::check_trajectory)").c_str(), timed,
