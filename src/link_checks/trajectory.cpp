@@ -221,7 +221,8 @@ void check_timed_reach_by_planner(const motion::TimedTrajectory& timed, std::str
 // seed. The samples are followed in `threads` segments, each after the first starting from
 // the planner's converged solve at a sample of the branch's coarse pass. Every step is a
 // point the arm reaches; the first point not reached stops it (the planner's solve then
-// judges and names it). 5-DOF arms (position + approach); others: false without a verdict.
+// judges and names it). Arms of fewer than 6 joints (position + approach, as the planner's
+// IK treats them); others: false without a verdict.
 class ReachFollower {
  public:
   ReachFollower(const arm::ArmModel& model, const Iso3& X_VB, const arm::IkOptions& ik)
@@ -294,10 +295,11 @@ class ReachFollower {
 };
 
 // True when every point of timed is reached along the planner's branch (see ReachFollower);
-// false when one is not or the arm is not a 5-DOF one: the planner's solve judges then.
+// false when one is not or the arm has 6 joints or more: the planner's solve judges then.
 bool timed_reach_by_newton_steps(const motion::TimedTrajectory& timed, const TrajectoryChecks& checks) {
   const arm::ArmModel& model = checks.arm != nullptr ? *checks.arm : arm::paper_arm();
-  if (model.dof() != 5 || timed.samples.empty()) return false;
+  // Six or more joints: the planner's IK judges the full frame (roll too).
+  if (model.dof() == 0 || model.dof() >= 6 || timed.samples.empty()) return false;
   const arm::SolveOptions solve = solve_options(checks);
   const ReachFollower follower(model, checks.X_VB, solve.ik);
   const std::size_t n = timed.samples.size();

@@ -19,7 +19,8 @@
 //    stage's reader requires them, and the speeds), and every point reachable by the
 //    controller's arm at its mount (arm::solve_joint_trajectory, the planner's IK: the
 //    position limits included; the joint rates of a TIMED document are not judged, its
-//    setpoints carry no joints).
+//    setpoints carry no joints), by default reached by Newton steps along the planner's
+//    branch first, with the planner's verdict (TrajectoryChecks::timed_reach_fast).
 //
 // `aimpath listen` wraps check_trajectory as link::Controller's DocumentValidator.
 #pragma once
@@ -61,11 +62,11 @@ struct TrajectoryChecks {
   /// TIMED documents: solve the IK of every point (the planner's solve,
   /// arm::solve_joint_trajectory, about 10 µs a sample).
   bool timed_reach = true;
-  /// The same verdict, fast (5-DOF arms): the planner's branch, then one damped Newton
-  /// step of its IK from the previous sample's joints, kept where forward kinematics puts
-  /// the tool within the tolerances inside the joint limits, else the planner's local
-  /// solve; a point not reached hands the verdict to the planner's solve (the refusal and
-  /// its message are the planner's). false: the planner's solve alone.
+  /// The same verdict, fast (arms of fewer than 6 joints): the planner's branch, then one
+  /// damped Newton step of its IK from the previous sample's joints, kept where forward
+  /// kinematics puts the tool within the tolerances inside the joint limits, else the
+  /// planner's local solve; a point not reached hands the verdict to the planner's solve
+  /// (the refusal and its message are the planner's). false: the planner's solve alone.
   bool timed_reach_fast = true;
   /// Threads of the fast reach check (this one included; the segments of the samples and
   /// the branches' coarse passes): the check runs inside the controller's handling of END,
