@@ -13,8 +13,10 @@
 #include <thread>
 #include <vector>
 
+#include "aimpath/core/error.hpp"
 #include "aimpath/io/cloud_io.hpp"
 #include "aimpath/io/mesh_io.hpp"
+#include "aimpath/link_checks/trajectory.hpp"
 #include "aimpath/path/targets_io.hpp"
 #include "aimpath/path/trajectory_io.hpp"
 #include "aimpath/scene/sampling.hpp"
@@ -271,6 +273,31 @@ TEST_F(CliTest, DemoPlansAllThreeModes) {
     }
   }
   EXPECT_TRUE(summary.at("plans").at(0).at("motion").at("valid").get<bool>());
+
+  // The receiver's reach check of the demo's TIMED documents, fast (Newton steps along the
+  // planner's branch, 2 threads) and by the planner's solve: the same verdict and message.
+  int reached = 0;
+  for (const auto& plan : summary.at("plans")) {
+    const std::string name = plan.at("name");
+    const std::string text = slurp(d / ("timed_" + name + ".json"));
+    const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    link_checks::TrajectoryChecks planner;
+    planner.timed_reach_fast = false;
+    auto verdict = [&](const link_checks::TrajectoryChecks& checks) {
+      try {
+        return std::pair{std::string(), link_checks::check_trajectory(bytes, "timed", checks).reached_by_newton_steps};
+      } catch (const InputError& e) {
+        return std::pair{std::string(e.what()), false};
+      }
+    };
+    const auto fast = verdict({});
+    EXPECT_EQ(fast.first, verdict(planner).first) << name;
+    if (fast.first.empty()) {
+      EXPECT_TRUE(fast.second) << name << ": accepted by the planner's solve, not by the fast path";
+      ++reached;
+    }
+  }
+  EXPECT_GE(reached, 1);  // the pass in front of the pipe (valid above) at least
 
   // The same operation through the command, from the demo's files.
   const Outcome again = run({"plan", "--surface", (d / "mesh.ply").string(), "--targets",
