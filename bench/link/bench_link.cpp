@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <thread>
 
@@ -35,6 +36,13 @@ using namespace aimpath;
 using link::Clock;
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+// This process's CPU time, ms: the figure a loaded machine disturbs least (one thread).
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 // A figure-of-eight pass below the cruise speed 0.05 m/s, tool pointing down, inside the
 // paper's arm's reach at its default mount: the size of a real TIMED.json at `rate` Hz.
@@ -152,6 +160,7 @@ int main(int argc, char** argv) {
   for (const std::string* text : {&timed, &joints}) {
     const std::span<const std::uint8_t> doc(reinterpret_cast<const std::uint8_t*>(text->data()), text->size());
     double best_link = 1e300, best_one = 1e300, best_planner = 1e300, best_motion = 1e300;
+    double cpu_one = 1e300, cpu_planner = 1e300;
     link_checks::TrajectoryChecks one_thread, planner;
     one_thread.threads = 1;
     planner.timed_reach_fast = false;
@@ -159,24 +168,30 @@ int main(int argc, char** argv) {
       auto t0 = Clock::now();
       (void)link_checks::check_trajectory(doc, "bench");
       best_link = std::min(best_link, ms(Clock::now() - t0));
+      double c0 = cpu_ms();
+      t0 = Clock::now();
+      (void)link_checks::check_trajectory(doc, "bench", one_thread);
+      best_one = std::min(best_one, ms(Clock::now() - t0));
+      cpu_one = std::min(cpu_one, cpu_ms() - c0);
       if (text == &timed) {
-        t0 = Clock::now();
-        (void)link_checks::check_trajectory(doc, "bench", one_thread);
-        best_one = std::min(best_one, ms(Clock::now() - t0));
+        c0 = cpu_ms();
         t0 = Clock::now();
         (void)link_checks::check_trajectory(doc, "bench", planner);
         best_planner = std::min(best_planner, ms(Clock::now() - t0));
+        cpu_planner = std::min(cpu_planner, cpu_ms() - c0);
         t0 = Clock::now();
         (void)motion::parse_timed_json(*text, "bench");
         best_motion = std::min(best_motion, ms(Clock::now() - t0));
       }
     }
-    char extra[256] = "";
+    char extra[320] = "";
     if (text == &timed)
       std::snprintf(extra, sizeof extra,
-                    " (2 threads; 1 thread %.2f ms; the planner's solve for the reach %.2f ms); "
-                    "motion::parse_timed_json %.2f ms",
-                    best_one, best_planner, best_motion);
+                    " (2 threads; 1 thread %.2f ms, CPU %.2f ms; the planner's solve for the reach %.2f ms, "
+                    "CPU %.2f ms); motion::parse_timed_json %.2f ms",
+                    best_one, cpu_one, best_planner, cpu_planner, best_motion);
+    else
+      std::snprintf(extra, sizeof extra, " (CPU %.2f ms)", cpu_one);
     std::printf("receiver's check alone, %s, %s samples (%zu bytes): check_trajectory %.2f ms%s\n",
                 text == &timed ? "TIMED.json" : "JOINTS.json", n.c_str(), text->size(), best_link, extra);
   }
