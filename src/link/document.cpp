@@ -45,7 +45,7 @@ class TopLevel {
       if (key == "samples" && (scan.peek() == '[' || scan.peek() == '{')) {
         const std::size_t elements = scan.fast_skip();
         unchecked_.push_back({start, scan.offset()});
-        samples_hint_ = std::min(elements, (scan.offset() - start) / kMinSampleBytes);
+        samples_hint_ = std::min({elements, (scan.offset() - start) / kMinSampleBytes, kDefaultMaxSamples});
       } else {
         scan.skip(1);
       }
@@ -74,8 +74,8 @@ class TopLevel {
     unchecked_.clear();
   }
   /// How many samples to reserve room for: the last "samples" array's element count,
-  /// bounded by what its bytes can hold (memory never beyond what a valid document of
-  /// this size needs).
+  /// bounded by what its bytes can hold and by kDefaultMaxSamples (at most ~23 MB before a
+  /// sample is validated: "[{},{},…]" costs no more than that; longer documents grow).
   std::size_t samples_hint() const { return samples_hint_; }
   std::size_t offset_of(const std::string& key) const { return offsets_.at(key); }
   bool has(const std::string& key) const { return offsets_.count(key) != 0; }
