@@ -147,12 +147,17 @@ void Controller::reply_status(Session& s, std::vector<Outgoing>& out) {
 void Controller::set_joint_state(std::span<const double> q, std::span<const double> qd) {
   if (q.empty() || q.size() > kMaxSetpointJoints || qd.size() != q.size())
     throw std::invalid_argument("Controller::set_joint_state: 1..8 joints, q and qd of one size");
+  // An encoder that reads no number makes the whole state unknown: a 0 in its place would
+  // be a joint angle the arm is not at, and a sender plans from it.
+  for (std::size_t i = 0; i < q.size(); ++i)
+    if (!std::isfinite(q[i]) || !std::isfinite(qd[i])) {
+      joint_state_.reset();
+      return;
+    }
   JointState j;
   j.joint_count = static_cast<std::uint16_t>(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    j.q[i] = std::isfinite(q[i]) ? q[i] : 0.0;
-    j.qd[i] = std::isfinite(qd[i]) ? qd[i] : 0.0;
-  }
+  std::copy(q.begin(), q.end(), j.q.begin());
+  std::copy(qd.begin(), qd.end(), j.qd.begin());
   joint_state_ = j;
 }
 

@@ -3,6 +3,7 @@
 // and the watchdog with its re-arm.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -254,6 +255,47 @@ TEST(LinkController, StatusCarriesTheJointStateToSendersThatAsk) {
   EXPECT_FALSE(decode_status(d->payload)->joints);
   EXPECT_THROW(c.set_joint_state(std::vector<double>(9, 0.0), std::vector<double>(9, 0.0)), std::invalid_argument);
   EXPECT_THROW(c.set_joint_state(q, std::vector<double>(4, 0.0)), std::invalid_argument);
+}
+
+// An encoder that reads no number (NaN, ±inf, in q or in qd) makes the joint state unknown:
+// the STATUS a sender asked joints of is the plain one, not a 0 standing for the joint;
+// the next finite reading brings the joints back.
+TEST(LinkController, NonFiniteEncoderValuesReportNoJointState) {
+  Controller c;
+  Peer asks(c, 2);
+  asks.from = loopback(40001);
+  const auto status = [&] {
+    asks.out.clear();
+    asks.feed(encode_datagram({MessageType::kHeartbeat, asks.session, ++asks.sequence, kFlagJointState}, {}));
+    return asks.last(MessageType::kStatus);
+  };
+  const std::vector<double> q = {0.1, -0.9, 1.5, 0.0, 0.9}, qd(5, 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (std::size_t joint : {0u, 4u})
+    for (double bad : {nan, inf, -inf})
+      for (bool in_q : {true, false}) {
+        c.set_joint_state(q, qd);
+        auto d = status();
+        ASSERT_TRUE(d);
+        ASSERT_EQ(d->header.flags, kFlagJointState);
+        std::vector<double> bq = q, bqd = qd;
+        (in_q ? bq : bqd)[joint] = bad;
+        c.set_joint_state(bq, bqd);
+        EXPECT_FALSE(c.joint_state()) << joint << " " << bad << " " << in_q;
+        d = status();
+        ASSERT_TRUE(d);
+        EXPECT_EQ(d->header.flags, 0u) << joint << " " << bad << " " << in_q;
+        EXPECT_EQ(d->payload.size(), 20u);
+        const auto s = decode_status(d->payload, d->header.flags);
+        ASSERT_TRUE(s);
+        EXPECT_FALSE(s->joints);
+      }
+  c.set_joint_state(q, qd);
+  const auto d = status();
+  ASSERT_TRUE(d);
+  const auto s = decode_status(d->payload, d->header.flags);
+  ASSERT_TRUE(s && s->joints);
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(s->joints->q[i], q[i]);
 }
 
 // A sender on its own host (the controller keeps one partial upload per host).

@@ -151,9 +151,10 @@ class Controller {
   void hold(std::string reason, std::vector<Outgoing>& out);
 
   /// The arm's joints as its encoders read them now (q, qd of the arm model's joints, 1..8
-  /// of each, the same count; a value not finite is sent as 0): STATUS replies to a sender
-  /// that asks (kFlagJointState) carry the latest. Without it no STATUS carries joints.
-  /// Throws std::invalid_argument for sizes out of range.
+  /// of each, the same count): STATUS replies to a sender that asks (kFlagJointState) carry
+  /// the latest. Without it, or while the latest holds a value that is not finite (the
+  /// joint state is then unknown), no STATUS carries joints. Throws std::invalid_argument
+  /// for sizes out of range.
   void set_joint_state(std::span<const double> q, std::span<const double> qd);
   const std::optional<JointState>& joint_state() const { return joint_state_; }
 
