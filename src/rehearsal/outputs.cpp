@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -37,6 +38,22 @@ std::string fixed(double v, int digits) {
 
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
+// The shade of a phase on the plots: the transits orange, the approach and the retreat
+// blue, the path green, the rest grey.
+const char* phase_colour(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::kTransit:
+    case RunPhase::kTransitBack: return "#fde3c4";
+    case RunPhase::kApproach:
+    case RunPhase::kRetreat: return "#d6e6f5";
+    case RunPhase::kPath: return "#d9f0d3";
+    default: return "#f2f2f2";
+  }
+}
+
+// The planned transits on the pictures.
+constexpr std::array<std::uint8_t, 3> kTransitColour = {255, 170, 0};
+
 }  // namespace
 
 std::string metrics_json(const RehearsalResult& r) {
@@ -52,6 +69,9 @@ std::string metrics_json(const RehearsalResult& r) {
                       {"peak_torque", m.peak_torque[i]},
                       {"limit", m.torque_limit[i]},
                       {"fraction", m.torque_limit[i] > 0 ? m.peak_torque[i] / m.torque_limit[i] : 0.0}});
+  json phases = json::array();
+  for (const PhaseSpan& p : m.phases)
+    phases.push_back({{"phase", to_string(p.phase)}, {"start", p.start}, {"end", p.end}, {"duration", p.duration()}});
   json checks = json::array();
   for (const Check& c : m.checks) checks.push_back({{"name", c.name}, {"value", c.value}, {"limit", c.limit}, {"pass", c.pass}});
   const json doc = {
@@ -68,14 +88,21 @@ std::string metrics_json(const RehearsalResult& r) {
       {"pass", m.pass},
       {"checks", checks},
       {"events", events},
+      {"phases", phases},
       {"plan", {{"mode", m.mode}, {"points", m.plan_points}, {"length", m.path_length},
                 {"joint_samples", m.joint_samples}, {"duration", m.path_duration}}},
       {"tool", {{"position_rms", m.tool_rms}, {"position_max", m.tool_max},
                 {"approach_rms_deg", m.approach_rms_deg}, {"approach_max_deg", m.approach_max_deg},
                 {"surface_distance_rms", m.surface_rms}, {"surface_distance_max", m.surface_max},
                 {"samples", m.samples},
+                {"phase", "path"},
                 {"uncompensated", {{"position_rms", m.tool_rms_plain}, {"position_max", m.tool_max_plain},
                                    {"what", "the setpoints' joints exactly, on the vehicle's true pose"}}}}},
+      {"motion", {{"tool_position_max", m.motion_tool_max},
+                  {"transit_joint_rms", m.transit_joint_rms}, {"transit_joint_max", m.transit_joint_max},
+                  {"transit_samples", m.transit_samples},
+                  {"what", "the whole motion (transits, approach, path, retreat): the tool against the planned "
+                           "motion in W; in the transits each joint against the planned joints, rad"}}},
       {"vehicle", {{"drift_rms", m.drift_rms}, {"drift_max", m.drift_max}, {"drift_max_run", m.drift_max_run},
                    {"attitude_max_deg", m.attitude_max_deg}}},
       {"thrusters", {{"mean_total", m.thrust_mean}, {"impulse", m.thrust_impulse},
@@ -111,7 +138,7 @@ std::string log_csv(const RehearsalResult& r) {
   o << "\n";
   for (const LogRow& row : r.log) {
     const Vec3 p = row.X_WV.translation(), e = rpy(row.X_WV.linear());
-    o << row.t << "," << row.phase << "," << p.x() << "," << p.y() << "," << p.z() << "," << e.x() << "," << e.y()
+    o << row.t << "," << to_string(row.phase) << "," << p.x() << "," << p.y() << "," << p.z() << "," << e.x() << "," << e.y()
       << "," << e.z();
     for (Eigen::Index i = 0; i < row.q.size(); ++i) o << "," << row.q[i];
     for (Eigen::Index i = 0; i < row.q_cmd.size(); ++i) o << "," << row.q_cmd[i];
@@ -148,16 +175,22 @@ std::vector<std::pair<std::string, std::string>> rehearsal_files(const Rehearsal
     }
   }
   const std::string title = "aimpath sim " + r.scenario.name + (r.compensation ? "" : " (no compensation)");
+  std::vector<PlotBand> bands;
+  for (const PhaseSpan& p : r.metrics.phases)
+    if (p.duration() > 0.0) bands.push_back({to_string(p.phase), p.start, p.end, phase_colour(p.phase)});
   files.emplace_back("plot_tool_error.svg",
-                     svg_plot(title + ": tool position error against the planned path (world frame)", "mm", t,
-                              {{"tool error", tool, kColours[1]}}));
+                     svg_plot(title + ": tool position error against the planned motion (world frame)", "mm", t,
+                              {{"tool error", tool, kColours[1]}}, bands));
   files.emplace_back("plot_vehicle.svg", svg_plot(title + ": vehicle position from its station", "mm", t,
-                                                  {{"x", dx, kColours[0]}, {"y", dy, kColours[2]}, {"z", dz, kColours[3]}}));
-  files.emplace_back("plot_thrust.svg", svg_plot(title + ": total thrust |f|", "N", t, {{"sum |f_i|", thrust, kColours[4]}}));
+                                                  {{"x", dx, kColours[0]}, {"y", dy, kColours[2]}, {"z", dz, kColours[3]}},
+                                                  bands));
+  files.emplace_back("plot_thrust.svg",
+                     svg_plot(title + ": total thrust |f|", "N", t, {{"sum |f_i|", thrust, kColours[4]}}, bands));
   std::vector<PlotSeries> tau_series;
   for (std::size_t i = 0; i < torque.size(); ++i)
     tau_series.push_back({r.joint_names[i], torque[i], kColours[i % 8]});
-  files.emplace_back("plot_torque.svg", svg_plot(title + ": joint torque over its limit", "|tau| / effort", t, tau_series));
+  files.emplace_back("plot_torque.svg",
+                     svg_plot(title + ": joint torque over its limit", "|tau| / effort", t, tau_series, bands));
 
   // Pictures: the camera's view with the planned path, top and side views with both paths.
   const Iso3& X = r.X_WV_scan;
@@ -188,6 +221,8 @@ std::vector<std::pair<std::string, std::string>> rehearsal_files(const Rehearsal
     }
     return px;
   };
+  draw_polyline(view, projected(r.planned_transit_W), kTransitColour, 2);
+  draw_polyline(view, projected(r.planned_transit_back_W), kTransitColour, 2);
   draw_polyline(view, projected(r.planned_W), {0, 220, 255}, 2);
   draw_polyline(view, projected(r.executed_W), {240, 60, 40}, 1);
 
@@ -218,6 +253,8 @@ std::vector<std::pair<std::string, std::string>> rehearsal_files(const Rehearsal
   for (bool is_top : {true, false}) {
     Image& image = is_top ? top : side;
     draw_polyline(image, pixels(is_top ? hull_top : hull_side, is_top), {230, 230, 230}, 1);
+    draw_polyline(image, pixels(r.planned_transit_W, is_top), kTransitColour, 2);
+    draw_polyline(image, pixels(r.planned_transit_back_W, is_top), kTransitColour, 2);
     draw_polyline(image, pixels(r.planned_W, is_top), {0, 220, 255}, 3);
     draw_polyline(image, pixels(r.executed_W, is_top), {240, 60, 40}, 1);
   }
@@ -256,9 +293,13 @@ std::string rehearsal_summary(const RehearsalResult& r, const fs::path& dir) {
   if (!m.mode.empty())
     o << "plan: " << m.mode << ", " << m.plan_points << " points, " << fixed(m.path_length, 3) << " m, "
       << m.joint_samples << " joint samples over " << fixed(m.path_duration, 2) << " s\n";
-  o << "tool: " << fixed(m.tool_rms * 1e3, 2) << " mm RMS, " << fixed(m.tool_max * 1e3, 2)
+  o << "tool on the path: " << fixed(m.tool_rms * 1e3, 2) << " mm RMS, " << fixed(m.tool_max * 1e3, 2)
     << " mm max against the planned path (world); approach " << fixed(m.approach_max_deg, 2) << " deg max; "
     << fixed(m.surface_max * 1e3, 1) << " mm max from the true surface\n";
+  if (m.transit_samples > 0)
+    o << "transits: the joints " << fixed(m.transit_joint_max * 1e3, 2) << " mrad max from the planned ("
+      << fixed(m.transit_joint_rms * 1e3, 2) << " mrad RMS); the tool " << fixed(m.motion_tool_max * 1e3, 2)
+      << " mm max from the planned motion over the whole run\n";
   o << "without compensation (the setpoints' joints on the vehicle's true pose): " << fixed(m.tool_rms_plain * 1e3, 2)
     << " mm RMS, " << fixed(m.tool_max_plain * 1e3, 2) << " mm max\n";
   o << "vehicle: drift " << fixed(m.drift_max * 1e3, 1) << " mm max while working (" << fixed(m.drift_max_run * 1e3, 1)
@@ -268,6 +309,10 @@ std::string rehearsal_summary(const RehearsalResult& r, const fs::path& dir) {
     << fixed(m.arm_speed_end, 4) << " rad/s\n";
   o << "sonar: " << m.sonar_returns << " returns of " << m.sonar_beams << ", " << fixed(100 * m.sonar_within_3sigma, 1)
     << " % within 3 sigma of the true surface\n";
+  o << "phases:";
+  for (std::size_t i = 0; i < m.phases.size(); ++i)
+    o << (i > 0 ? ", " : " ") << to_string(m.phases[i].phase) << " " << fixed(m.phases[i].duration(), 2) << " s";
+  o << "\n";
   for (const Event& e : r.events) o << "event: t = " << fixed(e.t, 2) << " s: " << e.what << "\n";
   for (const Check& c : m.checks)
     o << "check: " << c.name << " " << fixed(c.value, 3) << " (limit " << fixed(c.limit, 3) << ") "

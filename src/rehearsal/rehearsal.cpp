@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "aimpath/arm/ik.hpp"
+#include "aimpath/collision/transit.hpp"
 #include "aimpath/arm/kinematics.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/controller.hpp"
@@ -40,7 +41,7 @@ constexpr int kLogDecimation = 5;       // 500 Hz physics, 100 Hz log and contro
 constexpr double kHeartbeatPeriod = 0.01;  // s, the scripted operator's (ExecuteOptions' default)
 constexpr double kNavJumpLimit = 0.05;  // m in one 2 ms step (25 m/s): the navigation jumped
 constexpr double kSettleAfterRun = 1.0;  // s simulated after DONE or HOLD
-constexpr double kApproachSettle = 0.5;  // s after the approach move
+constexpr double kCompensationFade = 0.5;  // s: the compensation fades in after a transit, out before one
 constexpr double kJointArmature = 0.01;  // kg·m²: a 1e-6 kg·m² rotor behind a 100:1 gear
 constexpr auto kLiveSlip = std::chrono::milliseconds(10);  // live: behind the wall clock by more, slip
 
@@ -88,6 +89,28 @@ Eigen::VectorXd setpoint_q(const link::Setpoint& s, std::size_t dof) {
   return q;
 }
 
+// The setpoints' joints at time tau (from the trajectory's start): linear between samples.
+Eigen::VectorXd setpoint_q_at(const std::vector<link::Setpoint>& sp, double tau, std::size_t dof) {
+  const double t0 = sp.front().t;
+  auto it = std::lower_bound(sp.begin(), sp.end(), t0 + tau, [](const link::Setpoint& s, double t) { return s.t < t; });
+  if (it == sp.begin()) return setpoint_q(sp.front(), dof);
+  if (it == sp.end()) return setpoint_q(sp.back(), dof);
+  const double w = (t0 + tau - (it - 1)->t) / (it->t - (it - 1)->t);
+  return setpoint_q(*(it - 1), dof) * (1 - w) + setpoint_q(*it, dof) * w;
+}
+
+// The run's phase of a sample of the planned motion: a transit after the path is the
+// transit back.
+RunPhase run_phase(motion::Phase phase, bool after_path) {
+  switch (phase) {
+    case motion::Phase::kTransit: return after_path ? RunPhase::kTransitBack : RunPhase::kTransit;
+    case motion::Phase::kApproach: return RunPhase::kApproach;
+    case motion::Phase::kPath: return RunPhase::kPath;
+    case motion::Phase::kRetreat: return RunPhase::kRetreat;
+  }
+  return RunPhase::kExecute;
+}
+
 class Run {
  public:
   explicit Run(const RehearsalOptions& options);
@@ -113,16 +136,17 @@ class Run {
     if (options_.progress) options_.progress(line);
   }
   void stop_operation(const std::string& why);
+  void set_phase(RunPhase phase);
 
   // ---- the phases ----
   void hover();
   bool sweep();
   bool plan();
-  bool approach();
   bool upload();
   void execute();
   void linger();
   void live();
+  void serve(double seconds);
   bool step_ok(const operation::Result& r, const std::string& step);
 
   const RehearsalOptions& options_;
@@ -150,19 +174,24 @@ class Run {
   std::vector<std::uint8_t> rx_;
 
   operation::Operation op_;
-  std::string phase_ = "start";
+  RunPhase phase_ = RunPhase::kStart;
+  bool in_execute_ = false;  // the execute stage: the phase follows the setpoint played
   Iso3 X_WV_ref_ = Iso3::Identity();  // the navigation's pose when the scan was taken
 
   // The servo.
   Eigen::VectorXd hold_q_;       // the reference when nothing is executing
   Eigen::VectorXd q_cmd_;        // the reference of the last step
   Eigen::VectorXd delta_q_;      // the compensation's correction of the nominal joints
+  double compensation_weight_ = 1.0;  // of delta_q_ in the reference: 0 in the transits
+  // The approach's first and the retreat's last sample, s into the run (no transit: unbounded).
+  std::array<double, 2> tool_window_{-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   Eigen::VectorXd q_nominal_;    // the setpoints' joints now (without the correction)
   bool executing_ = false;       // EXECUTE accepted, until DONE or HOLD
   bool lingering_ = false;       // after the scripted run (realtime): not in the metrics
   double t_execute_ = -1.0;      // when the controller started the run
-  std::array<double, 2> path_t_{0.0, std::numeric_limits<double>::infinity()};  // the path phase, s into the run
-  std::size_t surf_samples_ = 0;  // log rows in the path phase
+  double t_path_ = -1.0;         // when it started the path phase
+  std::vector<RunPhase> sample_phase_;  // the planned motion's phase of each sample
+  std::size_t exec_samples_ = 0;  // log rows while executing
   link::ControllerState last_state_ = link::ControllerState::kIdle;
   std::optional<double> t_link_loss_;
 
@@ -170,7 +199,7 @@ class Run {
   std::size_t steps_ = 0;
   double physics_wall_ = 0.0;
   double sq_tool_plain_ = 0.0;
-  double sq_tool_ = 0.0, sq_app_ = 0.0, sq_surf_ = 0.0, sq_drift_ = 0.0;
+  double sq_tool_ = 0.0, sq_app_ = 0.0, sq_surf_ = 0.0, sq_drift_ = 0.0, sq_transit_q_ = 0.0;
   double thrust_sum_ = 0.0;
   std::size_t saturated_steps_ = 0;
   std::vector<SonarPing> pings_;
@@ -232,6 +261,7 @@ Run::Run(const RehearsalOptions& options)
   co.validate = [this](std::span<const std::uint8_t> document) {
     link_checks::TrajectoryChecks checks = checks_;
     checks.validation.q_current = read_encoders(loop_->world().q());
+    if (!lingering_) result_.q_encoders_at_upload = *checks.validation.q_current;
     link_checks::ReceivedTrajectory received = link_checks::check_trajectory(document, "received document", checks);
     return link::DocumentInfo{received.duration_s, std::move(received.setpoints)};
   };
@@ -242,6 +272,21 @@ Run::Run(const RehearsalOptions& options)
   result_.port = controller_socket_->local_port();
   epoch_ = pace_epoch_ = Clock::now();
   paced_ = options.realtime && !options.live;
+  // The stow pose the arm model declares: the paper's arm's (collision::paper_arm_stow); an
+  // arm from elsewhere declares none.
+  if (arm_->name == arm::paper_arm().name && dof_ == arm::paper_arm().dof()) result_.q_stow = collision::paper_arm_stow();
+  result_.metrics.phases.push_back({RunPhase::kStart, 0.0, 0.0});
+}
+
+void Run::set_phase(RunPhase phase) {
+  if (phase == phase_) return;
+  const double t = loop_->world().time();
+  std::vector<PhaseSpan>& spans = result_.metrics.phases;
+  if (spans.back().phase == RunPhase::kStart) spans.pop_back();  // the run starts in its first phase
+  if (!spans.empty()) spans.back().end = t;
+  spans.push_back({phase, t, t});
+  phase_ = phase;
+  if (phase == RunPhase::kPath && in_execute_ && t_path_ < 0.0) t_path_ = t;
 }
 
 void Run::event(const std::string& what) {
@@ -285,8 +330,9 @@ void Run::stop_operation(const std::string& why) {
 }
 
 void Run::apply_faults() {
-  if (t_execute_ < 0.0 || lingering_) return;
-  const double tau = loop_->world().time() - t_execute_;
+  // T is from the start of the path phase (the transit and the approach before it aside).
+  if (t_path_ < 0.0 || lingering_) return;
+  const double tau = loop_->world().time() - t_path_;
   const double dt = loop_->world().options().timestep;
   for (const Fault& f : options_.faults) {
     if (f.kind == Fault::Kind::kSonarDropout || !(tau >= f.t && tau < f.t + dt)) continue;
@@ -337,6 +383,7 @@ void Run::servo_reference() {
     if (state == link::ControllerState::kExecuting && !executing_) {
       executing_ = true;
       t_execute_ = loop_->world().time();
+      delta_q_.setZero();  // a correction is for the vehicle's pose of its own run
       if (!lingering_) result_.metrics.execute_start = t_execute_;
       event("controller EXECUTING");
     }
@@ -354,6 +401,7 @@ void Run::servo_reference() {
     // The latest setpoint, carried forward at its rate until the next arrives (at most
     // 1.5 periods: a setpoint that does not come means the run is held).
     const std::size_t i = emitted - 1;
+    if (in_execute_ && i < sample_phase_.size()) set_phase(sample_phase_[i]);
     const Eigen::VectorXd q_i = setpoint_q(sp[i], dof_);
     Eigen::VectorXd v = Eigen::VectorXd::Zero(q_i.size());
     double ahead = 0.0;
@@ -364,7 +412,17 @@ void Run::servo_reference() {
     }
     const Eigen::VectorXd q_nom = q_i + v * ahead;
     q_nominal_ = q_nom;
-    if (options_.compensation && steps_ % kLogDecimation == 0) {
+    // World-fixed compensation where the tool works (the approach, the path, the retreat;
+    // and whatever is executed after the scripted run, whose phases are not known here).
+    // A transit is a joint-space motion checked as joints against the hull, which moves with
+    // the vehicle: it is played as planned (an IK that re-solved its poses could take a
+    // 5-DOF arm's roll anywhere near the stow pose's wrist singularity). The correction
+    // fades in over the approach's first kCompensationFade and out over the retreat's last.
+    const double tau_now = loop_->world().time() - t_execute_;
+    compensation_weight_ =
+        in_execute_ ? std::clamp(std::min(tau_now - tool_window_[0], tool_window_[1] - tau_now) / kCompensationFade, 0.0, 1.0)
+                    : 1.0;
+    if (options_.compensation && compensation_weight_ > 0.0 && steps_ % kLogDecimation == 0) {
       // The setpoint's tool pose fixed in the world, seen from where the navigation says
       // the vehicle is now.
       const Iso3 X_VT_nom = arm::forward_kinematics(*arm_, X_VB_, q_nom);
@@ -378,10 +436,11 @@ void Run::servo_reference() {
       const arm::IkSolution s = arm::solve_ik(*arm_, X_VB_, target, q_nom + delta_q_, ik);
       delta_q_ = s.q - q_nom;
     }
-    ref.q = q_nom + (options_.compensation ? delta_q_ : Eigen::VectorXd::Zero(q_nom.size()));
+    ref.q = q_nom + (options_.compensation ? (compensation_weight_ * delta_q_).eval() : Eigen::VectorXd::Zero(q_nom.size()));
     ref.qd = v;
     hold_q_ = ref.q;
   } else {
+    if (in_execute_) set_phase(RunPhase::kExecute);
     ref.q = hold_q_;
     ref.qd = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof_));
   }
@@ -406,35 +465,42 @@ void Run::log_row() {
   const double drift = (row.X_WV.translation() - loop_->vehicle_setpoint().translation()).norm();
   m.drift_max_run = std::max(m.drift_max_run, drift);
   if (executing_ && t_execute_ >= 0.0 && !lingering_) {
-    const Interpolated planned = setpoint_at(controller_->trajectory(), row.t - t_execute_);
+    const double tau = row.t - t_execute_;
+    const Interpolated planned = setpoint_at(controller_->trajectory(), tau);
     const Vec3 p_W = X_WV_ref_ * planned.p;
     const Vec3 a_W = X_WV_ref_.linear() * planned.a;
     row.tool_error = (row.p_WT - p_W).norm();
-    const double app = angle_between(row.a_WT, a_W) / kDeg;
-    // On the surface only in the path phase: the approach and retreat come from a standoff.
-    const double t_run = row.t - t_execute_;
-    const bool on_path = t_run >= path_t_[0] && t_run <= path_t_[1];
-    const double surf = on_path ? distance_to_surface(sc_.site, row.p_WT) : 0.0;
-    m.tool_max = std::max(m.tool_max, row.tool_error);
-    m.approach_max_deg = std::max(m.approach_max_deg, app);
-    m.surface_max = std::max(m.surface_max, surf);
+    m.motion_tool_max = std::max(m.motion_tool_max, row.tool_error);
     m.drift_max = std::max(m.drift_max, drift);
     m.attitude_max_deg = std::max(
         m.attitude_max_deg,
         Eigen::AngleAxisd(row.X_WV.linear().transpose() * loop_->vehicle_setpoint().linear()).angle() / kDeg);
-    sq_tool_ += row.tool_error * row.tool_error;
-    // The other mode, kinematically: the setpoints' joints exactly, on the true vehicle pose.
-    if (q_nominal_.size() == static_cast<Eigen::Index>(dof_)) {
-      const Iso3 X_WT_nominal = row.X_WV * arm::forward_kinematics(*arm_, X_VB_, q_nominal_);
-      const double e = (X_WT_nominal.translation() - p_W).norm();
-      sq_tool_plain_ += e * e;
-      m.tool_max_plain = std::max(m.tool_max_plain, e);
-    }
-    sq_app_ += app * app;
-    sq_surf_ += surf * surf;
-    surf_samples_ += on_path ? 1 : 0;
     sq_drift_ += drift * drift;
-    ++m.samples;
+    ++exec_samples_;
+    if (phase_ == RunPhase::kPath) {
+      // The tool's figures on the path, where it works the surface.
+      const double app = angle_between(row.a_WT, a_W) / kDeg;
+      const double surf = distance_to_surface(sc_.site, row.p_WT);
+      m.tool_max = std::max(m.tool_max, row.tool_error);
+      m.approach_max_deg = std::max(m.approach_max_deg, app);
+      m.surface_max = std::max(m.surface_max, surf);
+      sq_tool_ += row.tool_error * row.tool_error;
+      // The other mode, kinematically: the setpoints' joints exactly, on the true vehicle pose.
+      if (q_nominal_.size() == static_cast<Eigen::Index>(dof_)) {
+        const Iso3 X_WT_nominal = row.X_WV * arm::forward_kinematics(*arm_, X_VB_, q_nominal_);
+        const double e = (X_WT_nominal.translation() - p_W).norm();
+        sq_tool_plain_ += e * e;
+        m.tool_max_plain = std::max(m.tool_max_plain, e);
+      }
+      sq_app_ += app * app;
+      sq_surf_ += surf * surf;
+      ++m.samples;
+    } else if (phase_ == RunPhase::kTransit || phase_ == RunPhase::kTransitBack) {
+      const double e = (row.q - setpoint_q_at(controller_->trajectory(), tau, dof_)).cwiseAbs().maxCoeff();
+      m.transit_joint_max = std::max(m.transit_joint_max, e);
+      sq_transit_q_ += e * e;
+      ++m.transit_samples;
+    }
     result_.executed_W.push_back(row.p_WT);
   }
   result_.log.push_back(std::move(row));
@@ -454,7 +520,7 @@ void Run::step() {
   service_controller();
   servo_reference();
   monitor();
-  if (steps_ % kLogDecimation == 0 && phase_ != "live") log_row();
+  if (steps_ % kLogDecimation == 0 && phase_ != RunPhase::kLive) log_row();
   if (options_.on_state && steps_ % kLogDecimation == 0)
     options_.on_state(LiveState{w.time(), w.X_WV(), X_WV_ref_, w.q(), w.qd(), result_.port});
   const auto t0 = std::chrono::steady_clock::now();
@@ -508,14 +574,14 @@ bool Run::step_ok(const operation::Result& r, const std::string& name) {
 }
 
 void Run::hover() {
-  phase_ = "hover";
+  set_phase(RunPhase::kHover);
   say("sim: " + sc_.name + ": hover " + fmt("%.1f", sc_.hover_s) + " s in a " + fmt("%.2f", sc_.current.speed) +
       " m/s current (" + fmt("%.0f", sc_.current.direction_deg) + " deg), station keeping on");
   advance(sc_.hover_s);
 }
 
 bool Run::sweep() {
-  phase_ = "sweep";
+  set_phase(RunPhase::kSweep);
   const SonarSettings& so = sc_.sonar;
   const double extra = sonar_dropout_ ? 0.5 : 0.0;
   if (sonar_dropout_) event("fault: the sonar loses half of its returns");
@@ -547,6 +613,7 @@ bool Run::sweep() {
   m.sonar_range_error_rms = m.sonar_returns ? std::sqrt(sq_range / static_cast<double>(m.sonar_returns)) : 0.0;
   m.sonar_within_3sigma = m.sonar_returns ? static_cast<double>(within) / static_cast<double>(m.sonar_returns) : 0.0;
   X_WV_ref_ = X_WV_nav_;
+  result_.X_WV_ref = X_WV_ref_;
   result_.X_WV_scan = loop_->world().X_WV();
   std::vector<PointCloud> sweeps;
   for (std::size_t k = 0; k < so.sweeps; ++k)
@@ -558,7 +625,7 @@ bool Run::sweep() {
 }
 
 bool Run::plan() {
-  phase_ = "plan";
+  set_phase(RunPhase::kPlan);
   const OperatorScript& os = sc_.operator_script;
   op_.set_progress_listener([this](const operation::Progress& p) {
     if (p.running && !p.phase.empty()) say(p.step + ": " + p.phase);
@@ -620,7 +687,15 @@ bool Run::plan() {
   operation::ArmSetup setup;
   setup.X_VB = X_VB_;
   setup.slow_down = true;
-  setup.solve.q_current = read_encoders(loop_->world().q());
+  // The whole operation as the vehicle will run it: from the arm's joints as the encoders
+  // read them (the controller checks the first sample against them) through a transit to
+  // the standoff, the approach, the path, the retreat, and a transit back to the stow pose
+  // when the arm declares one; every sample checked against the hull and the scan.
+  const Eigen::VectorXd q_now = read_encoders(loop_->world().q());
+  setup.solve.q_current = q_now;
+  setup.validation.q_current = q_now;
+  setup.transit_from = q_now;
+  if (result_.q_stow.size() > 0) setup.transit_back = result_.q_stow;
   op_.set_arm(setup);
   if (!step_ok(op_.smooth_and_solve(), "solve")) return false;
   const auto plan = op_.plan_result();
@@ -631,44 +706,40 @@ bool Run::plan() {
   m.path_length = plan->result->trajectory.points.empty() ? 0.0 : plan->result->trajectory.points.back().s;
   m.joint_samples = joints->joints.samples.size();
   m.path_duration = joints->joints.samples.empty() ? 0.0 : joints->joints.samples.back().t;
-  bool first = true;
-  for (const auto& s : joints->joints.samples) {
-    if (s.phase != arm::Phase::kPath) continue;
-    if (first) path_t_[0] = s.t;
-    path_t_[1] = s.t;
-    first = false;
+  bool after_path = false;
+  const auto& samples = joints->joints.samples;
+  if (joints->transit_in)
+    for (const auto& s : samples)
+      if (s.phase != arm::Phase::kTransit) {
+        tool_window_[0] = s.t;
+        break;
+      }
+  if (joints->transit_out)
+    for (auto it = samples.rbegin(); it != samples.rend(); ++it)
+      if (it->phase != arm::Phase::kTransit) {
+        tool_window_[1] = it->t;
+        break;
+      }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    after_path = after_path || samples[i].phase == arm::Phase::kPath;
+    sample_phase_.push_back(run_phase(samples[i].phase, after_path));
+    // The transits' tool paths, each from and to the samples it joins.
+    const bool in = sample_phase_.back() == RunPhase::kTransit || (i > 0 && sample_phase_[i - 1] == RunPhase::kTransit);
+    const bool back = sample_phase_.back() == RunPhase::kTransitBack ||
+                      (i + 1 < samples.size() && samples[i + 1].phase == arm::Phase::kTransit && after_path);
+    if (!in && !back) continue;
+    const Vec3 p_W = X_WV_ref_ * arm::forward_kinematics(*arm_, X_VB_, samples[i].q).translation();
+    (in ? result_.planned_transit_W : result_.planned_transit_back_W).push_back(p_W);
   }
   for (const auto& s : joints->timed.samples) result_.planned_W.push_back(X_WV_ref_ * s.p);
-  return true;
-}
-
-bool Run::approach() {
-  // The arm moves from its hovering pose to the path's first sample in joint space
-  // (a cosine blend at half the joints' velocity limits), then settles: the upload's check
-  // wants the first sample where the arm is.
-  phase_ = "approach";
-  const auto joints = op_.joints();
-  const Eigen::VectorXd from = hold_q_;
-  const Eigen::VectorXd to = joints->joints.samples.front().q;
-  double T = 1.0;
-  for (std::size_t i = 0; i < dof_; ++i)
-    T = std::max(T, std::numbers::pi / 2 * std::abs(to[static_cast<Eigen::Index>(i)] - from[static_cast<Eigen::Index>(i)]) /
-                        (0.5 * arm_->joints[i].velocity));
-  say("sim: approach: the arm moves to the path's start in " + fmt("%.1f", T) + " s");
-  const double dt = loop_->world().options().timestep;
-  const auto n = static_cast<long>(std::ceil(T / dt));
-  for (long k = 1; k <= n; ++k) {
-    const double s = 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(n)));
-    hold_q_ = from + (to - from) * s;
-    step();
-  }
-  hold_q_ = to;
-  advance(kApproachSettle);
+  if (joints->transit_in)
+    say("sim: transit: " + fmt("%.2f", joints->transit_in->duration) + " s from the arm's joints to the standoff" +
+        (joints->transit_out ? ", " + fmt("%.2f", joints->transit_out->duration) + " s back to the stow pose" : std::string()));
   return true;
 }
 
 bool Run::upload() {
-  phase_ = "upload";
+  set_phase(RunPhase::kUpload);
   link::ControllerClient client(*operator_socket_, link::loopback(result_.port), kOperatorSession - 16);
   std::atomic<bool> done{false};
   operation::Result r;
@@ -691,7 +762,8 @@ bool Run::upload() {
 }
 
 void Run::execute() {
-  phase_ = "execute";
+  set_phase(RunPhase::kExecute);
+  in_execute_ = true;
   const auto up = op_.upload_state();
   const std::uint32_t crc = up ? up->report.document_crc : 0;
   const double duration = result_.metrics.path_duration;
@@ -743,32 +815,36 @@ void Run::execute() {
     m.outcome = "failed";
     if (m.message.empty()) m.message = std::string("controller ") + link::to_string(state) + " at the end of the run";
   }
+  in_execute_ = false;
 }
 
 void Run::linger() {
   if (!options_.realtime || options_.linger_s <= 0.0) return;
-  phase_ = "linger";
+  set_phase(RunPhase::kLinger);
   say("sim: the controller stays on 127.0.0.1:" + std::to_string(result_.port) + " for " +
       fmt("%.0f", options_.linger_s) + " s (aimpath send ... --to 127.0.0.1:" + std::to_string(result_.port) +
       "); Ctrl-C ends it");
   // Whatever `aimpath send` executes now drives the arm, as on the vehicle (its setpoints
   // are in the vehicle frame of the scan, like the scripted run's).
+  serve(options_.linger_s);
+}
+
+void Run::serve(double seconds) {
+  // After the scripted run or live: outside the metrics, until the time is up or stop().
   lingering_ = true;
-  const double t_end = loop_->world().time() + options_.linger_s;
+  const double t_end = loop_->world().time() + seconds;
   while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) step();
 }
 
 void Run::live() {
-  phase_ = "live";
+  set_phase(RunPhase::kLive);
   if (options_.on_scan) options_.on_scan(LiveScan{result_.scan_V, sc_.sonar.X_VS.translation(), X_WV_ref_});
   say("sim: live: the controller on 127.0.0.1:" + std::to_string(result_.port) + ", paced to the wall clock");
   // From now on the simulated time keeps pace with the wall clock (the controller's clock
   // stays the simulation's).
   pace_epoch_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(loop_->world().time()));
   paced_ = true;
-  lingering_ = true;
-  const double t_end = loop_->world().time() + options_.linger_s;
-  while (loop_->world().time() < t_end && !(options_.stop && options_.stop())) step();
+  serve(options_.linger_s);
 }
 
 void Run::execute_scenario() {
@@ -778,7 +854,7 @@ void Run::execute_scenario() {
     if (options_.live) {
       if (sweep()) live();
     } else {
-      if (sweep() && plan() && approach() && upload()) execute();
+      if (sweep() && plan() && upload()) execute();
       linger();
     }
   } catch (const std::exception& e) {
@@ -799,14 +875,16 @@ RehearsalResult Run::finish() {
   m.physics_steps = steps_;
   m.real_time_factor = m.wall_s > 0.0 ? m.simulated_s / m.wall_s : 0.0;
   m.physics_real_time_factor = m.physics_wall_s > 0.0 ? m.simulated_s / m.physics_wall_s : 0.0;
+  m.phases.back().end = w.time();
   if (m.samples > 0) {
     const double n = static_cast<double>(m.samples);
     m.tool_rms = std::sqrt(sq_tool_ / n);
     m.tool_rms_plain = std::sqrt(sq_tool_plain_ / n);
     m.approach_rms_deg = std::sqrt(sq_app_ / n);
-    m.surface_rms = surf_samples_ ? std::sqrt(sq_surf_ / static_cast<double>(surf_samples_)) : 0.0;
-    m.drift_rms = std::sqrt(sq_drift_ / n);
+    m.surface_rms = std::sqrt(sq_surf_ / n);
   }
+  if (exec_samples_ > 0) m.drift_rms = std::sqrt(sq_drift_ / static_cast<double>(exec_samples_));
+  if (m.transit_samples > 0) m.transit_joint_rms = std::sqrt(sq_transit_q_ / static_cast<double>(m.transit_samples));
   m.thrust_mean = steps_ ? thrust_sum_ / static_cast<double>(steps_) : 0.0;
   m.thrust_impulse = thrust_sum_ * w.options().timestep;
   m.saturated_fraction = steps_ ? static_cast<double>(saturated_steps_) / static_cast<double>(steps_) : 0.0;
@@ -872,6 +950,25 @@ Fault parse_fault(std::string_view text) {
     throw bad("unknown fault '" + head + "'");
   }
   return f;
+}
+
+const char* to_string(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::kStart: return "start";
+    case RunPhase::kHover: return "hover";
+    case RunPhase::kSweep: return "sweep";
+    case RunPhase::kPlan: return "plan";
+    case RunPhase::kUpload: return "upload";
+    case RunPhase::kExecute: return "execute";
+    case RunPhase::kTransit: return "transit";
+    case RunPhase::kApproach: return "approach";
+    case RunPhase::kPath: return "path";
+    case RunPhase::kRetreat: return "retreat";
+    case RunPhase::kTransitBack: return "transit-back";
+    case RunPhase::kLinger: return "linger";
+    case RunPhase::kLive: return "live";
+  }
+  return "?";
 }
 
 std::string to_string(const Fault& f) {

@@ -203,7 +203,7 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
 }
 
 std::string svg_plot(const std::string& title, const std::string& y_label, const std::vector<double>& t,
-                     const std::vector<PlotSeries>& series) {
+                     const std::vector<PlotSeries>& series, const std::vector<PlotBand>& bands) {
   constexpr double W = 760, H = 300, L = 70, R = 150, T = 34, B = 42;
   double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
   if (!(t1 > t0)) t1 = t0 + 1.0;
@@ -232,6 +232,17 @@ std::string svg_plot(const std::string& title, const std::string& y_label, const
     << "<text x=\"" << L << "\" y=\"20\" font-size=\"14\">" << title << "</text>\n"
     << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B
     << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  constexpr double kCharWidth = 6.5;  // px of an 11 px sans-serif character, about
+  for (const PlotBand& b : bands) {
+    const double x0 = X(std::clamp(b.t0, t0, t1)), x1 = X(std::clamp(b.t1, t0, t1));
+    if (!(x1 > x0)) continue;
+    o << "<rect class=\"phase\" x=\"" << num(x0) << "\" y=\"" << T << "\" width=\"" << num(x1 - x0) << "\" height=\""
+      << H - T - B << "\" fill=\"" << b.colour << "\"><title>" << b.name << " " << num(b.t0) << "-" << num(b.t1)
+      << " s</title></rect>\n";
+    if (x1 - x0 >= kCharWidth * static_cast<double>(b.name.size()) + 4)
+      o << "<text x=\"" << num(0.5 * (x0 + x1)) << "\" y=\"" << T + 12 << "\" font-size=\"11\" fill=\"#555\" "
+        << "text-anchor=\"middle\">" << b.name << "</text>\n";
+  }
   for (int k = 0; k <= 5; ++k) {
     const double tv = t0 + (t1 - t0) * k / 5.0, yv = lo + (hi - lo) * k / 5.0;
     o << "<text x=\"" << X(tv) << "\" y=\"" << H - B + 16 << "\" text-anchor=\"middle\">" << num(tv) << "</text>\n"

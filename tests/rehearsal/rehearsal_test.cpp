@@ -1,11 +1,13 @@
 // Whole rehearsals on a short scenario (a straight pass of 0.2 m on a flat bottom seen by
 // the sonar, 3 s of hover): the tool held on its world-fixed path in a 0.2 m/s current,
-// better than without compensation; a link loss ending in the controller's watchdog hold
-// with the arm stopped; a failed thruster re-allocated around; the files of a run.
+// better than without compensation; the whole planned motion (transits, approach, path,
+// retreat) followed through the controller; a link loss ending in the controller's watchdog
+// hold with the arm stopped; a failed thruster re-allocated around; the files of a run.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -18,10 +20,13 @@
 
 #include "aimpath/arm/joints_io.hpp"
 #include "aimpath/arm/kinematics.hpp"
+#include "aimpath/collision/checker.hpp"
+#include "aimpath/collision/transit.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/sender.hpp"
 #include "aimpath/link/udp_socket.hpp"
 #include "aimpath/rehearsal/rehearsal.hpp"
+#include "aimpath/rehearsal/site.hpp"
 
 namespace aimpath::rehearsal {
 namespace {
@@ -201,6 +206,117 @@ TEST(Rehearsal, LiveServesTheLinkReportsTheJointsAndDrivesTheArm) {
   EXPECT_LT(status.joints->q[0], q1[0] - 0.01);  // after moving
 }
 
+// When the arm started the path phase (the faults' T counts from there), simulated s.
+double path_start(const RehearsalResult& r) {
+  for (const PhaseSpan& p : r.metrics.phases)
+    if (p.phase == RunPhase::kPath) return p.start;
+  ADD_FAILURE() << "no path phase";
+  return 0.0;
+}
+
+// Distance from p_V to the hull box (zero inside).
+double distance_to_box(const collision::Box& box, const Vec3& p_V) {
+  const Vec3 p_H = box.X_VH.inverse() * p_V;
+  return (p_H.cwiseAbs() - 0.5 * box.size).cwiseMax(0.0).norm();
+}
+
+// The planned joints of a JOINTS.json's samples at t (s from the first): linear between them.
+Eigen::VectorXd planned_q(const nlohmann::json& samples, double t) {
+  std::size_t i = 1;
+  while (i + 1 < samples.size() && samples[i]["t"].get<double>() < t) ++i;
+  const double t0 = samples[i - 1]["t"], t1 = samples[i]["t"];
+  const double w = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+  Eigen::VectorXd q(5);
+  for (int j = 0; j < 5; ++j)
+    q[j] = samples[i - 1]["q"][j].get<double>() * (1 - w) + samples[i]["q"][j].get<double>() * w;
+  return q;
+}
+
+// The rehearsal executes the operation the vehicle will: the uploaded document starts at the
+// joints the encoders read when the controller checked it, transits to the standoff, approaches,
+// runs the path, retreats and transits back to the paper's arm's stow pose, and the
+// controller plays all of it. In the transits the simulated joints stay within
+// kTransitJointTolerance of the planned ones at the same time (nothing else moves the arm
+// there), and the tool never comes nearer the site's surface or the hull than the planned
+// tool by more than the scenario's tracking tolerance (tool_max_mm).
+TEST(Rehearsal, TheArmFollowsTheWholePlannedMotionThroughTheController) {
+  // The computed-torque servo lags a transit timed at 95 % of the joints' velocity limits
+  // by about 10 mrad (measured 10-14 mrad on the built-in scenarios), and the compensation's
+  // correction (a few mrad) fades out over the first 0.5 s of the transit back.
+  constexpr double kTransitJointTolerance = 0.025;  // rad
+  const RehearsalResult r = run_rehearsal(short_run(true));
+  ASSERT_EQ(r.metrics.outcome, "done") << r.metrics.message;
+  ASSERT_FALSE(r.joints_json.empty());
+  const nlohmann::json doc = nlohmann::json::parse(r.joints_json);
+  const nlohmann::json& samples = doc["samples"];
+  ASSERT_GT(samples.size(), 2u);
+  // Starts where the arm is, ends at the stow pose.
+  ASSERT_EQ(r.q_encoders_at_upload.size(), 5);
+  ASSERT_EQ(r.q_stow.size(), 5);
+  for (int j = 0; j < 5; ++j) {
+    EXPECT_EQ(samples.front()["q"][j].get<double>(), r.q_encoders_at_upload[j]) << j;
+    EXPECT_NEAR(samples.back()["q"][j].get<double>(), r.q_stow[j], 1e-9) << j;
+    EXPECT_NEAR(r.q_stow[j], collision::paper_arm_stow()[j], 0.0) << j;
+  }
+  // The encoders at upload against the true joints logged last before the run (at rest).
+  const LogRow* before = nullptr;
+  for (const LogRow& row : r.log)
+    if (row.t <= r.metrics.execute_start) before = &row;
+  ASSERT_TRUE(before);
+  EXPECT_LT((before->q - r.q_encoders_at_upload).cwiseAbs().maxCoeff(), 1e-3);
+  // The document's phases in order, and the run spent as long in each as planned.
+  std::vector<std::string> planned;
+  for (const auto& p : doc["phases"]) planned.push_back(p["phase"]);
+  EXPECT_EQ(planned, (std::vector<std::string>{"transit", "approach", "path", "retreat", "transit"}));
+  std::vector<PhaseSpan> run;
+  for (const PhaseSpan& p : r.metrics.phases)
+    if (p.phase >= RunPhase::kTransit && p.phase <= RunPhase::kTransitBack) run.push_back(p);
+  ASSERT_EQ(run.size(), 5u);
+  const RunPhase order[] = {RunPhase::kTransit, RunPhase::kApproach, RunPhase::kPath, RunPhase::kRetreat,
+                            RunPhase::kTransitBack};
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(run[k].phase, order[k]) << k;
+    // A phase runs from its first sample to the next phase's first (the last: to its own last).
+    const double t_begin = doc["phases"][k]["t_begin_s"];
+    const double t_end = k + 1 < 5 ? doc["phases"][k + 1]["t_begin_s"].get<double>() : doc["phases"][k]["t_end_s"].get<double>();
+    EXPECT_NEAR(run[k].duration(), t_end - t_begin, 0.011) << to_string(order[k]);  // a 10 ms setpoint period
+  }
+  EXPECT_GT(run[0].duration(), 0.5);
+  EXPECT_GT(run[4].duration(), 0.5);
+  // In the transits: the joints, and the tool's distances to the surface and the hull.
+  const collision::Box hull = collision::paper_hull();
+  const double tolerance = r.scenario.thresholds.tool_max_mm * 1e-3;
+  std::size_t rows = 0;
+  double worst_q = 0.0, nearest_surface = 1e9, nearest_hull = 1e9;
+  for (const LogRow& row : r.log) {
+    if (row.phase != RunPhase::kTransit && row.phase != RunPhase::kTransitBack) continue;
+    ++rows;
+    const Eigen::VectorXd q_plan = planned_q(samples, row.t - r.metrics.execute_start);
+    worst_q = std::max(worst_q, (row.q - q_plan).cwiseAbs().maxCoeff());
+    EXPECT_LE((row.q - q_plan).cwiseAbs().maxCoeff(), kTransitJointTolerance) << "t = " << row.t;
+    const Vec3 p_VT_plan = arm::forward_kinematics(arm::paper_arm(), arm::default_mount(), q_plan).translation();
+    const double surface_plan = distance_to_surface(r.scenario.site, r.X_WV_ref * p_VT_plan);
+    const double surface = distance_to_surface(r.scenario.site, row.p_WT);
+    EXPECT_GE(surface, surface_plan - tolerance) << "t = " << row.t;
+    const double hull_plan = distance_to_box(hull, p_VT_plan);
+    const double hull_now = distance_to_box(hull, row.X_WV.inverse() * row.p_WT);
+    EXPECT_GE(hull_now, hull_plan - tolerance) << "t = " << row.t;
+    nearest_surface = std::min(nearest_surface, surface - surface_plan);
+    nearest_hull = std::min(nearest_hull, hull_now - hull_plan);
+  }
+  EXPECT_NEAR(static_cast<double>(rows), (run[0].duration() + run[4].duration()) * 100.0, 2.0);
+  EXPECT_NEAR(r.metrics.transit_joint_max, worst_q, 1e-12);  // the metric is this figure
+  EXPECT_EQ(r.metrics.transit_samples, rows);
+  RecordProperty("transit_joint_max_mrad", std::to_string(worst_q * 1e3));
+  RecordProperty("tool_nearer_than_planned_mm",
+                 std::to_string(-nearest_surface * 1e3) + " (surface) " + std::to_string(-nearest_hull * 1e3) + " (hull)");
+  // The arm ends at rest at the stow pose.
+  EXPECT_LT((r.log.back().q - r.q_stow).cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_LT(r.metrics.arm_speed_end, 1e-3);
+  // The path's figures are the path phase's alone: as many rows as the path lasts.
+  EXPECT_NEAR(static_cast<double>(r.metrics.samples), run[2].duration() * 100.0, 2.0);
+}
+
 TEST(Rehearsal, LinkLossEndsInTheWatchdogsHoldWithTheArmStopped) {
   // 1 s into the path the surface link goes: heartbeats stop, the controller's watchdog
   // (50 ms) holds, no setpoint follows, the servo holds the last reference and the arm
@@ -210,7 +326,7 @@ TEST(Rehearsal, LinkLossEndsInTheWatchdogsHoldWithTheArmStopped) {
   const RehearsalResult r = run_rehearsal(o);
   EXPECT_EQ(r.metrics.outcome, "hold");
   ASSERT_TRUE(r.metrics.hold_at.has_value());
-  const double lost = r.metrics.execute_start + 1.0;
+  const double lost = path_start(r) + 1.0;
   EXPECT_GT(*r.metrics.hold_at, lost);
   EXPECT_LE(*r.metrics.hold_at - lost, 0.050 + 0.004);  // the watchdog, plus two steps
   EXPECT_LT(r.metrics.arm_speed_end, 1e-3);
@@ -247,7 +363,7 @@ TEST(Rehearsal, NavigationJumpIsCaughtAndTheOperationHeld) {
   const RehearsalResult r = run_rehearsal(o);
   EXPECT_EQ(r.metrics.outcome, "hold");
   ASSERT_TRUE(r.metrics.hold_at.has_value());
-  EXPECT_LE(*r.metrics.hold_at - (r.metrics.execute_start + 1.0), 0.005);
+  EXPECT_LE(*r.metrics.hold_at - (path_start(r) + 1.0), 0.005);
   bool caught = false;
   for (const Event& e : r.events) caught = caught || e.what.find("the navigation jumped") != std::string::npos;
   EXPECT_TRUE(caught);

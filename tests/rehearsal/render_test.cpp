@@ -69,5 +69,28 @@ TEST(Render, ViewsMapTheRegionAndEncodeAsPng) {
   EXPECT_EQ(svg.rfind("</svg>\n"), svg.size() - 7);
 }
 
+// A band is shaded over its stretch of time on the plot's time axis: the plot area spans
+// x = 70 to 760 - 150 = 610 px for t = 0..10 s, so 2..5 s is x = 178 to 340 px; a band
+// beyond the data is clipped to it, one outside it is not drawn; the name is written where
+// it fits.
+TEST(Render, PlotBandsShadeTheirStretchOfTime) {
+  const std::vector<double> t = {0.0, 5.0, 10.0};
+  const std::string svg = svg_plot("t", "mm", t, {{"a", {0.0, 1.0, 2.0}, "#000"}},
+                                   {{"transit", 2.0, 5.0, "#fde3c4"}, {"path", 8.0, 12.0, "#d9f0d3"},
+                                    {"later", 11.0, 12.0, "#eeeeee"}, {"x", 1.0, 1.0, "#eeeeee"}});
+  std::vector<std::string> rects;
+  for (std::size_t at = svg.find("<rect class=\"phase\""); at != std::string::npos;
+       at = svg.find("<rect class=\"phase\"", at + 1))
+    rects.push_back(svg.substr(at, svg.find("</rect>", at) - at));
+  ASSERT_EQ(rects.size(), 2u);
+  EXPECT_NE(rects[0].find("x=\"178\" y=\"34\" width=\"162\""), std::string::npos) << rects[0];
+  EXPECT_NE(rects[0].find("fill=\"#fde3c4\""), std::string::npos);
+  EXPECT_NE(rects[1].find("x=\"502\" y=\"34\" width=\"108\""), std::string::npos) << rects[1];  // 8..10 s
+  EXPECT_NE(svg.find(">transit</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">path</text>"), std::string::npos);
+  // Behind the curve: every band before the first polyline.
+  EXPECT_LT(svg.rfind("<rect class=\"phase\""), svg.find("<polyline"));
+}
+
 }  // namespace
 }  // namespace aimpath::rehearsal

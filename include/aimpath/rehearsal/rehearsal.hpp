@@ -2,7 +2,9 @@
 // work site before a dive (`aimpath sim`). The vehicle hovers under station keeping in the
 // scenario's current; the multibeam sonar sweeps the site; the operation stage builds the
 // surface, takes the scripted operator's camera indications, plans, smooths, solves and
-// validates; the joint motion is uploaded over a real loopback UDP link to a
+// validates, with collision-free transits from the arm's joints as its encoders read them
+// (and back to the arm's stow pose, where the arm has one); the whole motion (transit,
+// approach, path, retreat, transit back) is uploaded over a real loopback UDP link to a
 // link::Controller (the controller of `aimpath listen`, with the same checks) whose
 // setpoints drive the simulated arm; the run is measured against the exact site.
 //
@@ -36,7 +38,8 @@
 
 namespace aimpath::rehearsal {
 
-/// A fault injected into the run. t: seconds after the arm starts executing the path.
+/// A fault injected into the run. t: seconds after the arm starts the path phase (after the
+/// transit and the approach).
 struct Fault {
   enum class Kind { kLinkLoss, kThrusterFail, kSonarDropout, kNavJump };
   Kind kind = Kind::kLinkLoss;
@@ -91,10 +94,30 @@ struct RehearsalOptions {
   std::function<void(const LiveState&)> on_state;
 };
 
+/// Where the run is. While the controller plays the motion, the phase of the setpoint it
+/// played last, as the uploaded JOINTS.json names it (transit, approach, path, retreat;
+/// the transit after the path is kTransitBack); kExecute is the execute stage's time
+/// around it (waiting for the controller to start, settling after DONE or HOLD).
+enum class RunPhase {
+  kStart, kHover, kSweep, kPlan, kUpload, kExecute,
+  kTransit, kApproach, kPath, kRetreat, kTransitBack,
+  kLinger, kLive
+};
+/// "start", "hover", "sweep", "plan", "upload", "execute", "transit", "approach", "path",
+/// "retreat", "transit-back", "linger", "live".
+const char* to_string(RunPhase phase);
+
+/// A stretch of the run in one phase, simulated s (end = the next one's start).
+struct PhaseSpan {
+  RunPhase phase = RunPhase::kStart;
+  double start = 0.0, end = 0.0;
+  double duration() const { return end - start; }
+};
+
 /// One row of the 100 Hz log.
 struct LogRow {
   double t = 0.0;
-  std::string phase;
+  RunPhase phase = RunPhase::kStart;
   Iso3 X_WV = Iso3::Identity();  // true vehicle pose
   Eigen::VectorXd q, q_cmd;      // true joints, the servo's reference
   Vec3 p_WT = Vec3::Zero();      // true tool point
@@ -120,14 +143,21 @@ struct Check {
 struct Metrics {
   std::string outcome = "failed";  // "done" (the path ran to its end), "hold", "failed"
   std::string message;             // why, when not done
-  // The tool against the planned path in W (time-aligned), while executing.
+  // The tool against the planned path in W (time-aligned), in the path phase only (the
+  // transits, the approach and the retreat are judged apart).
   double tool_rms = 0.0, tool_max = 0.0;             // m
   double approach_rms_deg = 0.0, approach_max_deg = 0.0;
-  double surface_rms = 0.0, surface_max = 0.0;       // tool point to the true surface in the path phase, m
+  double surface_rms = 0.0, surface_max = 0.0;       // tool point to the true surface, m
   std::size_t samples = 0;                            // log rows in the figures
   // Without compensation, kinematically: the tool were the setpoints' joints played exactly
   // on the vehicle's true pose (what compensation removes; the servo's own error aside).
   double tool_rms_plain = 0.0, tool_max_plain = 0.0;  // m
+  // The whole motion (transits, approach, path, retreat): the tool against the planned
+  // motion in W, and in the transits the joints against the planned joints (both
+  // time-aligned), max over the joints of |q - q_planned|.
+  double motion_tool_max = 0.0;                       // m
+  double transit_joint_rms = 0.0, transit_joint_max = 0.0;  // rad
+  std::size_t transit_samples = 0;                    // log rows in the transits
   // The vehicle from its setpoint.
   double drift_rms = 0.0, drift_max = 0.0;   // while executing, m
   double drift_max_run = 0.0;                // over the whole run, m
@@ -157,6 +187,7 @@ struct Metrics {
   std::size_t physics_steps = 0;
   double execute_start = -1.0, execute_end = -1.0;  // simulated s
   std::optional<double> hold_at;                    // the controller's HOLD, simulated s
+  std::vector<PhaseSpan> phases;                    // the run's phases in order, start to end
   std::vector<Check> checks;
   bool pass = false;
 };
@@ -172,10 +203,18 @@ struct RehearsalResult {
   // For the pictures: the scan pose, the planned and executed tool paths in W, the camera
   // at the first indication.
   Iso3 X_WV_scan = Iso3::Identity();
+  Iso3 X_WV_ref = Iso3::Identity();  // the navigation's pose at the scan: V_ref, the frame the plan is in
   std::vector<Vec3> planned_W, executed_W;
   std::vector<OperatorAim> aims;
+  // The planned transits' tool paths in W (empty without transits).
+  std::vector<Vec3> planned_transit_W, planned_transit_back_W;
   PointCloud scan_V;       // the sonar mosaic in V_ref (organized), as the surface was built from
   std::string joints_json; // the JOINTS.json uploaded to the controller (empty if none was)
+  // The arm's joints as the encoders read them when the controller checked the upload
+  // (the document's first sample is checked against them); empty if nothing was uploaded.
+  Eigen::VectorXd q_encoders_at_upload;
+  // The stow pose the motion transits back to (empty: the arm declares none, no transit back).
+  Eigen::VectorXd q_stow;
   std::uint16_t port = 0;  // where the controller listened
 };
 

@@ -70,9 +70,18 @@ struct PlotSeries {
   std::string colour = "#1f77b4";
 };
 
-/// An SVG line plot over time: axes with ticks, one polyline per series, a legend.
-/// t and every series' values have the same length (shorter series are cut).
+/// A stretch of time marked on a plot (a phase of the run): shaded from t0 to t1 behind the
+/// curves, named at the top where it is wide enough for its name.
+struct PlotBand {
+  std::string name;
+  double t0 = 0.0, t1 = 0.0;
+  std::string colour = "#eeeeee";
+};
+
+/// An SVG line plot over time: axes with ticks, the bands (clipped to the plot's time), one
+/// polyline per series, a legend. t and every series' values have the same length (shorter
+/// series are cut).
 std::string svg_plot(const std::string& title, const std::string& y_label, const std::vector<double>& t,
-                     const std::vector<PlotSeries>& series);
+                     const std::vector<PlotSeries>& series, const std::vector<PlotBand>& bands = {});
 
 }  // namespace aimpath::rehearsal
