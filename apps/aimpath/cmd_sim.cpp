@@ -97,14 +97,18 @@ Command make_sim_command(CLI::App& parent) {
   for (const std::string& n : rehearsal::builtin_scenarios()) names += (names.empty() ? "" : ", ") + n;
   CLI::App* app = parent.add_subcommand(
       "sim", "Rehearse a whole operation on the simulated vehicle, arm and work site (MuJoCo): hover, sonar "
-             "sweep, surface, the scenario's targets, plan, smooth, IK, validate, upload over UDP to the "
-             "controller driving the simulated arm, execute; writes metrics, a log, plots and pictures");
+             "sweep, surface, the scenario's targets, plan, smooth, IK, validate with collision-free transits "
+             "from the arm's joints and back to its stow pose, upload over UDP to the controller driving the "
+             "simulated arm, execute all of it (transit, approach, path, retreat, transit back); writes "
+             "metrics (the tool's on the path, each phase's duration), a log, plots with the phases marked "
+             "and pictures");
   app->add_option("--scenario", args->scenario, "A built-in scenario (" + names + ") or a scenario file (JSON, docs/simulator.md)")
       ->capture_default_str();
   app->add_option("--current", args->current, "The current instead of the scenario's: SPEED[,DIR_DEG] (m/s, degrees about +z from +x, the way it flows)");
   app->add_option("--seed", args->seed, "Seed of the noise and the gusts instead of the scenario's");
   app->add_flag("--no-compensation", args->no_compensation,
-                "Play the setpoints' joints as planned in the vehicle frame (by default the tool path is held fixed in the world)");
+                "Play the setpoints' joints as planned in the vehicle frame (by default the tool is held fixed in "
+                "the world in the approach, the path and the retreat; the transits are always played as planned)");
   auto* realtime = app->add_flag("--realtime", args->realtime,
                                  "Pace the simulation to the wall clock and, after the run, keep the controller serving on --port for `aimpath send`");
   app->add_option("--port", args->port, "With --realtime: the controller's UDP port on 127.0.0.1")
@@ -116,7 +120,8 @@ Command make_sim_command(CLI::App& parent) {
       ->needs(realtime)
       ->capture_default_str();
   app->add_option("--fault", args->faults,
-                  "Inject a fault (repeatable), T in seconds after the arm starts the path: link-loss@T, "
+                  "Inject a fault (repeatable), T in seconds after the arm starts the path phase (after the transit "
+                  "and the approach): link-loss@T, "
                   "thruster-fail:K@T (K = 0..7), sonar-dropout, nav-jump@T");
   app->add_option("--out", args->out_dir, "Output directory (created if missing)")->capture_default_str();
   return Command{app, [args]() -> int { return run_sim(*args); }};
