@@ -17,8 +17,8 @@
 #include <thread>
 
 #include "aimpath/arm/ik.hpp"
-#include "aimpath/collision/transit.hpp"
 #include "aimpath/arm/kinematics.hpp"
+#include "aimpath/collision/transit.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/link/controller.hpp"
 #include "aimpath/link/sender.hpp"

@@ -179,7 +179,8 @@ struct Metrics {
   // The plan.
   std::string mode;
   std::size_t plan_points = 0, joint_samples = 0;
-  double path_length = 0.0, path_duration = 0.0;
+  double path_length = 0.0;    // m, the planned path's
+  double path_duration = 0.0;  // s, the whole motion's (the JOINTS document's, transits included)
   // Time.
   double simulated_s = 0.0, wall_s = 0.0, physics_wall_s = 0.0;
   double real_time_factor = 0.0;    // simulated / wall, the whole run
