@@ -137,14 +137,17 @@ Result Operation::plan() {
       const bool wants_mesh = is_mesh || mode == path::PlanMode::kTransect || mode == path::PlanMode::kTemplate ||
                               (mode == path::PlanMode::kAuto && !model.plane_fit->flat);
       if (wants_mesh && (!model.mesh || prepared_for != options.orientation)) {
-        TriangleMesh raw;
+        // the mesher's result as it is (its topology and vertex separation spare the
+        // surface's weld and topology), a mesh file's copied
+        surface::MeshResult raw;
         if (is_mesh) {
-          raw = *scan->mesh;
+          raw.mesh = *scan->mesh;
         } else {
           step.phase("meshing the scan", 0.15);
-          surface::MeshResult meshed = surface::build_mesh(*scan->cloud, surface_options.mesher, scan->source);
-          model.meshing = meshed.stats;
-          raw = std::move(meshed.mesh);
+          surface::MeshOptions mesher = surface_options.mesher;
+          mesher.compute_topology = true;
+          raw = surface::build_mesh(*scan->cloud, mesher, scan->source);
+          model.meshing = raw.stats;
         }
         step.phase("preparing the surface (weld, BVH, normals)", 0.35);
         path::MeshSurfaceOptions prepare = mesh_options(surface_options, options.orientation);
@@ -154,7 +157,7 @@ Result Operation::plan() {
           // The targets against the mesh as measured first: a ray that misses is said at
           // once, before the normals and the smoothing.
           const std::string what = "the mesh " + std::string(is_mesh ? "of " : "meshed from ") + scan->source +
-                                   " as measured (" + std::to_string(raw.faces.size()) + " faces)";
+                                   " as measured (" + std::to_string(raw.mesh.faces.size()) + " faces)";
           prepare.check_measured = [&indications, what](const raycast::Bvh& measured) {
             path::require_targets_hit(measured, indications, what);
           };

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "aimpath/core/error.hpp"
+#include "aimpath/core/huge_pages.hpp"
 
 namespace aimpath::path {
 namespace {
@@ -77,18 +78,21 @@ constexpr double kRoundingUlps = 4.0;
 // the crease angle of a seed face; groups of one face measure nothing), of the group's
 // vertices' largest distance from the group's area-weighted plane through v, less the
 // float rounding, per the group's longest edge from v. Negative: nothing measured.
-double vertex_flatness(const TriangleMesh& mesh, const VertexFaces& vf, const std::vector<Vec3>& cross,
+// `cross` holds the crosses of the faces around v, in vf's order (scratch, overwritten).
+double vertex_flatness(const TriangleMesh& mesh, const VertexFaces& vf, std::vector<Vec3>& cross,
                        std::uint32_t v, double cos_crease) {
   const Vec3& p = mesh.vertices[v];
   const std::uint32_t begin = vf.start[v], end = vf.start[v + 1];
+  cross.clear();
+  for (std::uint32_t k = begin; k < end; ++k) cross.push_back(face_cross(mesh, mesh.faces[vf.around[k]]));
   double worst = -1.0;
   const std::uint32_t seeds = std::min<std::uint32_t>(end - begin, kMaxGroupSeeds);
   for (std::uint32_t s = begin; s < begin + seeds; ++s) {
-    const Vec3 seed = cross[vf.around[s]].normalized();
+    const Vec3 seed = cross[s - begin].normalized();
     Vec3 sum = Vec3::Zero();
     int members = 0;
     for (std::uint32_t k = begin; k < end; ++k) {
-      const Vec3& c = cross[vf.around[k]];
+      const Vec3& c = cross[k - begin];
       if (c.dot(seed) >= cos_crease * c.norm()) {
         sum += c;
         ++members;
@@ -98,7 +102,7 @@ double vertex_flatness(const TriangleMesh& mesh, const VertexFaces& vf, const st
     const Vec3 normal = sum.normalized();
     double residual = 0.0, length = 0.0, magnitude = p.cwiseAbs().maxCoeff();
     for (std::uint32_t k = begin; k < end; ++k) {
-      const Vec3& c = cross[vf.around[k]];
+      const Vec3& c = cross[k - begin];
       if (!(c.dot(seed) >= cos_crease * c.norm())) continue;
       for (std::uint32_t u : mesh.faces[vf.around[k]]) {
         const Vec3 d = mesh.vertices[u] - p;
@@ -114,9 +118,10 @@ double vertex_flatness(const TriangleMesh& mesh, const VertexFaces& vf, const st
   return worst;
 }
 
-double flatness_of(const TriangleMesh& mesh, const VertexFaces& vf, const std::vector<Vec3>& cross,
-                   double crease_angle_deg) {
+// (the crosses of the sampled vertices' faces only, as they are needed)
+double flatness_of(const TriangleMesh& mesh, const VertexFaces& vf, double crease_angle_deg) {
   const double cos_crease = std::cos(crease_angle_deg * std::numbers::pi / 180.0);
+  std::vector<Vec3> cross;
   std::vector<double> measured;
   const std::size_t stride = std::max<std::size_t>(1, (mesh.vertices.size() + kFlatnessSample - 1) / kFlatnessSample);
   measured.reserve(mesh.vertices.size() / stride + 1);
@@ -160,7 +165,7 @@ std::vector<Vec3> face_crosses(const TriangleMesh& mesh) {
 }  // namespace
 
 double mesh_flatness(const TriangleMesh& mesh, double crease_angle_deg) {
-  return flatness_of(mesh, vertex_faces(mesh), face_crosses(mesh), crease_angle_deg);
+  return flatness_of(mesh, vertex_faces(mesh), crease_angle_deg);
 }
 
 struct MeshSurface::Prepared {
@@ -169,7 +174,6 @@ struct MeshSurface::Prepared {
   std::size_t flipped = 0;
   std::vector<Vec3> surface_normals;
   SurfaceAccuracy accuracy;
-  std::vector<Vec3> face_normals_before;  // of the faces before smoothing moved vertices
   std::vector<Vec3> measured_vertices;    // before smoothing; empty when not smoothed
   std::optional<raycast::Bvh> measured_bvh;  // over the measured mesh
   std::optional<cloud::NormalRegion> region;  // where the normals were estimated (none: everywhere)
@@ -179,11 +183,15 @@ struct MeshSurface::Prepared {
 
   void estimate(const MeshSurfaceOptions& options, const std::optional<cloud::NormalRegion>& region);
 
-  static Prepared from(TriangleMesh raw, const MeshSurfaceOptions& options);
+  // known_topology: raw's (or null); separation: a lower bound on the distance between
+  // raw's vertices (surface::MeshResult::min_separation; 0: unknown).
+  static Prepared from(TriangleMesh raw, const MeshSurfaceOptions& options,
+                       std::optional<surface::MeshTopology> known_topology = std::nullopt, double separation = 0.0);
 };
 
-MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
-                                                  const MeshSurfaceOptions& options) {
+MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw, const MeshSurfaceOptions& options,
+                                                  std::optional<surface::MeshTopology> known_topology,
+                                                  double separation) {
   Prepared prepared;
   const std::size_t n = raw.vertices.size();
   for (std::size_t f = 0; f < raw.faces.size(); ++f) {
@@ -196,7 +204,8 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
     }
   }
   const std::size_t input_faces = raw.faces.size();
-  surface::weld_vertices(raw, options.weld_tolerance);
+  // vertices farther apart than the tolerance: the weld would merge none
+  if (!(options.weld_tolerance > 0.0 && separation > options.weld_tolerance)) surface::weld_vertices(raw, options.weld_tolerance);
   raw.vertex_normals.clear();
 
   // Drop degenerate faces, then unused vertices.
@@ -212,21 +221,30 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
   prepared.dropped = input_faces - kept.size();
   std::vector<std::uint32_t> remap(raw.vertices.size(), UINT32_MAX);
   TriangleMesh& mesh = prepared.mesh;
+  bool renumbered = false;  // whether a vertex's index changed (faces are kept in order)
+  reserve_huge(mesh.vertices, raw.vertices.size());
   for (Face& f : kept) {
     for (std::uint32_t& v : f) {
       if (remap[v] == UINT32_MAX) {
         remap[v] = static_cast<std::uint32_t>(mesh.vertices.size());
         mesh.vertices.push_back(raw.vertices[v]);
+        renumbered = renumbered || remap[v] != v;
       }
       v = remap[v];
     }
   }
   mesh.faces = std::move(kept);
+  // raw's topology is the mesh's when the faces and their vertices' indices are raw's
+  const bool same_faces = prepared.dropped == 0 && !renumbered;
 
   // Consistent winding per connected component (breadth-first over adjacency),
   // then the component's side: a closed object outwards (positive signed volume),
   // an open sheet towards +z, where the sensor looks down from.
-  prepared.topology = surface::build_topology(mesh);
+  if (same_faces && known_topology && known_topology->neighbour.size() == mesh.faces.size()) {
+    prepared.topology = std::move(*known_topology);
+  } else {
+    prepared.topology = surface::build_topology(mesh);
+  }
   surface::MeshTopology& topology = prepared.topology;
   const std::size_t n_faces = mesh.faces.size();
   std::vector<std::int8_t> flip(n_faces, -1);
@@ -290,12 +308,11 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
     std::optional<cloud::NormalRegion> region;
     if (options.model_region) region = options.model_region(*prepared.measured_bvh);
     const VertexFaces vf = vertex_faces(mesh);
-    const std::vector<Vec3> cross = face_crosses(mesh);
     const double crease = options.normals.crease_angle_deg;
-    prepared.accuracy.flatness = flatness_of(mesh, vf, cross, crease);
+    prepared.accuracy.flatness = flatness_of(mesh, vf, crease);
     prepared.noise_free = options.noise_free_as_measured && prepared.accuracy.flatness <= kNoiseFreeFlatness;
     if (prepared.noise_free) {
-      prepared.corner_normals = crease_normals(mesh, vf, cross, crease);
+      prepared.corner_normals = crease_normals(mesh, vf, face_crosses(mesh), crease);
     } else {
       prepared.estimate(options, region);
     }
@@ -308,10 +325,8 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw,
 void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options,
                                      const std::optional<cloud::NormalRegion>& where) {
   std::vector<Vec3> reference(mesh.vertices.size(), Vec3::Zero());
-  face_normals_before.resize(mesh.faces.size());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Vec3 cross = face_cross(mesh, mesh.faces[f]);
-    face_normals_before[f] = cross.normalized();
     for (std::uint32_t v : mesh.faces[f]) reference[v] += cross;
   }
   // the vertices lent to the cloud for the estimate (no copy), and given back below
@@ -364,6 +379,9 @@ void MeshSurface::Prepared::estimate(const MeshSurfaceOptions& options,
 MeshSurface::MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options)
     : MeshSurface(Prepared::from(std::move(raw), options)) {}
 
+MeshSurface::MeshSurface(surface::MeshResult meshed, const MeshSurfaceOptions& options)
+    : MeshSurface(Prepared::from(std::move(meshed.mesh), options, std::move(meshed.topology), meshed.min_separation)) {}
+
 MeshSurface::MeshSurface(Prepared&& prepared)
     : mesh(std::move(prepared.mesh)),
       // the measured mesh's tree, refitted below if smoothing moved the vertices
@@ -384,9 +402,13 @@ MeshSurface::MeshSurface(Prepared&& prepared)
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Vec3 cross = face_cross(mesh, mesh.faces[f]);
     // smoothing may have collapsed a sliver: keep the face's normal from before
-    face_normals[f] = cross.norm() > 0.0 || prepared.face_normals_before.empty()
-                          ? Vec3(cross.normalized())
-                          : prepared.face_normals_before[f];
+    if (cross.norm() > 0.0 || measured_vertices.empty()) {
+      face_normals[f] = cross.normalized();
+    } else {
+      const Face& face = mesh.faces[f];
+      const Vec3& v0 = measured_vertices[face[0]];
+      face_normals[f] = (measured_vertices[face[1]] - v0).cross(measured_vertices[face[2]] - v0).normalized();
+    }
     // area weighting: large faces dominate, slivers barely count
     for (std::uint32_t v : mesh.faces[f]) mesh.vertex_normals[v] += cross;
   }
@@ -413,6 +435,11 @@ MeshSurfaceOptions mesh_surface_options_for(Orientation orientation) {
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
                                                      const MeshSurfaceOptions& options) {
   return std::make_shared<const MeshSurface>(std::move(raw), options);
+}
+
+std::shared_ptr<const MeshSurface> make_mesh_surface(surface::MeshResult meshed,
+                                                     const MeshSurfaceOptions& options) {
+  return std::make_shared<const MeshSurface>(std::move(meshed), options);
 }
 
 struct MeshSurface::Lazy {

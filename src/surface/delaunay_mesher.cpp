@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -160,6 +161,11 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   out_index.assign(n_finite, -1);
   std::vector<std::uint8_t> kept;  // by triangle: 1 where it is an output face (0 for ghosts)
   reserve_huge(kept, triangles.size());
+  std::vector<std::int32_t> face_of;  // by triangle: its output face, or kNoFace (topology only)
+  if (options.compute_topology) reserve_huge(face_of, triangles.size());
+  // The shortest projected edge, squared (min_separation; the default view only, where the
+  // vertices are the projected points themselves).
+  double min_edge2 = std::numeric_limits<double>::infinity();
   // The triangles' vertices are read in triangle order, which jumps where a triangle was
   // created by an early (sparse) round of the insertion order: their points are
   // prefetched kFacePrefetch triangles ahead (a hint only; ghosts' infinite vertex skipped).
@@ -176,8 +182,12 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     }
     const detail::Triangle2& tri = triangles[t];
     kept.push_back(0);
+    if (options.compute_topology) face_of.push_back(kNoFace);
     if (detail::Triangulation2::is_ghost(tri)) continue;
     const Vec3 a = point_P(tri.v[0]), b = point_P(tri.v[1]), c = point_P(tri.v[2]);
+    // every edge of the triangulation is an edge of a finite triangle (a hull edge too)
+    min_edge2 = std::min({min_edge2, (b - a).head<2>().squaredNorm(), (c - b).head<2>().squaredNorm(),
+                          (a - c).head<2>().squaredNorm()});
     if (too_long(tri.v[0], tri.v[1], b - a) || too_long(tri.v[1], tri.v[2], c - b) || too_long(tri.v[2], tri.v[0], a - c)) {
       ++stats.dropped_long_edges;
       continue;
@@ -190,6 +200,7 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
       continue;
     }
     kept.back() = 1;
+    if (options.compute_topology) face_of.back() = static_cast<std::int32_t>(mesh.faces.size());
     const Vec3* corner_P[3] = {&a, &b, &c};
     Face face;
     for (int k = 0; k < 3; ++k) {
@@ -228,6 +239,25 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
     }
     stats.boundary_loops = count_edge_loops(border);
   }
+
+  if (options.compute_topology) {
+    // Edge e of a face runs from its vertex e to e + 1: across it lies the triangle
+    // opposite its vertex e + 2. A planar triangulation has at most two triangles on an
+    // edge, so this is build_topology's answer for the kept faces.
+    if (mesh.faces.size() >= static_cast<std::size_t>(INT32_MAX))
+      throw InputError("delaunay meshing: " + std::to_string(mesh.faces.size()) + " faces, at most 2^31 - 1 supported");
+    MeshTopology& topology = result.topology.emplace();
+    reserve_huge(topology.neighbour, mesh.faces.size());
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      if (face_of[t] == kNoFace) continue;
+      const detail::Triangle2& tri = triangles[t];
+      topology.neighbour.push_back({face_of[tri.adjacent[2] / 3], face_of[tri.adjacent[0] / 3],
+                                    face_of[tri.adjacent[1] / 3]});
+    }
+  }
+  // Two vertices closer than the shortest edge would be a shorter edge (the nearest
+  // neighbour graph is part of the Delaunay triangulation); the margin covers rounding.
+  if (identity && std::isfinite(min_edge2)) result.min_separation = std::sqrt(min_edge2) * (1.0 - 1e-9);
 
   const Mat3 R_VP = R_PV.transpose();
   for (Vec3& normal : mesh.vertex_normals) normal = identity ? normal.normalized() : Vec3(R_VP * normal.normalized());

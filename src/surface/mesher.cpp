@@ -51,6 +51,7 @@ MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options, const
   delaunay.max_edge = options.max_edge;
   delaunay.spacing_factor = options.spacing_factor;
   delaunay.compute_boundary_loops = options.compute_boundary_loops;
+  delaunay.compute_topology = options.compute_topology;
   return mesh_delaunay(cloud, delaunay);
 }
 

@@ -12,6 +12,7 @@
 #include "aimpath/io/mesh_io.hpp"
 #include "aimpath/path/targets.hpp"
 #include "aimpath/path/transect.hpp"
+#include "aimpath/surface/mesher.hpp"
 #include "mesh_builders.hpp"
 
 namespace aimpath::path {
@@ -387,6 +388,62 @@ TEST(MeshSurfaceRegion, TransectModelIsTheModelMadeEverywhereNearThePath) {
     EXPECT_EQ(expected->point, got->point) << k;
   }
   EXPECT_GT(hits, 300);  // of 600 (some fall beside the sheet)
+}
+
+// A surface made from a mesher's result (no weld: its vertices are farther apart than the
+// tolerance; its topology taken) is the one made from the mesh alone, bit for bit: on a
+// noisy seabed with a hole, planned on as a transect; and with two points closer than the
+// tolerance the weld runs and merges them, the same either way.
+TEST(MeshSurface, FromTheMeshersResultIsTheSurfaceFromItsMesh) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  PointCloud cloud;
+  for (int i = 0; i < 90; ++i) {
+    for (int j = 0; j < 90; ++j) {
+      const double x = -0.9 + 0.02 * (i + jitter(rng)), y = -0.9 + 0.02 * (j + jitter(rng));
+      if (std::hypot(x - 0.4, y + 0.3) < 0.15) continue;  // a hole
+      cloud.points.emplace_back(x, y, -2.0 + 0.05 * std::sin(4.0 * x) + noise(rng));
+    }
+  }
+  cloud.width = cloud.points.size();
+  PointCloud near_pair = cloud;
+  near_pair.points.push_back(cloud.points[500] + Vec3(2e-10, 0.0, 0.0));
+  near_pair.width = near_pair.points.size();
+  const std::vector<Indication> targets = {down_at(-0.5, -0.4), down_at(0.5, 0.5)};
+  surface::MeshOptions mesher;
+  mesher.compute_topology = true;
+  const MeshSurfaceOptions options = mesh_surface_options_for(Orientation::kSurface);
+  for (const PointCloud& scan : {cloud, near_pair}) {
+    const surface::MeshResult meshed = surface::build_mesh(scan, mesher);
+    ASSERT_TRUE(meshed.topology);
+    const auto a = make_mesh_surface(meshed.mesh, options), b = make_mesh_surface(meshed, options);
+    ASSERT_EQ(a->mesh.vertices, b->mesh.vertices);
+    ASSERT_EQ(a->mesh.faces, b->mesh.faces);
+    ASSERT_EQ(a->mesh.vertex_normals, b->mesh.vertex_normals);
+    ASSERT_EQ(a->measured_vertices, b->measured_vertices);
+    ASSERT_EQ(a->topology.neighbour, b->topology.neighbour);
+    ASSERT_EQ(a->face_normals, b->face_normals);
+    ASSERT_EQ(a->surface_normals, b->surface_normals);
+    ASSERT_EQ(a->accuracy.noise, b->accuracy.noise);
+    ASSERT_EQ(a->accuracy.flatness, b->accuracy.flatness);
+    EXPECT_EQ(a->faces_dropped, b->faces_dropped);
+    EXPECT_EQ(a->faces_flipped, b->faces_flipped);
+    TransectOptions transect;
+    transect.orientation = Orientation::kSurface;
+    const Trajectory ta = plan_transect(*a, targets_on_mesh(*a, targets), transect);
+    const Trajectory tb = plan_transect(*b, targets_on_mesh(*b, targets), transect);
+    ASSERT_GT(ta.points.size(), 20u);
+    ASSERT_EQ(ta.points.size(), tb.points.size());
+    for (std::size_t k = 0; k < ta.points.size(); ++k) {
+      ASSERT_EQ(ta.points[k].p, tb.points[k].p) << k;
+      ASSERT_EQ(ta.points[k].a, tb.points[k].a) << k;
+    }
+  }
+  // the near pair is one vertex after the weld (the mesher keeps both: 2e-10 m apart in xy)
+  const surface::MeshResult meshed = surface::build_mesh(near_pair, mesher);
+  EXPECT_LT(meshed.min_separation, MeshSurfaceOptions{}.weld_tolerance);
+  EXPECT_EQ(make_mesh_surface(meshed, options)->mesh.vertices.size() + 1, meshed.mesh.vertices.size());
 }
 
 // Vertical rays go to the BVH until kVerticalGridAfter of them, then to a vertical grid

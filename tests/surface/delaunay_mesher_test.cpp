@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <limits>
 #include <cmath>
 #include <random>
 #include <set>
@@ -308,6 +309,66 @@ TEST(DelaunayMesher, AllFacesKeptAreCgalsDelaunayTriangulation) {
   }
   EXPECT_EQ(face_set(r), expected);
   EXPECT_EQ(r.stats.boundary_loops, 1u);
+}
+
+// The topology made from the triangulation is build_topology's on the mesh, face by face
+// and edge by edge: on a seabed, with a hole (faces dropped inside the triangulation) and
+// with duplicate points; not asked for, there is none.
+TEST(DelaunayMesher, TopologyFromTheTriangulationIsBuildTopologys) {
+  constexpr double kHoleRadius = 0.3;
+  PointCloud holed;
+  for (const Vec3& p : seabed_cloud(9).points) {
+    if (p.head<2>().norm() >= kHoleRadius) holed.points.push_back(p);
+  }
+  holed.points.push_back(holed.points[10]);
+  holed.points.push_back(holed.points[20] + Vec3(0, 0, 0.01));
+  holed.width = holed.points.size();
+  DelaunayMeshOptions options;
+  EXPECT_FALSE(mesh_delaunay(holed, options).topology);
+  options.compute_topology = true;
+  for (const PointCloud& cloud : {seabed_cloud(), holed}) {
+    const MeshResult r = mesh_delaunay(cloud, options);
+    ASSERT_TRUE(r.topology);
+    const MeshTopology expected = build_topology(r.mesh);
+    ASSERT_EQ(r.topology->neighbour.size(), r.mesh.faces.size());
+    std::size_t borders = 0;
+    for (std::size_t f = 0; f < r.mesh.faces.size(); ++f) {
+      ASSERT_EQ(r.topology->neighbour[f], expected.neighbour[f]) << f;
+      borders += std::count(expected.neighbour[f].begin(), expected.neighbour[f].end(), kNoFace);
+    }
+    EXPECT_GT(borders, 0u);
+  }
+}
+
+// min_separation is a lower bound on the distance between any two vertices (brute force
+// over every pair), and within rounding of the least distance in projection between any
+// two of the points triangulated (the nearest pair is joined by an edge); with two points
+// 1e-10 apart in xy it falls below the weld's tolerance, and a weld above it merges nothing.
+TEST(DelaunayMesher, MinSeparationBoundsTheClosestPair) {
+  const auto closest = [](const std::vector<Vec3>& v, int dims) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < v.size(); ++i)
+      for (std::size_t j = i + 1; j < v.size(); ++j) best = std::min(best, (v[i] - v[j]).head(dims).norm());
+    return best;
+  };
+  PointCloud near_pair = seabed_cloud(5);
+  near_pair.points.push_back(near_pair.points[40] + Vec3(1e-10, 0.0, 0.0));
+  near_pair.width = near_pair.points.size();
+  for (const PointCloud& cloud : {seabed_cloud(5), near_pair}) {
+    const MeshResult r = mesh_delaunay(cloud);
+    ASSERT_EQ(r.stats.points_used, cloud.size());  // every point is a vertex
+    EXPECT_GT(r.min_separation, 0.0);
+    EXPECT_LE(r.min_separation, closest(r.mesh.vertices, 3));
+    EXPECT_GE(r.min_separation, closest(cloud.points, 2) * (1.0 - 1e-6));
+    TriangleMesh welded = r.mesh;
+    EXPECT_EQ(weld_vertices(welded, 0.999 * r.min_separation), 0u);
+    EXPECT_EQ(welded.vertices, r.mesh.vertices);
+  }
+  EXPECT_LT(mesh_delaunay(near_pair).min_separation, 1e-9);
+  // another view: not known
+  DelaunayMeshOptions tilted;
+  tilted.view_V = Vec3(0.3, 0.0, -1.0);
+  EXPECT_EQ(mesh_delaunay(seabed_cloud(5), tilted).min_separation, 0.0);
 }
 
 TEST(DelaunayMesher, ExplicitMaxEdge) {

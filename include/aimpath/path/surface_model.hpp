@@ -14,6 +14,7 @@
 #include "aimpath/raycast/bvh.hpp"
 #include "aimpath/raycast/vertical_grid.hpp"
 #include "aimpath/raycast/ray.hpp"
+#include "aimpath/surface/mesh_result.hpp"
 #include "aimpath/surface/topology.hpp"
 
 namespace aimpath::path {
@@ -96,6 +97,11 @@ struct MeshSurface {
   /// options.estimate_normals, the scan normals and accuracy are estimated from the
   /// vertices (and the vertices smoothed if asked); a bad normal option throws InputError.
   explicit MeshSurface(TriangleMesh raw, const MeshSurfaceOptions& options = {});
+  /// As above from a mesher's result, the same surface bit for bit, sooner: with a
+  /// min_separation above options.weld_tolerance the weld (which would merge nothing) is
+  /// skipped, and its topology, when it has one, is taken as the surface's where
+  /// preparing the mesh dropped no face (else built as above).
+  explicit MeshSurface(surface::MeshResult meshed, const MeshSurfaceOptions& options = {});
 
   TriangleMesh mesh;                 // p_V; faces CCW seen from the outward side
   raycast::Bvh bvh;                  // over mesh.faces (same face indices)
@@ -164,6 +170,10 @@ bool modelled(const MeshSurface& surface, std::uint32_t triangle);
 
 /// Builds the shared, immutable surface from a raw mesh (see MeshSurface's constructor).
 std::shared_ptr<const MeshSurface> make_mesh_surface(TriangleMesh raw,
+                                                     const MeshSurfaceOptions& options = {});
+/// From a mesher's result (MeshSurface's constructor from one): ask the mesher for its
+/// topology (MeshOptions::compute_topology) to spare building it again.
+std::shared_ptr<const MeshSurface> make_mesh_surface(surface::MeshResult meshed,
                                                      const MeshSurfaceOptions& options = {});
 
 /// The per-vertex value interpolated at p_V on face `triangle` (barycentric, clamped to

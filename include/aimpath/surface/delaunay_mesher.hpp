@@ -47,6 +47,9 @@ struct DelaunayMeshOptions {
   double spacing_factor = 5.0;
   /// Count boundary loops (from the triangulation's own adjacency: cheap).
   bool compute_boundary_loops = true;
+  /// Fill MeshResult::topology from the triangulation's adjacency (cheaper than
+  /// build_topology on the result; for a caller that needs the mesh's connectivity).
+  bool compute_topology = false;
 };
 
 /// Triangulates the finite points of cloud (any cloud; NaN points skipped) by Delaunay

@@ -6,7 +6,10 @@
 #include <string_view>
 #include <vector>
 
+#include <optional>
+
 #include "aimpath/core/types.hpp"
+#include "aimpath/surface/topology.hpp"
 
 namespace aimpath::surface {
 
@@ -39,6 +42,15 @@ struct MeshResult {
   TriangleMesh mesh;
   std::vector<std::uint32_t> source_index;
   MeshStats stats;
+  /// build_topology(mesh)'s result, made from the triangulation's own adjacency, when it
+  /// was asked for (DelaunayMeshOptions::compute_topology; nullopt otherwise).
+  std::optional<MeshTopology> topology;
+  /// A lower bound on the distance between any two vertices, metres (0: not known): a
+  /// weld at a smaller tolerance merges nothing (weld_vertices). The Delaunay mesher's
+  /// with the default view: the shortest projected edge of the triangulation (a point's
+  /// nearest neighbour is joined to it by a Delaunay edge, and the 3D distance is at least
+  /// the projected one), less a relative 10⁻⁹ for rounding.
+  double min_separation = 0.0;
 };
 
 }  // namespace aimpath::surface

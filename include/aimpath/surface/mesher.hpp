@@ -29,6 +29,9 @@ struct MeshOptions {
   std::optional<Vec3> p_VS;
   double discontinuity_k = 5.0;
   bool compute_boundary_loops = true;
+  /// Delaunay: MeshResult::topology from the triangulation (DelaunayMeshOptions); the
+  /// organized mesher leaves it unset.
+  bool compute_topology = false;
   /// Optional clean-up before meshing (cloud stage). Voxel downsampling (cube edge,
   /// metres, > 0) makes the cloud unorganized, so kAuto then means Delaunay.
   std::optional<double> voxel_size;
