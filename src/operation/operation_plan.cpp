@@ -146,6 +146,7 @@ Result Operation::plan() {
           step.phase("meshing the scan", 0.15);
           surface::MeshOptions mesher = surface_options.mesher;
           mesher.compute_topology = true;
+          mesher.compute_vertex_normals = false;  // the surface makes its own
           raw = surface::build_mesh(*scan->cloud, mesher, scan->source);
           model.meshing = raw.stats;
         }

@@ -208,32 +208,41 @@ MeshSurface::Prepared MeshSurface::Prepared::from(TriangleMesh raw, const MeshSu
   if (!(options.weld_tolerance > 0.0 && separation > options.weld_tolerance)) surface::weld_vertices(raw, options.weld_tolerance);
   raw.vertex_normals.clear();
 
-  // Drop degenerate faces, then unused vertices.
-  std::vector<Face> kept;
-  kept.reserve(raw.faces.size());
+  // Drop degenerate faces (in place, in order), then unused vertices (renumbered in the
+  // order the faces first use them; raw's own arrays taken where nothing changes).
+  std::size_t kept = 0;
   for (const Face& f : raw.faces) {
-    if (!degenerate(raw, f)) kept.push_back(f);
+    if (!degenerate(raw, f)) raw.faces[kept++] = f;
   }
-  if (kept.empty()) {
+  if (kept == 0) {
     throw InputError("mesh: no valid triangle among " + std::to_string(input_faces) +
                      " faces (all degenerate or non-finite)");
   }
-  prepared.dropped = input_faces - kept.size();
+  raw.faces.resize(kept);
+  prepared.dropped = input_faces - kept;
   std::vector<std::uint32_t> remap(raw.vertices.size(), UINT32_MAX);
   TriangleMesh& mesh = prepared.mesh;
   bool renumbered = false;  // whether a vertex's index changed (faces are kept in order)
-  reserve_huge(mesh.vertices, raw.vertices.size());
-  for (Face& f : kept) {
+  std::uint32_t used = 0;
+  for (Face& f : raw.faces) {
     for (std::uint32_t& v : f) {
       if (remap[v] == UINT32_MAX) {
-        remap[v] = static_cast<std::uint32_t>(mesh.vertices.size());
-        mesh.vertices.push_back(raw.vertices[v]);
+        remap[v] = used++;
         renumbered = renumbered || remap[v] != v;
       }
       v = remap[v];
     }
   }
-  mesh.faces = std::move(kept);
+  if (!renumbered && used == raw.vertices.size()) {
+    mesh.vertices = std::move(raw.vertices);
+  } else {
+    mesh.vertices.resize(used);
+    for (std::size_t v = 0; v < remap.size(); ++v) {
+      if (remap[v] != UINT32_MAX) mesh.vertices[remap[v]] = raw.vertices[v];
+    }
+  }
+  remap = {};
+  mesh.faces = std::move(raw.faces);
   // raw's topology is the mesh's when the faces and their vertices' indices are raw's
   const bool same_faces = prepared.dropped == 0 && !renumbered;
 

@@ -155,7 +155,8 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
   // Area-weighted vertex normals, summed in P (a rotation commutes with the sum), then
   // normalized and turned to V in place.
   std::vector<Vec3>& normals_P = mesh.vertex_normals;
-  reserve_huge(normals_P, dt.vertices);
+  const bool normals = options.compute_vertex_normals;
+  if (normals) reserve_huge(normals_P, dt.vertices);
   std::vector<std::int32_t> out_index;  // output vertex by place
   reserve_huge(out_index, n_finite);
   out_index.assign(n_finite, -1);
@@ -212,10 +213,10 @@ MeshResult mesh_delaunay(const PointCloud& cloud, const DelaunayMeshOptions& opt
         // For the default view the point in P is the cloud's point itself, bit for bit,
         // and at hand (the cloud would be read in random order).
         mesh.vertices.push_back(identity ? *corner_P[k] : cloud.points[source]);
-        normals_P.push_back(Vec3::Zero());
+        if (normals) normals_P.push_back(Vec3::Zero());
       }
       face[k] = static_cast<std::uint32_t>(out_index[place]);
-      normals_P[face[k]] += normal_P;
+      if (normals) normals_P[face[k]] += normal_P;
     }
     mesh.faces.push_back(face);
   }

@@ -52,6 +52,7 @@ MeshResult mesh_clean(const PointCloud& cloud, const MeshOptions& options, const
   delaunay.spacing_factor = options.spacing_factor;
   delaunay.compute_boundary_loops = options.compute_boundary_loops;
   delaunay.compute_topology = options.compute_topology;
+  delaunay.compute_vertex_normals = options.compute_vertex_normals;
   return mesh_delaunay(cloud, delaunay);
 }
 

@@ -324,8 +324,15 @@ TEST(DelaunayMesher, TopologyFromTheTriangulationIsBuildTopologys) {
   holed.points.push_back(holed.points[20] + Vec3(0, 0, 0.01));
   holed.width = holed.points.size();
   DelaunayMeshOptions options;
-  EXPECT_FALSE(mesh_delaunay(holed, options).topology);
+  const MeshResult plain = mesh_delaunay(holed, options);
+  EXPECT_FALSE(plain.topology);
   options.compute_topology = true;
+  options.compute_vertex_normals = false;  // the same mesh without them
+  const MeshResult bare = mesh_delaunay(holed, options);
+  EXPECT_EQ(bare.mesh.vertices, plain.mesh.vertices);
+  EXPECT_EQ(bare.mesh.faces, plain.mesh.faces);
+  EXPECT_EQ(plain.mesh.vertex_normals.size(), plain.mesh.vertices.size());
+  EXPECT_TRUE(bare.mesh.vertex_normals.empty());
   for (const PointCloud& cloud : {seabed_cloud(), holed}) {
     const MeshResult r = mesh_delaunay(cloud, options);
     ASSERT_TRUE(r.topology);

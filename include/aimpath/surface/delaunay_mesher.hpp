@@ -50,6 +50,9 @@ struct DelaunayMeshOptions {
   /// Fill MeshResult::topology from the triangulation's adjacency (cheaper than
   /// build_topology on the result; for a caller that needs the mesh's connectivity).
   bool compute_topology = false;
+  /// The mesh's area-weighted vertex normals (off: mesh.vertex_normals empty, for a caller
+  /// that makes its own).
+  bool compute_vertex_normals = true;
 };
 
 /// Triangulates the finite points of cloud (any cloud; NaN points skipped) by Delaunay

@@ -35,7 +35,8 @@ struct MeshStats {
   MeshMethod method = MeshMethod::kAuto;  // the method that ran (never kAuto)
 };
 
-/// A mesh (faces CCW seen from the sensor, unit vertex normals on the sensor side) and,
+/// A mesh (faces CCW seen from the sensor, unit vertex normals on the sensor side unless
+/// the Delaunay mesher was told not to make them) and,
 /// per vertex, the index of the input point it is (vertices are input points, unmoved,
 /// unless the cloud was voxel-downsampled first).
 struct MeshResult {

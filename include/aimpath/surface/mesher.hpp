@@ -32,6 +32,8 @@ struct MeshOptions {
   /// Delaunay: MeshResult::topology from the triangulation (DelaunayMeshOptions); the
   /// organized mesher leaves it unset.
   bool compute_topology = false;
+  /// Delaunay: off leaves mesh.vertex_normals empty (DelaunayMeshOptions).
+  bool compute_vertex_normals = true;
   /// Optional clean-up before meshing (cloud stage). Voxel downsampling (cube edge,
   /// metres, > 0) makes the cloud unorganized, so kAuto then means Delaunay.
   std::optional<double> voxel_size;
