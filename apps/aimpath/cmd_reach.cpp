@@ -5,7 +5,8 @@
 // which every point is reachable with margins) and says it in the report and in words;
 // --moved writes the trajectory as seen from there, for reach, smooth and ik as they are. The
 // hover pose keeps the arm clear of the hull (--hull, the Table 1 box by default) and, with
-// --surface, the scan at every point.
+// --surface, the scan at every point, and the whole motion from it (smoothed, timed at
+// --speed, --slow-down as ik's, approach and retreat) is verified as ik would check it.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -32,6 +33,8 @@ struct ReachArgs {
   double min_manipulability = arm::PlaceOptions{}.min_manipulability;
   double limit_margin_deg = arm::PlaceOptions{}.limit_margin * 180.0 / M_PI;
   double approach = arm::PlaceOptions{}.standoff;
+  double speed = motion::TimingOptions{}.speed;
+  bool slow_down = false;
   CollisionArgs collision;
 };
 
@@ -43,9 +46,16 @@ int run_reach(const ReachArgs& args) {
   operation::ArmSetup arm;
   arm.X_VB = parse_mount(args.arm.mount);
   arm.model = std::make_shared<const arm::ArmModel>(load_arm(args.arm));
-  if (args.place) arm.collision = obstacles(args.collision);
+  if (args.place) {
+    arm.collision = obstacles(args.collision);
+    arm.slow_down = args.slow_down;
+    operation::MotionOptions motion;
+    motion.timing.speed = args.speed;
+    op.set_motion_options(motion);
+  }
   op.set_arm(arm);
   if (!args.moved_path.empty() && !args.place) throw UsageError("--moved: needs --place");
+  if (args.slow_down && !args.place) throw UsageError("--slow-down: needs --place");
   arm::PlaceOptions place;
   if (args.place) {
     const std::vector<double> b = parse_numbers(args.bounds, "--bounds");
@@ -115,7 +125,15 @@ Command make_reach_command(CLI::App& parent) {
                   "points are reached too, m")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  add_collision_options(app, args->collision, "with --place, the arm at every point");
+  app->add_option("--speed", args->speed,
+                  "With --place: the tool speed the pose's whole motion is verified at (the path smoothed and "
+                  "timed as smooth does, m/s)")
+      ->capture_default_str()
+      ->check(positive_finite());
+  app->add_flag("--slow-down", args->slow_down,
+                "With --place: verify the whole motion timed as ik --slow-down times it (slower only where the "
+                "joint limits ask)");
+  add_collision_options(app, args->collision, "with --place, the arm at every point and along the whole motion");
   return Command{app, [args]() -> int { return run_reach(*args); }};
 }
 

@@ -1,5 +1,6 @@
 #include "aimpath/arm/joint_trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -29,6 +30,34 @@ std::pair<std::size_t, double> score(const ArmModel& model, const JointTrajector
   return {unsolved, ratio};
 }
 
+// The approach and retreat lines are judged at about this spacing (m), at least
+// kMinLineSamples and at most kMaxLineSamples samples each: a link entering an obstacle
+// or the arm pressing a limit on the way down shows at that spacing.
+constexpr double kLineSpacing = 5e-3;
+constexpr std::size_t kMinLineSamples = 3, kMaxLineSamples = 21;
+
+// Unsolved (at a joint limit, out of reach) or colliding samples of the line from pose's
+// p − standoff·a to p (retreat: from p back to it), solved as with_approach_and_retreat
+// solves it: its first sample from q_seed (the path's joints there; the global solve when
+// that fails), each next from the one before.
+std::size_t line_misses(const ArmModel& model, const Iso3& X_VB, const motion::TimedSample& pose,
+                        const Eigen::VectorXd& q_seed, bool retreat, const SolveOptions& options) {
+  const std::size_t m = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::ceil(options.standoff / kLineSpacing)) + 1, kMinLineSamples, kMaxLineSamples);
+  std::size_t misses = 0;
+  Eigen::VectorXd q = q_seed;
+  for (std::size_t k = 0; k < m; ++k) {
+    const double f = double(k) / double(m - 1);  // 0 .. 1 from the line's start
+    const double out = retreat ? f : 1.0 - f;    // how far out along −a, as a fraction
+    const IkTarget target{pose.p - out * options.standoff * pose.a, pose.a, pose.n};
+    IkSolution sol = solve_ik(model, X_VB, target, q, options.ik);
+    if (k == 0 && sol.status != IkStatus::kSolved) sol = solve_ik_global(model, X_VB, target, q_seed, options.ik);
+    q = sol.q;
+    if (sol.status != IkStatus::kSolved || (options.collision_free && !options.collision_free(sol.q))) ++misses;
+  }
+  return misses;
+}
+
 }  // namespace
 
 JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
@@ -40,6 +69,8 @@ JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
                        std::to_string(options.q_current->size()));
     if (!options.q_current->allFinite()) throw InputError("current joints: not finite");
   }
+  if (!std::isfinite(options.standoff) || options.standoff < 0.0)
+    throw InputError("solve: the approach's standoff must be finite and >= 0, got " + std::to_string(options.standoff));
   if (timed.samples.empty()) {
     JointTrajectory empty;
     empty.joint_names = model.joint_names();
@@ -54,8 +85,9 @@ JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
     return follow(model, X_VB, timed, first, options.ik);
   }
   // Free to choose: every branch of the first sample is followed, and the one that fits
-  // the arm best wins (fewest unsolved or colliding samples, then the lowest limit ratio; ties to the
-  // branch nearest home). A branch that passes near a wrist singularity loses.
+  // the arm best wins (fewest unsolved or colliding samples, of the approach and retreat
+  // too, then the lowest limit ratio; ties to the branch nearest home). A branch that
+  // passes near a wrist singularity loses.
   const std::vector<IkSolution> branches = solve_ik_branches(model, X_VB, target0, home(model), options.ik);
   if (branches.empty())
     return follow(model, X_VB, timed, solve_ik_global(model, X_VB, target0, home(model), options.ik), options.ik);
@@ -69,7 +101,12 @@ JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
   std::size_t best = 0;
   std::pair<std::size_t, double> best_score{0, 0.0};
   for (std::size_t b = 0; b < branches.size() && b < 16; ++b) {
-    const auto sc = score(model, follow(model, X_VB, coarse, branches[b], options.ik), options);
+    const JointTrajectory followed = follow(model, X_VB, coarse, branches[b], options.ik);
+    auto sc = score(model, followed, options);
+    if (options.standoff > 0.0) {
+      sc.first += line_misses(model, X_VB, coarse.samples.front(), followed.samples.front().q, false, options);
+      sc.first += line_misses(model, X_VB, coarse.samples.back(), followed.samples.back().q, true, options);
+    }
     if (b == 0 || sc.first < best_score.first || (sc.first == best_score.first && sc.second < best_score.second * 0.999)) {
       best = b;
       best_score = sc;

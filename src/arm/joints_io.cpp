@@ -176,7 +176,10 @@ std::string reach_to_json(const ArmModel& model, const Iso3& X_VB, const ReachRe
                     {"min_limit_margin_deg", place->min_limit_margin * kDeg},
                     {"worst_point", place->worst_point},
                     {"collisions_checked", place->collisions_checked},
-                    {"evaluations", place->evaluations}};
+                    {"evaluations", place->evaluations},
+                    {"motion_verified", place->verified},
+                    {"verified_candidates", place->verified_candidates}};
+    if (!place->verification.empty()) doc["place"]["verification"] = place->verification;
   }
   return with_lines(doc, "per_point", rows);
 }

@@ -24,6 +24,9 @@ constexpr std::size_t kCoarsePoints = 24;
 // the bounds, halved when no neighbour improves, until under kMinStep / kMinYawStep or
 // after kMaxPatternSteps moves.
 constexpr int kStarts = 3;
+// With the whole motion verified: after the pattern searches' answers, up to this many of
+// the best grid nodes are candidates too, while no pose found so far passes.
+constexpr std::size_t kGridFallbacks = 64;
 constexpr double kMinStep = 2e-3;                      // m
 constexpr double kMinYawStep = 0.2 * M_PI / 180.0;     // rad
 constexpr int kMaxPatternSteps = 60;
@@ -209,11 +212,13 @@ PlaceResult find_place(const ArmModel& model, const Iso3& X_VB, const path::Traj
         }
   std::stable_sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) { return a.cost < b.cost; });
 
-  // Pattern search on every target from the best nodes.
-  Move best_move;
-  Score best;
-  for (int start = 0; start < kStarts && start < static_cast<int>(nodes.size()); ++start) {
-    Move cur = nodes[static_cast<std::size_t>(start)].move;
+  // Pattern search on every target from a grid node.
+  struct Candidate {
+    Move move;
+    Score pattern;  // as the search judged it (the first target from its neighbour's joints)
+  };
+  const auto pattern_search = [&](const Move& from) {
+    Move cur = from;
     Eigen::VectorXd cur_first;
     Score cur_score = evaluate(model, X_VB, all, cur, options, nullptr, &cur_first);
     ++result.evaluations;
@@ -248,15 +253,59 @@ PlaceResult find_place(const ArmModel& model, const Iso3& X_VB, const path::Traj
         for (double& s : step) s *= 0.5;
       }
     }
-    if (cur_score.cost < best.cost) {
-      best = cur_score;
-      best_move = cur;
-    }
-  }
+    return Candidate{cur, cur_score};
+  };
+  std::vector<Candidate> candidates;
+  const auto add = [&](const Candidate& c) {
+    for (const Candidate& o : candidates)
+      if (o.move.c == c.move.c) return;
+    candidates.push_back(c);
+  };
+  for (std::size_t i = 0; i < static_cast<std::size_t>(kStarts) && i < nodes.size(); ++i)
+    add(pattern_search(nodes[i].move));
+  // The search's pick: the lowest cost (the first on ties); then the others by cost.
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.pattern.cost < b.pattern.cost; });
 
-  // The answer judged as the coarse grid judges: the first point's branch nearest home.
-  best = evaluate(model, X_VB, all, best_move, options);
-  ++result.evaluations;
+  // Each answer is judged as the coarse grid judges: the first point's branch nearest home.
+  const auto judge = [&](const Move& m) {
+    ++result.evaluations;
+    return evaluate(model, X_VB, all, m, options);
+  };
+  const auto meets = [](const Score& s) { return s.missed == 0 && s.collisions == 0 && s.margin >= 1.0; };
+  Move best_move = candidates.front().move;
+  Score best = judge(best_move);
+  if (options.verify) {
+    // The whole motion from each pose meeting every point-wise margin, best first, until
+    // one passes: the pattern searches' answers, then the grid nodes in the order of their
+    // cost (spread over the bounds, where the searches' answers may lie close together).
+    bool have_failure = false;
+    std::size_t next_node = 0;
+    for (std::size_t k = 0; result.verified_candidates < kPlaceMaxVerified; ++k) {
+      while (k == candidates.size() && next_node < nodes.size() && next_node < kGridFallbacks)
+        add(Candidate{nodes[next_node++].move, Score{}});  // a pose already there adds none
+      if (k == candidates.size()) break;
+      const Move m = candidates[k].move;
+      const Score s = k == 0 ? best : judge(m);
+      if (!meets(s)) continue;
+      ++result.verified_candidates;
+      const std::string verdict = options.verify(m.X_VVm());
+      if (verdict.empty()) {
+        result.verified = true;
+        best_move = m;
+        best = s;
+        break;
+      }
+      if (!have_failure) {
+        // Reported when none passes: the first (best) pose's failure, and that pose.
+        result.verification = verdict;
+        have_failure = true;
+        best_move = m;
+        best = s;
+      }
+    }
+    if (result.verified) result.verification.clear();
+  }
   result.move_xyz = Vec3(best_move.c[0], best_move.c[1], best_move.c[2]);
   result.move_yaw = best_move.c[3];
   result.X_VVm = best_move.X_VVm();
@@ -266,8 +315,7 @@ PlaceResult find_place(const ArmModel& model, const Iso3& X_VB, const path::Traj
   result.min_limit_margin = best.limit;
   const long worst = all[best.worst].index;
   result.worst_point = static_cast<std::size_t>(std::clamp<long>(worst, 0, N - 1));
-  result.found = best.missed == 0 && best.collisions == 0 && best.margin >= 1.0 &&
-                 result.reach.reachable == pts.size();
+  result.found = meets(best) && result.reach.reachable == pts.size() && (!options.verify || result.verified);
   return result;
 }
 

@@ -2,6 +2,7 @@
 // reach, place, solve, smooth_and_solve and the steps they share.
 #include "aimpath/operation/operation.hpp"
 
+#include <functional>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -144,6 +145,131 @@ std::string approach_summary(const Joints& j, const arm::ApproachOptions& approa
   return out.str();
 }
 
+// What solve() reports besides the verdict.
+struct MotionLines {
+  std::vector<std::string> slow, approach, collision;
+};
+
+// The joint motion of path_timed (the path's samples of a timed motion; smoothed its spline
+// when smooth() made it, else null) as solve() makes it for setup at joints.X_VB (set, with
+// joints.model): timed (time-optimal with setup.slow_down), solved on the branch that fits
+// the whole motion best, the approach and retreat added, transits and the collision check
+// against checker (of joints.model at joints.X_VB; null exactly when setup.collision is
+// unset), then validated. Fills joints' motion, timing report, collision check and issue.
+MotionLines solve_motion(Joints& joints, ArmSetup setup, const motion::TimedTrajectory& path_timed,
+                         const motion::SmoothPath* smoothed, const std::string& source,
+                         const collision::Checker* checker,
+                         const std::function<void(const char*, double)>& phase) {
+  MotionLines lines;
+  // The IK branch is chosen clear of what the motion is checked against (the tool may
+  // touch the surface on the path), and with its approach and retreat judged too, where
+  // the first sample leaves the choice free.
+  if (checker && !setup.solve.collision_free) {
+    if (checker->has_hull() || checker->has_surface())
+      setup.solve.collision_free = [checker](const Eigen::VectorXd& q) {
+        return checker->clear(Iso3::Identity(), q, collision::Phase::kPath);
+      };
+  }
+  setup.solve.standoff = setup.approach.standoff;
+  double joint_margin = arm::TimeOptimalOptions{}.joint_margin;
+  if (setup.slow_down) {
+    // Time-optimal along the smoothed path: at the timed path's speed, acceleration and
+    // rate wherever the joints allow, slower only where they do not.
+    std::optional<motion::SmoothPath> rebuilt;
+    if (!smoothed) {
+      phase("rebuilding the path from its samples", 0.2);
+      rebuilt = rebuilt_path(path_timed, source);
+    }
+    phase("timing to the joint limits", 0.3);
+    arm::TimeOptimalOptions options;
+    options.speed = path_timed.timing.speed;
+    options.accel = path_timed.timing.accel;
+    options.rate = path_timed.timing.rate;
+    options.solve = setup.solve;
+    // The joint limits hold at the stations; between them, in the 100 Hz samples, they
+    // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from
+    // a file). Then the limits are lowered by the excess and the path timed again; a
+    // larger excess, or stations IK cannot solve, are left to validation.
+    arm::TimeOptimalResult optimal;
+    for (int round = 1;; ++round) {
+      optimal = arm::time_optimal(rebuilt ? *rebuilt : *smoothed, *joints.model, setup.X_VB, options);
+      const std::optional<arm::ValidationIssue> issue =
+          arm::find_violation(*joints.model, optimal.joints, setup.validation);
+      const bool over = issue && (issue->kind == arm::ValidationIssue::Kind::kVelocity ||
+                                  issue->kind == arm::ValidationIssue::Kind::kAcceleration);
+      if (!over || round == kTimingRounds || optimal.report.unreachable_stations > 0) break;
+      const double ratio = arm::limit_ratio(*joints.model, optimal.joints);
+      if (ratio > kSamplingExcess) break;  // not the samples between stations: validation says what
+      options.joint_margin = 1.0 - (1.0 - options.joint_margin) * 0.99 / std::max(1.0, ratio * ratio);
+    }
+    joint_margin = options.joint_margin;
+    joints.timed = std::move(optimal.timed);
+    if (rebuilt) {
+      // Against the planned path: the file's smoothing plus the rebuilt spline's (bounds add).
+      joints.timed.tolerance = path_timed.tolerance;
+      joints.timed.max_deviation = path_timed.max_deviation + rebuilt->max_deviation;
+      joints.timed.max_approach_deviation = path_timed.max_approach_deviation + rebuilt->max_approach_deviation;
+    }
+    joints.joints = std::move(optimal.joints);
+    joints.time_optimal = std::move(optimal.report);
+    const double requested = path_timed.duration();
+    const double actual = joints.timed.duration();
+    joints.slow_down_factor = actual > requested ? requested / actual : 1.0;
+    lines.slow = slow_down_summary(joints, requested, rebuilt, source, joint_margin);
+  } else {
+    phase("solving the joints", 0.5);
+    joints.timed = path_timed;
+    joints.joints = arm::solve_joint_trajectory(*joints.model, setup.X_VB, path_timed, setup.solve);
+  }
+  if (setup.approach.standoff > 0.0) {
+    phase("approach and retreat", 0.9);
+    arm::TimeOptimalOptions timing;
+    timing.joint_margin = joint_margin;
+    timing.solve = setup.solve;
+    arm::ToolJointMotion whole = arm::with_approach_and_retreat(
+        *joints.model, setup.X_VB, arm::ToolJointMotion{std::move(joints.timed), std::move(joints.joints)},
+        setup.approach, setup.slow_down, timing);
+    joints.timed = std::move(whole.timed);
+    joints.joints = std::move(whole.joints);
+    lines.approach.push_back(approach_summary(joints, setup.approach));
+  }
+  std::optional<arm::ValidationIssue> collision_issue;
+  if (setup.collision) {
+    phase("checking collisions", 0.9);
+    lines.collision = detail::add_transits_and_check(joints, setup, *checker, collision_issue);
+  } else {
+    lines.collision.push_back("collisions: not checked (unsafe: nothing keeps the links off the hull or the scan)");
+  }
+  phase("validating", 0.95);
+  // A transit from the arm's joints was asked for but not added (the path itself is not
+  // valid or not clear): its first sample is then of course away from them; what is said
+  // is what kept the transit out, the path's own first failure.
+  arm::ValidationOptions validation = setup.validation;
+  if (setup.collision && setup.transit_from && !joints.transit_in) validation.q_current.reset();
+  joints.issue = arm::find_violation(*joints.model, joints.joints, validation);
+  if (!joints.issue) joints.issue = collision_issue;
+  return lines;
+}
+
+// The obstacles as seen with the vehicle moved by X_VVm, in V: the hull (fixed to the
+// vehicle) moved with it, the surface where it is.
+collision::Obstacles moved_obstacles(collision::Obstacles obstacles, const Iso3& X_VVm) {
+  if (obstacles.hull_box) obstacles.hull_box->X_VH = X_VVm * obstacles.hull_box->X_VH;
+  if (obstacles.hull_mesh) {
+    auto mesh = std::make_shared<TriangleMesh>(*obstacles.hull_mesh);
+    for (Vec3& v : mesh->vertices) v = X_VVm * v;
+    obstacles.hull_mesh = std::move(mesh);
+  }
+  return obstacles;
+}
+
+// What a motion is checked against with these obstacles: obstacles_text's words.
+std::string obstacles_text_of(const collision::Obstacles& obstacles, const std::shared_ptr<const SurfaceModel>& surface) {
+  const collision::Obstacles o = detail::obstacles_with_surface(obstacles, surface);
+  const bool hull = o.hull_box || o.hull_mesh, scan = static_cast<bool>(o.surface);
+  return hull || scan ? detail::obstacles_text(hull, scan) : "nothing (no hull, no surface)";
+}
+
 // "reach: N of M planned points reachable by ARM".
 std::string reach_line(const arm::ReachReport& report, const std::string& arm_name) {
   return "reach: " + std::to_string(report.reachable) + " of " + std::to_string(report.points.size()) +
@@ -233,6 +359,52 @@ Result Operation::place(const arm::PlaceOptions& options) {
           return checker->clear(X_VVm, q, collision::Phase::kPath);
         };
     }
+    // Each pose the search picks is verified as the operation would run from there: the
+    // path smoothed and timed with the motion options, solved with the arm setup (its
+    // timing, the approach and retreat at the search's standoff), validated and, with the
+    // arm setup's collisions, checked between the samples too; transits are not planned.
+    // In V: the mount moved by X_VVm, the hull with it, the surface where it is.
+    ArmSetup setup;
+    MotionOptions motion_options;
+    {
+      std::lock_guard lock(state_->mutex);
+      setup = state_->arm;
+      motion_options = state_->motion_options;
+    }
+    setup.approach.standoff = options.standoff;
+    setup.transit_from.reset();
+    setup.transit_back.reset();
+    std::size_t verifications = 0;
+    motion::SmoothPath smoothed;
+    motion::TimedTrajectory timed;
+    if (!search.verify) {
+      try {
+        smoothed = motion::smooth_path(trajectory, motion_options.smooth);
+      } catch (const InputError& e) {
+        if (start.plan->source.empty()) throw;
+        throw InputError(start.plan->source + ": " + e.what());
+      }
+      timed = motion::time_path(smoothed, motion_options.timing);
+      search.verify = [&](const Iso3& X_VVm) -> std::string {
+        step.phase("verifying the whole motion from the pose", std::min(0.95, 0.5 + 0.1 * double(verifications++)));
+        ArmSetup moved = setup;
+        moved.X_VB = X_VVm * setup.X_VB;
+        std::unique_ptr<const collision::Checker> moved_checker;
+        if (setup.collision)
+          moved_checker = std::make_unique<const collision::Checker>(
+              *reach.model, moved.X_VB,
+              moved_obstacles(detail::obstacles_with_surface(*setup.collision, start.surface), X_VVm));
+        Joints joints;
+        joints.model = reach.model;
+        joints.X_VB = moved.X_VB;
+        solve_motion(joints, moved, timed, &smoothed, start.plan->source, moved_checker.get(),
+                     [](const char*, double) {});
+        if (!joints.issue) return std::string();
+        const bool too_fast = joints.issue->kind == arm::ValidationIssue::Kind::kVelocity ||
+                              joints.issue->kind == arm::ValidationIssue::Kind::kAcceleration;
+        return joints.issue->message() + (too_fast && !setup.slow_down ? " (try --slow-down)" : "");
+      };
+    }
     reach.place = arm::find_place(*reach.model, reach.X_VB, trajectory, search);
     const arm::PlaceResult& p = *reach.place;
     std::string collisions = "; collisions not checked (unsafe)";
@@ -252,6 +424,22 @@ Result Operation::place(const arm::PlaceOptions& options) {
           << p.min_limit_margin * 180.0 / M_PI << " deg away (margin " << options.limit_margin * 180.0 / M_PI
           << " deg)" << collisions << "; "
           << p.evaluations << " poses tried";
+    std::ostringstream whole;
+    whole << std::fixed << std::setprecision(3)
+          << "the whole motion from the moved vehicle is valid: approach, path and retreat (" << options.standoff
+          << " m along a), smoothed and timed at " << motion_options.timing.speed << " m/s"
+          << (setup.slow_down ? " (time-optimal under the joint limits)" : "")
+          << ", solved sample by sample on one IK branch, within the joint limits";
+    if (setup.collision)
+      whole << " and clear of " << obstacles_text_of(*setup.collision, start.surface) << " between the samples too";
+    else
+      whole << "; collisions not checked (unsafe)";
+    const std::string verified_count = std::to_string(p.verified_candidates) +
+                                       (p.verified_candidates == 1 ? " pose" : " poses") + " verified";
+    if (!p.found && !p.verification.empty())
+      return status_result(Status::kFailed, "place: no hover pose within the bounds gives a valid whole motion (" +
+                                                verified_count + "); the best, " + move.str() + ": " + there.str() +
+                                                "; from there: " + p.verification);
     if (!p.found)
       return status_result(Status::kFailed, "place: no hover pose within the bounds meets every margin; the best, " +
                                                 move.str() + ": " + there.str());
@@ -259,6 +447,8 @@ Result Operation::place(const arm::PlaceOptions& options) {
     out.details.push_back(reach_line(reach.report, reach.model->name) + " from here");
     out.details.push_back("place: move the vehicle by " + move.str() + " (in the vehicle frame now): from there " +
                           there.str());
+    if (p.verified)
+      out.details.push_back("verified: " + whole.str() + "; " + verified_count);
     return state_->publish_reach(start, std::move(out), "placing");
   });
 }
@@ -340,105 +530,23 @@ Result Operation::solve_step(StepScope& step) {
   }
   if (!timed) return status_result(Status::kNotReady, "no timed path: smooth the plan first");
   joints->X_VB = setup.X_VB;
-  // The IK branch is chosen clear of what the motion is checked against (the tool may
-  // touch the surface on the path), where the first sample leaves the choice free.
   // One checker (the scan's box tree built once) for the branch and the motion's check.
   std::shared_ptr<const collision::Checker> motion_checker;
   if (setup.collision)
     motion_checker = std::make_shared<const collision::Checker>(
         *joints->model, setup.X_VB, detail::obstacles_with_surface(*setup.collision, surface));
-  if (motion_checker && !setup.solve.collision_free) {
-    if (motion_checker->has_hull() || motion_checker->has_surface())
-      setup.solve.collision_free = [motion_checker](const Eigen::VectorXd& q) {
-        return motion_checker->clear(Iso3::Identity(), q, collision::Phase::kPath);
-      };
-  }
   motion::TimedTrajectory path_timed;
   try {
     path_timed = path_phase(timed->timed);
   } catch (const InputError& e) {
     throw InputError(timed->source + ": " + e.what());
   }
-  std::vector<std::string> slow_lines;
-  double joint_margin = arm::TimeOptimalOptions{}.joint_margin;
-  if (setup.slow_down) {
-    // Time-optimal along the smoothed path: at the timed path's speed, acceleration and
-    // rate wherever the joints allow, slower only where they do not.
-    std::optional<motion::SmoothPath> rebuilt;
-    if (!timed->smoothed) {
-      step.phase("rebuilding the path from its samples", 0.2);
-      rebuilt = rebuilt_path(path_timed, timed->source);
-    }
-    step.phase("timing to the joint limits", 0.3);
-    arm::TimeOptimalOptions options;
-    options.speed = path_timed.timing.speed;
-    options.accel = path_timed.timing.accel;
-    options.rate = path_timed.timing.rate;
-    options.solve = setup.solve;
-    // The joint limits hold at the stations; between them, in the 100 Hz samples, they
-    // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from
-    // a file). Then the limits are lowered by the excess and the path timed again; a
-    // larger excess, or stations IK cannot solve, are left to validation.
-    arm::TimeOptimalResult optimal;
-    for (int round = 1;; ++round) {
-      optimal = arm::time_optimal(rebuilt ? *rebuilt : *timed->smoothed, *joints->model, setup.X_VB, options);
-      const std::optional<arm::ValidationIssue> issue =
-          arm::find_violation(*joints->model, optimal.joints, setup.validation);
-      const bool over = issue && (issue->kind == arm::ValidationIssue::Kind::kVelocity ||
-                                  issue->kind == arm::ValidationIssue::Kind::kAcceleration);
-      if (!over || round == kTimingRounds || optimal.report.unreachable_stations > 0) break;
-      const double ratio = arm::limit_ratio(*joints->model, optimal.joints);
-      if (ratio > kSamplingExcess) break;  // not the samples between stations: validation says what
-      options.joint_margin = 1.0 - (1.0 - options.joint_margin) * 0.99 / std::max(1.0, ratio * ratio);
-    }
-    joint_margin = options.joint_margin;
-    joints->timed = std::move(optimal.timed);
-    if (rebuilt) {
-      // Against the planned path: the file's smoothing plus the rebuilt spline's (bounds add).
-      joints->timed.tolerance = path_timed.tolerance;
-      joints->timed.max_deviation = path_timed.max_deviation + rebuilt->max_deviation;
-      joints->timed.max_approach_deviation = path_timed.max_approach_deviation + rebuilt->max_approach_deviation;
-    }
-    joints->joints = std::move(optimal.joints);
-    joints->time_optimal = std::move(optimal.report);
-    const double requested = path_timed.duration();
-    const double actual = joints->timed.duration();
-    joints->slow_down_factor = actual > requested ? requested / actual : 1.0;
-    slow_lines = slow_down_summary(*joints, requested, rebuilt, timed->source, joint_margin);
-  } else {
-    step.phase("solving the joints", 0.5);
-    joints->timed = path_timed;
-    joints->joints = arm::solve_joint_trajectory(*joints->model, setup.X_VB, path_timed, setup.solve);
-  }
-  std::vector<std::string> approach_lines;
-  if (setup.approach.standoff > 0.0) {
-    step.phase("approach and retreat", 0.9);
-    arm::TimeOptimalOptions timing;
-    timing.joint_margin = joint_margin;
-    timing.solve = setup.solve;
-    arm::ToolJointMotion whole = arm::with_approach_and_retreat(
-        *joints->model, setup.X_VB, arm::ToolJointMotion{std::move(joints->timed), std::move(joints->joints)},
-        setup.approach, setup.slow_down, timing);
-    joints->timed = std::move(whole.timed);
-    joints->joints = std::move(whole.joints);
-    approach_lines.push_back(approach_summary(*joints, setup.approach));
-  }
-  std::vector<std::string> collision_lines;
-  std::optional<arm::ValidationIssue> collision_issue;
-  if (setup.collision) {
-    step.phase("checking collisions", 0.9);
-    collision_lines = detail::add_transits_and_check(*joints, setup, *motion_checker, collision_issue);
-  } else {
-    collision_lines.push_back("collisions: not checked (unsafe: nothing keeps the links off the hull or the scan)");
-  }
-  step.phase("validating", 0.95);
-  // A transit from the arm's joints was asked for but not added (the path itself is not
-  // valid or not clear): its first sample is then of course away from them; what is said
-  // is what kept the transit out, the path's own first failure.
-  arm::ValidationOptions validation = setup.validation;
-  if (setup.collision && setup.transit_from && !joints->transit_in) validation.q_current.reset();
-  joints->issue = arm::find_violation(*joints->model, joints->joints, validation);
-  if (!joints->issue) joints->issue = collision_issue;
+  const MotionLines lines =
+      solve_motion(*joints, setup, path_timed, timed->smoothed ? &*timed->smoothed : nullptr, timed->source,
+                   motion_checker.get(), [&](const char* name, double fraction) { step.phase(name, fraction); });
+  const std::vector<std::string>& slow_lines = lines.slow;
+  const std::vector<std::string>& approach_lines = lines.approach;
+  const std::vector<std::string>& collision_lines = lines.collision;
   Result out;
   if (joints->issue) {
     const bool too_fast = joints->issue->kind == arm::ValidationIssue::Kind::kVelocity ||

@@ -67,11 +67,15 @@ TEST_F(MotionCliTest, SmoothIkAndReachOnAReachablePass) {
   }
   EXPECT_EQ(slurp(path("timed.csv")).substr(0, 10), "t,s,px,py,");
 
-  // By default the hull is checked: from 5 cm above this line's start link 2 comes within
-  // 17.6 mm of it. Refused, nothing written.
-  expect_error(run({"ik", path("timed.json"), "-o", path("joints.json")}), 5,
-               "sample 0 (t = 0.000 s): collision in the approach phase: link 'link2' is 17.6 mm from the hull");
-  EXPECT_FALSE(fs::exists(path("joints.json")));
+  // By default the hull is checked: on the branch that fits this line best by itself (elbow
+  // up), the approach from 5 cm above its start would bring link 2 within 17.6 mm of it; the
+  // branch is chosen for the whole motion, so the elbow-down one, clear all the way.
+  r = run({"ik", path("timed.json"), "-o", path("joints.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("valid: every sample reachable, joints within position, velocity and acceleration limits, "
+                       "clear of the hull"),
+            std::string::npos)
+      << r.err;
   // The file's phases, with the check off (unsafe, and said so).
   r = run({"ik", path("timed.json"), "--hull", "none", "-o", path("joints.json"), "--csv", path("joints.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -178,16 +182,29 @@ TEST_F(MotionCliTest, IkRefusesWhatTheArmCannotDoAndWritesNothing) {
 }
 
 // The demo's transect over the pipe is partly beyond the arm from where the vehicle is
-// (about half its points); `reach --place` says where to hover instead, and from there, on the moved
-// trajectory as written, reach, smooth and ik (time-optimal, with approach and retreat)
-// pass at every point and sample.
+// (about half its points); `reach --place --slow-down` says where to hover instead, having
+// verified the whole motion from there, and from there, on the moved trajectory as written,
+// reach, smooth and ik (time-optimal, with approach and retreat, clear of the hull) pass at
+// every point and sample.
 TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   ASSERT_EQ(run({"demo", "--out", path("demo")}).exit_code, 0);
   Outcome r = run({"plan", "--surface", path("demo/mesh.ply"), "--targets", path("demo/targets_transect.json"),
                    "--mode", "transect", "--bridge-gaps", "-o", path("transect.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run({"reach", path("transect.json"), "--place", "-o", path("place.json"), "--moved", path("moved.json")});
+  // At the requested 5 cm/s the wrist cannot follow the transect from any pose the search
+  // finds (ik says so too, and asks for --slow-down): refused after verifying the motion.
+  r = run({"reach", "--quiet", path("transect.json"), "--place", "-o", path("never_place.json")});
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("no hover pose within the bounds gives a valid whole motion"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(try --slow-down)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("never_place.json")));
+  r = run({"reach", path("transect.json"), "--place", "--slow-down", "-o", path("place.json"), "--moved",
+           path("moved.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("verified: the whole motion from the moved vehicle is valid: approach, path and retreat "
+                       "(0.050 m along a), smoothed and timed at 0.050 m/s (time-optimal under the joint limits)"),
+            std::string::npos)
+      << r.err;
   const std::size_t n = nlohmann::json::parse(slurp(path("transect.json")))["points"].size();
   ASSERT_GT(n, 50u);
   const nlohmann::json place = nlohmann::json::parse(slurp(path("place.json")));
@@ -201,6 +218,8 @@ TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   EXPECT_NE(r.err.find("place: move the vehicle by x "), std::string::npos) << r.err;
   ASSERT_TRUE(place.contains("place"));
   EXPECT_TRUE(place["place"]["found"].get<bool>());
+  EXPECT_TRUE(place["place"]["motion_verified"].get<bool>());
+  EXPECT_GE(place["place"]["verified_candidates"].get<int>(), 1);
   EXPECT_EQ(place["place"]["reachable"], n);
   EXPECT_EQ(place["place"]["move"]["frame"], "vehicle");
   ASSERT_EQ(place["place"]["move"]["xyz"].size(), 3u);
@@ -216,11 +235,16 @@ TEST_F(MotionCliTest, PlaceFindsAHoverPoseFromWhichTheDemoTransectIsValid) {
   ASSERT_EQ(run({"smooth", path("moved.json"), "--speed", "0.05", "-o", path("moved_timed.json")}).exit_code, 0);
   r = run({"ik", path("moved_timed.json"), "--slow-down", "-o", path("moved_joints.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("valid: every sample reachable"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("valid: every sample reachable, joints within position, velocity and acceleration limits, "
+                       "clear of the hull"),
+            std::string::npos)
+      << r.err;
   const nlohmann::json joints = nlohmann::json::parse(slurp(path("moved_joints.json")));
   for (const auto& s : joints["samples"]) ASSERT_LT(s["position_error_m"].get<double>(), 1e-4);
 
   expect_error(run({"reach", path("transect.json"), "--moved", path("m.json")}), 2, "--moved");
+  expect_error(run({"reach", path("transect.json"), "--slow-down"}), 2, "--slow-down");
+  expect_error(run({"reach", path("transect.json"), "--place", "--speed", "0"}), 2, "--speed");
   expect_error(run({"reach", path("transect.json"), "--place", "--bounds", "1 2 3"}), 2, "--bounds");
   // Nowhere within 1 cm: refused, nothing written.
   expect_error(run({"reach", "--quiet", path("transect.json"), "--place", "--bounds", "0.01 0.01 0.01 0", "-o",

@@ -341,6 +341,11 @@ TEST(ValidationTest, APlanOnTheBottomIsValidAndEveryFailureIsNamed) {
   SolveOptions wrong;
   wrong.q_current = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(solve_joint_trajectory(arm(), req.X_VB, plan.timed, wrong), InputError);
+  for (const double standoff : {-0.01, std::nan("")}) {
+    SolveOptions bad;
+    bad.standoff = standoff;
+    EXPECT_THROW(solve_joint_trajectory(arm(), req.X_VB, plan.timed, bad), InputError) << standoff;
+  }
 }
 
 TEST(ReachTest, CountsReachablePointsAndMeasuresTheMiss) {

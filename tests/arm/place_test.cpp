@@ -11,6 +11,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "aimpath/arm/ik.hpp"
 #include "aimpath/arm/kinematics.hpp"
@@ -166,6 +167,55 @@ TEST(PlaceTest, TheCollisionHookKeepsTheMoveOutOfWhatItRefuses) {
   EXPECT_TRUE(r.collisions_checked);
   ASSERT_TRUE(r.found) << describe(r);
   EXPECT_GE(r.move_xyz.y(), 0.1);
+}
+
+// The whole motion's check is asked of the search's pick first, then of the next poses
+// meeting every point-wise margin, each once, at most kPlaceMaxVerified of them: a check
+// refusing every pose within 5 cm of where the search's pick is gets a pose farther off
+// that meets the margins (verified here by following the points again); a check refusing
+// all gets found false, the first pose's verdict and kPlaceMaxVerified poses asked.
+TEST(PlaceTest, TheWholeMotionsCheckFallsBackToTheNextPoseMeetingEveryMargin) {
+  const path::Trajectory line = bottom_line(Vec3(1.35, -0.1, -1.45), Vec3(1.45, 0.1, -1.45));
+  PlaceOptions o;
+  o.bounds = PlaceBounds{0.6, 0.3, 0.2, 15.0 * M_PI / 180.0};
+  const PlaceResult pick = find_place(paper_arm(), default_mount(), line, o);
+  ASSERT_TRUE(pick.found);
+  EXPECT_FALSE(pick.verified);
+  EXPECT_EQ(pick.verified_candidates, 0u);
+
+  std::vector<Iso3> asked;
+  o.verify = [&](const Iso3& X_VVm) -> std::string {
+    asked.push_back(X_VVm);
+    return (X_VVm.translation() - pick.X_VVm.translation()).norm() < 0.05 ? "too close to the pick" : "";
+  };
+  const PlaceResult r = find_place(paper_arm(), default_mount(), line, o);
+  ASSERT_FALSE(asked.empty());
+  EXPECT_LT((asked.front().translation() - pick.X_VVm.translation()).norm(), 1e-12);  // the pick first
+  EXPECT_EQ(r.verified_candidates, asked.size());
+  ASSERT_TRUE(r.found) << describe(r) << ", " << asked.size() << " asked";
+  EXPECT_TRUE(r.verified);
+  EXPECT_TRUE(r.verification.empty());
+  EXPECT_GE((r.X_VVm.translation() - pick.X_VVm.translation()).norm(), 0.05);
+  EXPECT_LT((asked.back().translation() - r.X_VVm.translation()).norm(), 1e-12);  // the last asked is the answer
+  for (std::size_t i = 0; i < asked.size(); ++i)
+    for (std::size_t j = i + 1; j < asked.size(); ++j) EXPECT_FALSE(asked[i].isApprox(asked[j], 1e-12)) << i << " " << j;
+  const Followed f = follow(default_mount(), moved_trajectory(line, r.X_VVm), o.standoff);
+  EXPECT_EQ(f.solved, line.points.size() + 2);
+  EXPECT_GE(f.manip, o.min_manipulability);
+  EXPECT_GE(f.limit, o.limit_margin);
+
+  asked.clear();
+  o.verify = [&](const Iso3& X_VVm) -> std::string {
+    asked.push_back(X_VVm);
+    return "refused " + std::to_string(asked.size());
+  };
+  const PlaceResult none = find_place(paper_arm(), default_mount(), line, o);
+  EXPECT_FALSE(none.found);
+  EXPECT_FALSE(none.verified);
+  EXPECT_EQ(asked.size(), kPlaceMaxVerified);
+  EXPECT_EQ(none.verified_candidates, kPlaceMaxVerified);
+  EXPECT_EQ(none.verification, "refused 1");
+  EXPECT_EQ(none.move_xyz, pick.move_xyz);  // the best pose is reported
 }
 
 TEST(PlaceTest, BadOptionsAreInputErrors) {

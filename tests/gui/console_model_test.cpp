@@ -240,8 +240,8 @@ TEST_F(ConsoleModelTest, ExecuteOnlyWhenValidConnectedAndConfirmed) {
   model_.set_target();
   aim_at(model_, 0.9, 0.2);
   model_.set_target();
-  // The path alone: from 5 cm above this line's start link 2 comes within 17.6 mm of the
-  // hull, which the operation's default collision check refuses.
+  // The path alone (on the branch fitting this line best, elbow up; an approach from 5 cm
+  // above its start would take the elbow-down branch, clear of the hull).
   operation::ArmSetup setup = model_.operation().arm_setup();
   setup.approach.standoff = 0.0;
   model_.operation().set_arm(setup);

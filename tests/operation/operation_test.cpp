@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -69,8 +70,9 @@ void prepare(Operation& op, path::PlanMode mode) {
   op.set_plan_options(options);
 }
 
-// The arm at its default mount on the path alone: from 5 cm above this path's start link 2
-// comes within 17.6 mm of the hull, which the default collision check refuses.
+// The arm at its default mount on the path alone, on the branch fitting it best (elbow up;
+// from 5 cm above this path's start link 2 would come within 17.6 mm of the hull on it, so
+// with the approach the elbow-down branch is chosen: TheBranchIsChosenForTheWholeMotion...).
 ArmSetup path_alone() {
   ArmSetup setup;
   setup.approach.standoff = 0.0;
@@ -462,8 +464,9 @@ TEST(Operation, SolveEqualsTheArmStageAndReportsANotValidMotionWithItsFirstSampl
   // With the approach and retreat (the default): the same path's joints between them,
   // every sample naming its phase, tool samples and joint samples one for one, and the
   // JOINTS.json the controller gets read by the link's reader as before, sample for sample.
-  // (Without the collision check: from 5 cm above this path link 2 comes within 17.6 mm of
-  // the hull, refused by default; CollisionsAreCheckedAgainstTheHullByDefault... asserts it.)
+  // (Without the collision check: on this branch, from 5 cm above this path link 2 comes
+  // within 17.6 mm of the hull; with it another branch is chosen,
+  // TheBranchIsChosenForTheWholeMotionWithItsApproachAndRetreat asserts it.)
   ArmSetup with_approach;
   with_approach.collision.reset();
   op.set_arm(with_approach);
@@ -631,7 +634,7 @@ TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
   setup.collision->hull_box = collision::paper_hull();
   setup.transit_from = collision::paper_arm_stow();
   setup.transit_back = collision::paper_arm_stow();
-  setup.approach.standoff = 0.0;  // from 5 cm above this path link 2 comes within 17.6 mm of the hull
+  setup.approach.standoff = 0.0;  // the path alone, on its elbow-up branch
   op.set_arm(setup);
   const Result solved = op.solve();
   ASSERT_TRUE(solved.ok()) << solved.message;
@@ -721,14 +724,6 @@ TEST(Operation, CollisionsAreCheckedAgainstTheHullByDefaultAndNotCheckedOnlyWhen
   EXPECT_NEAR(hull_only.query(op.joints()->joints.samples[closest.sample].q, closest.phase).distance,
               closest.clearance.distance, 1e-9);
 
-  // From 5 cm above this path's start link 2 comes within 17.6 mm of the hull: refused by default.
-  setup.approach.standoff = 0.05;
-  op.set_arm(setup);
-  const Result refused = op.solve();
-  EXPECT_EQ(refused.status, Status::kFailed);
-  EXPECT_NE(refused.message.find("link 'link2' is 17.6 mm from the hull (clearance 20.0 mm)"), std::string::npos)
-      << refused.message;
-
   // Unset: nothing checked, and the report says so.
   setup.collision.reset();
   op.set_arm(setup);
@@ -738,6 +733,91 @@ TEST(Operation, CollisionsAreCheckedAgainstTheHullByDefaultAndNotCheckedOnlyWhen
   bool said = false;
   for (const std::string& line : unchecked.details) said = said || line.rfind("collisions: not checked (unsafe", 0) == 0;
   EXPECT_TRUE(said);
+}
+
+// The elbow joint's origin in V at joints q (the chain up to it).
+Vec3 elbow_at(const arm::ArmModel& model, const Iso3& X_VB, const Eigen::VectorXd& q) {
+  arm::ArmModel to_elbow = model;
+  to_elbow.joints.resize(2);
+  to_elbow.X_LT = model.joints[2].X_PJ;
+  to_elbow.collision.clear();
+  return arm::forward_kinematics(to_elbow, X_VB, q.head(2)).translation();
+}
+
+// Every sample's phase, as the collision stage takes them.
+std::vector<collision::Phase> phases_of(const arm::JointTrajectory& joints) {
+  std::vector<collision::Phase> phases;
+  for (const arm::JointSample& s : joints.samples) phases.push_back(s.phase);
+  return phases;
+}
+
+// The flat pass: on the branch that fits the path best by itself (elbow up, clear of the
+// hull all along the path), the approach from 5 cm above its start lifts link 2 to 17.6 mm
+// from the hull; the elbow-down branch is clear all the way. The branch is chosen on the
+// whole motion, and the choice is checked here by the collision stage on its own.
+TEST(Operation, TheBranchIsChosenForTheWholeMotionWithItsApproachAndRetreat) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth().ok());
+  const std::shared_ptr<const arm::ArmModel> held = op.arm_model();
+  const arm::ArmModel& model = *held;
+  ArmSetup setup;  // the hull of Table 1, 2 cm, the approach and retreat 5 cm
+  ASSERT_EQ(setup.approach.standoff, 0.05);
+  const collision::Checker hull(model, setup.X_VB, default_obstacles());
+
+  // The branch the path alone picks (clear of the hull at every path sample), then its
+  // approach and retreat: the approach hits the hull.
+  arm::SolveOptions path_only;
+  path_only.collision_free = [&](const Eigen::VectorXd& q) { return hull.clear(Iso3::Identity(), q, collision::Phase::kPath); };
+  const motion::TimedTrajectory& timed = op.timed()->timed;
+  arm::TimeOptimalOptions timing;
+  timing.solve = path_only;
+  const arm::ToolJointMotion by_path = arm::with_approach_and_retreat(
+      model, setup.X_VB, {timed, arm::solve_joint_trajectory(model, setup.X_VB, timed, path_only)}, setup.approach,
+      false, timing);
+  std::vector<collision::Phase> phases = phases_of(by_path.joints);
+  const collision::MotionCheck by_path_check = collision::check_motion(hull, by_path.joints.samples, phases);
+  ASSERT_FALSE(by_path_check.collision_free());
+  EXPECT_EQ(by_path_check.first_hit->phase, collision::Phase::kApproach);
+  EXPECT_EQ(by_path_check.first_hit->clearance.link, "link2");
+  EXPECT_EQ(by_path_check.first_hit->clearance.obstacle, "hull");
+  const Vec3 elbow_up = elbow_at(model, setup.X_VB, by_path.joints.samples.front().q);
+
+  op.set_arm(setup);
+  const Result solved = op.solve();
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  const arm::JointTrajectory& joints = op.joints()->joints;
+  ASSERT_EQ(joints.samples.front().phase, arm::Phase::kApproach);
+  ASSERT_EQ(joints.samples.back().phase, arm::Phase::kRetreat);
+  // Independently: the whole motion keeps the margin from the hull, between the samples
+  // too, and is within the limits; on another branch (the elbow 0.3 m or more lower).
+  phases = phases_of(joints);
+  const collision::MotionCheck check = collision::check_motion(hull, joints.samples, phases);
+  EXPECT_TRUE(check.collision_free()) << check.message();
+  EXPECT_GE(check.closest->clearance.distance, 0.02);
+  EXPECT_FALSE(arm::find_violation(model, joints, setup.validation)) << arm::find_violation(model, joints, setup.validation)->message();
+  const Vec3 elbow = elbow_at(model, setup.X_VB, joints.samples.front().q);
+  EXPECT_LT(elbow.z(), elbow_up.z() - 0.3) << elbow.transpose() << " vs " << elbow_up.transpose();
+
+  // A post (a vertical square 0.12 m wide, the scan's surface) where the elbow-down
+  // branch's elbow is halfway along the path: now no branch is clear all the way, and
+  // the verdict is the best branch's, the elbow-up one's approach into the hull.
+  const Vec3 e = elbow_at(model, setup.X_VB, joints.samples[joints.samples.size() / 2].q);
+  auto post = std::make_shared<TriangleMesh>();
+  post->vertices = {e + Vec3(0, -0.06, -0.06), e + Vec3(0, 0.06, -0.06), e + Vec3(0, 0.06, 0.06), e + Vec3(0, -0.06, 0.06)};
+  post->faces = {Face{0, 1, 2}, Face{0, 2, 3}};
+  ArmSetup blocked = setup;
+  blocked.collision->surface = post;
+  op.set_arm(blocked);
+  const Result refused = op.solve();
+  EXPECT_EQ(refused.status, Status::kFailed);
+  EXPECT_NE(refused.message.find("collision in the approach phase"), std::string::npos) << refused.message;
+  EXPECT_NE(refused.message.find("link 'link2' is 17.6 mm from the hull (clearance 20.0 mm)"), std::string::npos)
+      << refused.message;
 }
 
 TEST(Operation, PlaceKeepsTheArmClearOfWhatTheCollisionBlindPoseHits) {
@@ -794,8 +874,177 @@ TEST(Operation, PlaceKeepsTheArmClearOfWhatTheCollisionBlindPoseHits) {
   EXPECT_TRUE(p.found);
   EXPECT_GT((p.move_xyz - blind_place.move_xyz).norm(), 1e-3);
   EXPECT_EQ(check(p), 0u);
-  EXPECT_NE(placed.details.back().find("clear at every point of the hull and the surface"), std::string::npos)
-      << placed.details.back();
+  ASSERT_EQ(placed.details.size(), 3u);
+  EXPECT_NE(placed.details[1].find("clear at every point of the hull and the surface"), std::string::npos)
+      << placed.details[1];
+  EXPECT_TRUE(p.verified);
+  EXPECT_EQ(placed.details[2].rfind("verified: the whole motion from the moved vehicle", 0), 0u) << placed.details[2];
+}
+
+}  // namespace
+}  // namespace aimpath::operation
+
+namespace aimpath::operation {
+namespace {
+
+// The plan's TRAJ.json in a file of the temporary folder; its path.
+std::string write_plan(const Operation& op, const std::string& name, const Iso3& X_VVm = Iso3::Identity()) {
+  const std::string file = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream out(file);
+  out << moved_trajectory_json(*op.plan_result(), X_VVm);
+  return file;
+}
+
+// The whole motion from the vehicle moved by X_VVm, as an operator runs it there: the moved
+// trajectory (TRAJ.json as `reach --moved` writes it) smoothed and solved by an operation of
+// its own, the obstacles in the moved frame (the hull moves with the vehicle, the scan does
+// not), then checked by the collision stage and the limits' validation here.
+struct FromThere {
+  bool solved = false;
+  std::string message;
+  std::optional<collision::MotionCheck> check;
+  std::optional<arm::ValidationIssue> violation;
+};
+FromThere run_from_there(const Operation& op, const Iso3& X_VVm, const collision::Obstacles& obstacles_V,
+                         const MotionOptions& motion, const std::string& name) {
+  const std::string file = write_plan(op, name, X_VVm);
+  collision::Obstacles in_Vm = obstacles_V;
+  if (obstacles_V.surface) {
+    auto mesh = std::make_shared<TriangleMesh>(*obstacles_V.surface);
+    for (Vec3& v : mesh->vertices) v = X_VVm.inverse() * v;
+    in_Vm.surface = mesh;
+  }
+  Operation there;
+  ArmSetup setup;
+  setup.collision = in_Vm;
+  there.set_arm(setup);
+  there.set_motion_options(motion);
+  FromThere out;
+  if (!there.load_trajectory(file).ok()) return out;
+  std::filesystem::remove(file);
+  const Result r = there.smooth_and_solve();
+  out.solved = r.ok();
+  out.message = r.message;
+  if (!there.joints()) return out;
+  const arm::JointTrajectory& joints = there.joints()->joints;
+  const collision::Checker checker(*there.arm_model(), setup.X_VB, in_Vm);
+  out.check = collision::check_motion(checker, joints.samples, phases_of(joints));
+  out.violation = arm::find_violation(*there.arm_model(), joints, setup.validation);
+  return out;
+}
+
+// The flat pass through its two targets alone: posts (small squares, the scan's surface)
+// where link 3 is halfway along the path from the pose the point-wise search picks, on
+// every branch the motion from there could take. No point's joints come near them, so the
+// point-wise search keeps that pose; the swept motion between the points runs the forearm
+// into a post. place() verifies the whole motion and moves on to a pose from which it is
+// clear, and an operation run from there (and the collision stage on its own) says so.
+TEST(Operation, PlaceVerifiesTheWholeMotionAndLeavesAPoseWhoseSweepHitsAPost) {
+  Operation op;
+  prepare(op, path::PlanMode::kFlat);
+  PlanOptions plan = op.plan_options();
+  plan.step = 0.0;  // the two targets only
+  op.set_plan_options(plan);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_EQ(op.plan_result()->document.trajectory.points.size(), 2u);
+  const std::shared_ptr<const arm::ArmModel> held = op.arm_model();
+  const arm::ArmModel& model = *held;
+  const path::Trajectory& trajectory = op.plan_result()->document.trajectory;
+  arm::PlaceOptions options;
+  options.bounds = arm::PlaceBounds{0.3, 0.3, 0.1, 0.0};
+  ArmSetup setup;
+
+  // The point-wise search's pick, with a collision hook of the collision stage's own.
+  const auto point_wise = [&](const collision::Obstacles& obstacles) {
+    const collision::Checker checker(model, setup.X_VB, obstacles);
+    arm::PlaceOptions o = options;
+    o.collision_free = [&](const Iso3& X_VVm, const Eigen::VectorXd& q, long) {
+      return checker.clear(X_VVm, q, collision::Phase::kPath);
+    };
+    return arm::find_place(model, setup.X_VB, trajectory, o);
+  };
+  const collision::Obstacles hull = default_obstacles();
+  const arm::PlaceResult open = point_wise(hull);
+  ASSERT_TRUE(open.found);
+  const FromThere open_run = run_from_there(op, open.X_VVm, hull, motion, "place_open.json");
+  ASSERT_TRUE(open_run.solved) << open_run.message;
+
+  // The posts (vertical squares 2 cm wide), in V: where the forearm's middle is halfway
+  // along the motion from there, on the branch the motion is solved on; again while a branch
+  // clear of the posts is left (at most 4: elbow up and down, each with its wrist flipped).
+  collision::Obstacles posted = hull;
+  auto posts = std::make_shared<TriangleMesh>();
+  for (int round = 0; round < 4; ++round) {
+    Operation there;
+    ArmSetup s;
+    if (!posts->faces.empty()) s.collision->surface = posts;  // in V: the test's pose moves only the hull
+    s.X_VB = open.X_VVm * setup.X_VB;
+    s.collision->hull_box->X_VH = open.X_VVm * s.collision->hull_box->X_VH;
+    there.set_arm(s);
+    there.set_motion_options(motion);
+    const std::string file = write_plan(op, "place_post.json");
+    ASSERT_TRUE(there.load_trajectory(file).ok());
+    std::filesystem::remove(file);
+    if (!there.smooth_and_solve().ok()) break;  // no branch left clear
+    const arm::JointTrajectory& joints = there.joints()->joints;
+    std::size_t first = 0, last = 0;
+    for (std::size_t i = 0; i < joints.samples.size(); ++i)
+      if (joints.samples[i].phase == arm::Phase::kPath) {
+        if (last == 0) first = i;
+        last = i;
+      }
+    const Eigen::VectorXd& q = joints.samples[(first + last) / 2].q;
+    arm::ArmModel to_wrist = model;  // the chain up to the wrist's origin
+    to_wrist.joints.resize(3);
+    to_wrist.X_LT = model.joints[3].X_PJ;
+    to_wrist.collision.clear();
+    const Vec3 forearm =
+        0.5 * (elbow_at(model, s.X_VB, q) + arm::forward_kinematics(to_wrist, s.X_VB, q.head(3)).translation());
+    const auto base = static_cast<std::uint32_t>(posts->vertices.size());
+    for (const Vec3& corner : {Vec3(0, -0.01, -0.01), Vec3(0, 0.01, -0.01), Vec3(0, 0.01, 0.01), Vec3(0, -0.01, 0.01)})
+      posts->vertices.push_back(forearm + corner);
+    posts->faces.push_back(Face{base, base + 1, base + 2});
+    posts->faces.push_back(Face{base, base + 2, base + 3});
+  }
+  ASSERT_FALSE(posts->faces.empty());
+  posted.surface = posts;
+
+  // Point-wise, the post changes nothing: the same pose, clear at every point.
+  const arm::PlaceResult blind = point_wise(posted);
+  ASSERT_TRUE(blind.found);
+  EXPECT_EQ(blind.move_xyz, open.move_xyz);
+  const FromThere blind_run = run_from_there(op, blind.X_VVm, posted, motion, "place_blind.json");
+  ASSERT_TRUE(blind_run.check);
+  EXPECT_FALSE(blind_run.check->collision_free());
+  EXPECT_FALSE(blind_run.solved);
+  ASSERT_TRUE(blind_run.check->first_hit);
+  EXPECT_EQ(blind_run.check->first_hit->phase, collision::Phase::kPath);
+
+  // place() verifies the whole motion: another pose, whose motion is clear and valid.
+  setup.collision = posted;
+  op.set_arm(setup);
+  const Result placed = op.place(options);
+  ASSERT_TRUE(placed.ok()) << placed.message;
+  const arm::PlaceResult& p = *op.reach_result()->place;
+  EXPECT_TRUE(p.found);
+  EXPECT_TRUE(p.verified);
+  EXPECT_GE(p.verified_candidates, 2u);
+  EXPECT_GT((p.move_xyz - blind.move_xyz).norm(), 1e-3);
+  const FromThere run = run_from_there(op, p.X_VVm, posted, motion, "place_verified.json");
+  EXPECT_TRUE(run.solved) << run.message;
+  ASSERT_TRUE(run.check);
+  EXPECT_TRUE(run.check->collision_free()) << run.check->message();
+  EXPECT_FALSE(run.violation) << run.violation->message();
+  ASSERT_EQ(placed.details.size(), 3u);
+  EXPECT_EQ(placed.details[2].rfind("verified: the whole motion from the moved vehicle is valid", 0), 0u)
+      << placed.details[2];
+  EXPECT_NE(placed.details[2].find("clear of the hull and the surface between the samples too; " +
+                                   std::to_string(p.verified_candidates) + " poses verified"),
+            std::string::npos)
+      << placed.details[2];
 }
 
 }  // namespace

@@ -45,15 +45,22 @@ struct SolveOptions {
   // collision stage's check, given by the operation); such a sample counts against its
   // branch as an unsolved one does. Empty: not asked.
   std::function<bool(const Eigen::VectorXd& q)> collision_free;
+  // The approach onto the first sample and the retreat from the last, this far along their
+  // a (m, arm::ApproachOptions::standoff; 0: the path alone): where the branch is free to
+  // choose, each branch is judged on them too, solved from its first and last joints as
+  // arm::with_approach_and_retreat solves them, by the same count (a sample unsolved, at a
+  // joint limit or colliding counts against the branch).
+  double standoff = 0.0;
 };
 
 /// IK for every sample, each seeded by the previous solution. The first sample: from
 /// q_current when given (the global solve if that fails); else every IK branch of it is
 /// followed and the one fitting the arm best is kept (fewest unreachable or colliding
-/// samples, then the lowest limit ratio: away from wrist singularities).
+/// samples, those of the approach and retreat with options.standoff included, then the
+/// lowest limit ratio: away from wrist singularities).
 /// A sample IK cannot solve keeps its best miss and status; nothing is thrown for it
 /// (validate() reports it). Throws InputError if q_current has the wrong size or is not
-/// finite.
+/// finite, or standoff is not finite and >= 0.
 JointTrajectory solve_joint_trajectory(const ArmModel& model, const Iso3& X_VB,
                                        const motion::TimedTrajectory& timed,
                                        const SolveOptions& options = {});

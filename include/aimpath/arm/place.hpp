@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <string>
 
 #include "aimpath/arm/arm_model.hpp"
 #include "aimpath/arm/ik.hpp"
@@ -30,6 +31,12 @@ struct PlaceBounds {
 /// index of the planned point (−1 / N for the approach's and the retreat's standoff).
 using PlaceCollisionCheck = std::function<bool(const Iso3& X_VVm, const Eigen::VectorXd& q, long point)>;
 
+/// The whole motion's check: the operation from the vehicle moved by X_VVm (the path
+/// smoothed, timed and solved with its approach and retreat, validated and collision
+/// checked between the points too). Returns "" when it passes, else one line saying what
+/// fails first.
+using PlaceMotionCheck = std::function<std::string(const Iso3& X_VVm)>;
+
 struct PlaceOptions {
   PlaceBounds bounds;
   // Singularity margin: the smallest singular value of the task Jacobian (position rows in
@@ -42,7 +49,13 @@ struct PlaceOptions {
   double standoff = 0.05;  // m: p − standoff·a at the first and the last point are reached too
   IkOptions ik;
   PlaceCollisionCheck collision_free;  // empty: collisions not checked
+  // The pose the point-wise search picks is verified by this (empty: not verified); when it
+  // fails, the next-best pose meeting every point-wise margin, at most kPlaceMaxVerified.
+  PlaceMotionCheck verify;
 };
+
+/// The most poses find_place hands to PlaceOptions::verify.
+inline constexpr std::size_t kPlaceMaxVerified = 6;
 
 /// The search's answer.
 struct PlaceResult {
@@ -58,6 +71,11 @@ struct PlaceResult {
   std::size_t worst_point = 0;       // where the margin is smallest (index into the planned points)
   bool collisions_checked = false;
   std::size_t evaluations = 0;       // candidate poses tried
+  // The whole motion's check (PlaceOptions::verify): asked of how many poses, whether the
+  // answer's passed, and what failed first for the best pose when none passed ("" else).
+  std::size_t verified_candidates = 0;
+  bool verified = false;
+  std::string verification;
 };
 
 /// The task Jacobian's smallest singular value at q (see PlaceOptions::min_manipulability).
@@ -73,6 +91,11 @@ double manipulability(const ArmModel& model, const Iso3& X_VB, const Eigen::Vect
 /// for every solved target.
 /// Throws InputError for an empty trajectory or a bound, margin or standoff not finite
 /// and >= 0.
+/// With options.verify, the poses meeting everything point-wise are verified, at most
+/// kPlaceMaxVerified of them: the pattern searches' answers by cost (the search's pick
+/// first), then the best 64 grid nodes by their coarse cost (spread over the bounds). The
+/// first that passes is the answer; when none does, the first verified, with found false
+/// and its verdict in verification.
 PlaceResult find_place(const ArmModel& model, const Iso3& X_VB, const path::Trajectory& trajectory,
                        const PlaceOptions& options = {});
 

@@ -287,9 +287,16 @@ class Operation {
   /// reach(), then where the vehicle should hover (arm::find_place within options' bounds,
   /// the collision hook as given) so that the arm reaches every planned point and the
   /// approach's standoff points with its margins; published in reach_result()->place.
-  /// kFailed (naming the best pose found and what it misses) when no pose in the bounds
-  /// meets them. details: the reach line, then "place: move the vehicle by x .. m, y .. m,
-  /// z .. m, yaw .. deg (in the vehicle frame now): ...".
+  /// Unless options bring their own verify, the pose found is verified on its whole motion
+  /// as solve() makes it from there: the plan smoothed and timed with the motion options,
+  /// solved with the arm setup (slow_down, validation; the approach at options.standoff; no
+  /// transits), checked against ArmSetup::collision (the hull moved with the vehicle, the
+  /// surface where it is); the next pose meeting every margin when it fails. kFailed
+  /// (naming the best pose found and what it misses, or what failed from there) when no
+  /// pose in the bounds meets them, or none's whole motion passes. details: the reach
+  /// line, then "place: move the vehicle by x .. m, y .. m, z .. m, yaw .. deg (in the
+  /// vehicle frame now): ...", then "verified: the whole motion from the moved vehicle is
+  /// valid: ...; N poses verified".
   Result place(const arm::PlaceOptions& options);
   /// The joint motion for the timed path (IK per sample; of a timed motion with phases,
   /// its path samples), then with ArmSetup::approach the approach and retreat along a

@@ -50,7 +50,8 @@ step plan-cloud plan --surface demo/scan_organized.ply --targets demo/targets_te
   --template '0.03*sin(30*x)' --standoff 0.01 -o cloud.json
 step reach reach transect.json -o reach.json --csv reach.csv --svg reach.svg
 step reach-stdout reach flat.json
-step reach-place reach transect.json --place --moved transect_moved.json -o place.json
+step reach-place reach transect.json --place --slow-down --moved transect_moved.json -o place.json
+step reach-place-fast reach transect.json --place -o never_place.json
 step reach-moved reach transect_moved.json -o reach_moved.json
 step smooth smooth template.json --speed 0.05 -o timed.json --csv timed.csv
 step smooth-flat smooth flat.json --speed 0.05 --accel 0.2 -o timed_flat.json
