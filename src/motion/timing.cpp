@@ -30,9 +30,9 @@ void check_positive(double v, const char* what) {
 
 // The largest x1 = v² at the far end of a step of length ds from x0 = v² (curvatures k0,
 // k1 at its ends) with one tangential acceleration a = (x1 − x0) / (2 ds) >= 0 such that
-// a² + (x κ)² <= A² at both ends; x0 itself when none is (the other pass slows it). On a
-// straight step (κ = 0) this is x0 + 2 A ds, the trapezoid.
-double next_v2(double x0, double k0, double k1, double ds, double A) {
+// a² + (x κ)² <= A² at both ends and a <= a_t; x0 itself when none is (the other pass
+// slows it). On a straight step (κ = 0) this is x0 + 2 min(A, a_t) ds, the trapezoid.
+double next_v2(double x0, double k0, double k1, double ds, double A, double a_t) {
   const double n0 = x0 * k0;
   if (n0 >= A) return x0;
   double a = std::sqrt(A * A - n0 * n0);
@@ -41,7 +41,7 @@ double next_v2(double x0, double k0, double k1, double ds, double A) {
   const double q = 1.0 + d * d * c2;
   const double disc = A * A * q - x0 * x0 * c2;
   if (disc <= 0.0) return x0;
-  a = std::min(a, (std::sqrt(disc) - x0 * c2 * d) / q);
+  a = std::min({a, (std::sqrt(disc) - x0 * c2 * d) / q, a_t});
   return x0 + d * std::max(0.0, a);
 }
 
@@ -85,6 +85,10 @@ namespace {
 struct Profile {
   std::size_t M = 0;
   std::vector<double> uu, ss, vv, kk, tt;
+  // du/ds at the entries, for the jerk-limited timing (u(s) then a cubic Hermite, C¹:
+  // linear u(s) makes the tool's speed jump at every entry by the step's change of |C'|,
+  // which the jerk would see); empty: u(s) linear.
+  std::vector<double> du_ds;
 
   double T() const { return tt[M]; }
   // The table step holding time t (tt[j] <= t < tt[j+1], clamped).
@@ -97,6 +101,8 @@ struct Profile {
     const double ds = ss[j + 1] - ss[j];
     return ds > 0.0 ? (vv[j + 1] * vv[j + 1] - vv[j] * vv[j]) / (2.0 * ds) : 0.0;
   }
+  // The tangential acceleration at time t: its table step's, 0 at rest before 0 and after T.
+  double accel_at(double t) const { return t <= 0.0 || t >= T() ? 0.0 : accel(step_at(t)); }
   // Arc length and speed at time t (before 0: at rest at the start; after T: at the end).
   void at(double t, double& s, double& v) const {
     if (t <= 0.0) {
@@ -115,13 +121,16 @@ struct Profile {
     s = std::min(ss[j + 1], ss[j] + vv[j] * tau + 0.5 * acc * tau * tau);
     v = std::max(0.0, vv[j] + acc * tau);
   }
-  // u at arc length s, linear in the table step.
+  // u at arc length s, linear in the table step (cubic Hermite with du_ds when it is set).
   double u_at(double s) const {
     const auto it = std::upper_bound(ss.begin(), ss.end(), s);
     const std::size_t j = std::min(M - 1, it == ss.begin() ? 0 : static_cast<std::size_t>(it - ss.begin()) - 1);
     const double ds = ss[j + 1] - ss[j];
     const double f = ds > 0.0 ? std::clamp((s - ss[j]) / ds, 0.0, 1.0) : 0.0;
-    return uu[j] + f * (uu[j + 1] - uu[j]);
+    if (du_ds.empty()) return uu[j] + f * (uu[j + 1] - uu[j]);
+    const double f2 = f * f, f3 = f2 * f;
+    return (2 * f3 - 3 * f2 + 1) * uu[j] + (f3 - 2 * f2 + f) * ds * du_ds[j] + (3 * f2 - 2 * f3) * uu[j + 1] +
+           (f3 - f2) * ds * du_ds[j + 1];
   }
   double kappa_at(double s) const {
     const auto it = std::upper_bound(ss.begin(), ss.end(), s);
@@ -130,7 +139,57 @@ struct Profile {
   }
 };
 
-Profile speed_profile(const SmoothPath& path, double V, double A, double rate) {
+// The third derivative of the cubic spline at u: C'' is linear within a knot span, so its difference
+// across the span's middle half is exact.
+Vec3 third_derivative(const BSpline& spline, double u) {
+  const auto& k = spline.knots;
+  auto it = std::upper_bound(k.begin(), k.end(), u);
+  if (it == k.end()) it = std::prev(it);
+  while (it != k.begin() && *std::prev(it) == *it) --it;  // u at u_max: the last span
+  if (it == k.begin()) return Vec3::Zero();
+  const double lo = *std::prev(it), hi = *it;
+  if (!(hi > lo)) return Vec3::Zero();
+  double a[9], b[9];
+  spline.evaluate_into(lo + 0.25 * (hi - lo), 2, a);
+  spline.evaluate_into(lo + 0.75 * (hi - lo), 2, b);
+  const double w = 0.5 * (hi - lo);
+  return Vec3(b[6] - a[6], b[7] - a[7], b[8] - a[8]) / w;
+}
+
+// The path's derivatives by arc length s at u (σ = |C'| = ds/du, chain rule): p_s the
+// unit tangent t, p_ss = κ n, p_sss = −κ² t + κ' n + κτ b (|p_sss|² = κ⁴ + κ'² + κ²τ²).
+// Along the path at speed v = ṡ: p⃛ = p_sss ṡ³ + 3 p_ss ṡ s̈ + p_s s⃛.
+struct ArcDerivatives {
+  Vec3 p_s = Vec3::Zero(), p_ss = Vec3::Zero(), p_sss = Vec3::Zero();
+};
+
+ArcDerivatives arc_derivatives(const BSpline& spline, double u) {
+  double c[9];
+  spline.evaluate_into(u, 2, c);
+  const Vec3 d1(c[3], c[4], c[5]), d2(c[6], c[7], c[8]);
+  const Vec3 d3 = third_derivative(spline, u);
+  ArcDerivatives out;
+  const double sg = d1.norm();
+  if (!(sg > 1e-12)) return out;
+  const double sg_u = d1.dot(d2) / sg;
+  const double sg_uu = (d2.squaredNorm() + d1.dot(d3)) / sg - sg_u * sg_u / sg;
+  const double us = 1.0 / sg, uss = -sg_u / (sg * sg * sg);
+  const double usss = (3.0 * sg_u * sg_u - sg_uu * sg) / (sg * sg * sg * sg * sg);
+  out.p_s = d1 * us;
+  out.p_ss = d2 * (us * us) + d1 * uss;
+  out.p_sss = d3 * (us * us * us) + d2 * (3.0 * us * uss) + d1 * usss;
+  return out;
+}
+
+// The jerk limit's share for the speed alone (v³ |d³p/ds³| <= kJerkSpeedShare J): the
+// rest is left for changes of speed (d³s/dt³ and 3κ v dv/dt) within curves.
+constexpr double kJerkSpeedShare = 0.8;
+
+// The speed profile under the bounds. J > 0: also v³ |d³p/ds³| <= kJerkSpeedShare J at
+// every entry (and its neighbours); a_t (one per table step, or empty: none) bounds the
+// tangential acceleration of each step.
+Profile speed_profile(const SmoothPath& path, double V, double A, double rate, double J = 0.0,
+                      const std::vector<double>& a_t = {}) {
   const double U = path.u_max();
   const double step = std::min(kMaxTableStep, 0.25 * V / rate);
   const double count = std::ceil(U / step);
@@ -155,22 +214,49 @@ Profile speed_profile(const SmoothPath& path, double V, double A, double rate) {
     path.position.evaluate_into(u, 2, c);
     const Vec3 p(c[0], c[1], c[2]), d1(c[3], c[4], c[5]), d2(c[6], c[7], c[8]);
     uu[j] = u;
-    ss[j] = j == 0 ? 0.0 : ss[j - 1] + (p - prev).norm();
-    prev = p;
     const double d1n = d1.norm();
+    if (J > 0.0) {
+      // Arc length by Simpson's rule on |C'| (the chord's error, κ² ds³/24 a step, would
+      // make u(s) inconsistent with du/ds).
+      pr.du_ds.push_back(d1n > 1e-12 ? 1.0 / d1n : 0.0);
+      if (j > 0) {
+        double m[6];
+        path.position.evaluate_into(0.5 * (uu[j - 1] + u), 1, m);
+        const double sm = Vec3(m[3], m[4], m[5]).norm();
+        const double du = u - uu[j - 1];
+        ss[j] = ss[j - 1] + du / 6.0 * (1.0 / pr.du_ds[j - 1] + 4.0 * sm + d1n);
+      } else {
+        ss[j] = 0.0;
+      }
+    } else {
+      ss[j] = j == 0 ? 0.0 : ss[j - 1] + (p - prev).norm();
+    }
+    prev = p;
     const double kappa = d1n > 1e-12 ? d1.cross(d2).norm() / (d1n * d1n * d1n) : 0.0;
     kk[j] = kappa;
     vv[j] = kappa > 0.0 ? std::min(V, std::sqrt(A / kappa)) : V;
   }
+  if (J > 0.0) {
+    std::vector<double> m(M + 1);
+    for (std::size_t j = 0; j <= M; ++j) m[j] = arc_derivatives(path.position, uu[j]).p_sss.norm();
+    for (std::size_t j = 0; j <= M; ++j) {
+      const double worst = std::max({m[j], m[j > 0 ? j - 1 : j], m[std::min(M, j + 1)]});
+      if (worst > 0.0) vv[j] = std::min(vv[j], std::cbrt(kJerkSpeedShare * J / worst));
+    }
+  }
+  const double none = std::numeric_limits<double>::infinity();
+  auto at_of = [&](std::size_t step) { return a_t.empty() ? none : a_t[step]; };
   // Forward and backward passes, starting and ending at rest, with constant tangential
   // acceleration within a table step: v² grows (forward) or falls (backward) by the most
   // that keeps |p̈|² = a_t² + (v²κ)² <= A² at both ends of the step.
   vv[0] = 0.0;
   vv[M] = 0.0;
   for (std::size_t j = 1; j <= M; ++j)
-    vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j - 1] * vv[j - 1], kk[j - 1], kk[j], ss[j] - ss[j - 1], A)));
+    vv[j] = std::sqrt(
+        std::min(vv[j] * vv[j], next_v2(vv[j - 1] * vv[j - 1], kk[j - 1], kk[j], ss[j] - ss[j - 1], A, at_of(j - 1))));
   for (std::size_t j = M; j-- > 0;)
-    vv[j] = std::sqrt(std::min(vv[j] * vv[j], next_v2(vv[j + 1] * vv[j + 1], kk[j + 1], kk[j], ss[j + 1] - ss[j], A)));
+    vv[j] = std::sqrt(
+        std::min(vv[j] * vv[j], next_v2(vv[j + 1] * vv[j + 1], kk[j + 1], kk[j], ss[j + 1] - ss[j], A, at_of(j))));
   tt.assign(M + 1, 0.0);
   for (std::size_t j = 1; j <= M; ++j) {
     const double ds = ss[j] - ss[j - 1];
@@ -216,9 +302,90 @@ struct Averaged {
   }
 };
 
-// Checks of the jerk-limited motion's |p̈| on a time grid this much finer than the rate.
+// The jerk-limited motion is checked on a time grid this much finer than the rate: |p̈|
+// against A and |p⃛| against J. Rounds of re-timing at most.
 constexpr int kJerkCheckSubsteps = 4;
-constexpr int kJerkRounds = 8;
+constexpr int kJerkRounds = 32;
+// A check within this fraction of its bound passes (rounding of the differences that make
+// the averaged motion); after the last round, within kJerkAccept.
+constexpr double kJerkExact = 1e-9;
+constexpr double kJerkAccept = 1e-3;
+
+// The jerk-limited timing (see the header): the averaged profile, re-timed where the check
+// finds |p̈| > A (the profile's acceleration bound lowered everywhere, as the window is a
+// time) or |p⃛| > J (the tangential acceleration bound lowered on the table steps whose
+// motion the averaged motion averages there, by the share of the jerk they caused).
+TimedTrajectory time_jerk_limited(const SmoothPath& path, const TimingOptions& options, TimedTrajectory out) {
+  const double U = path.u_max();
+  const double V = options.speed, A = options.accel, J = options.jerk;
+  double A_base = A;
+  std::vector<double> a_t;  // per table step tangential bound, m/s²; empty: none yet
+  for (int round = 0;; ++round) {
+    const Profile pr = speed_profile(path, V, A_base, options.rate, J, a_t);
+    const double tau = 2.0 * A_base / J;
+    const Averaged av(pr, tau);
+    const double T = av.T();
+    if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
+    double worst_a = 0.0, worst_j = 0.0, worst_j_s = 0.0, worst_j_t = 0.0;
+    std::vector<double> lowered(pr.M, std::numeric_limits<double>::infinity());
+    const double h = 1.0 / (options.rate * kJerkCheckSubsteps);
+    const std::size_t checks = static_cast<std::size_t>(std::ceil(T / h));
+    for (std::size_t k = 0; k <= checks; ++k) {
+      const double t = std::min(T, double(k) * h);
+      double s, v, a;
+      av.at(t, s, v, a);
+      worst_a = std::max(worst_a, std::hypot(a, v * v * pr.kappa_at(s)) / A);
+      const double jt = (pr.accel_at(t) - pr.accel_at(t - tau)) / tau;
+      const ArcDerivatives d = arc_derivatives(path.position, pr.u_at(s));
+      const double speed_part = d.p_sss.norm() * v * v * v;
+      const double jerk = (d.p_sss * (v * v * v) + d.p_ss * (3.0 * v * a) + d.p_s * jt).norm();
+      if (jerk > worst_j * J) {
+        worst_j = jerk / J;
+        worst_j_s = s;
+        worst_j_t = t;
+      }
+      if (jerk <= J * (1.0 + kJerkExact)) continue;
+      // The steps the base profile runs through in [t − τ, t]: their accelerations make a
+      // and d³s/dt³ here; scaled by f, so is the part of the jerk that is not the speed's.
+      const double f = speed_part < J ? std::clamp((J - speed_part) / (jerk - speed_part), 0.125, 0.98) : 0.5;
+      const std::size_t j0 = t - tau <= 0.0 ? 0 : pr.step_at(t - tau), j1 = t >= pr.T() ? pr.M - 1 : pr.step_at(t);
+      double a_w = 0.0;
+      for (std::size_t j = j0; j <= j1; ++j) a_w = std::max(a_w, std::abs(pr.accel(j)));
+      for (std::size_t j = j0; j <= j1; ++j) lowered[j] = std::min(lowered[j], 0.98 * f * a_w);
+    }
+    const bool accel_over = worst_a > 1.0 + kJerkExact, jerk_over = worst_j > 1.0 + kJerkExact;
+    if ((accel_over || jerk_over) && round + 1 < kJerkRounds) {
+      if (accel_over) A_base /= worst_a * 1.001;
+      if (jerk_over) {
+        if (a_t.empty()) a_t.assign(pr.M, std::numeric_limits<double>::infinity());
+        for (std::size_t j = 0; j < pr.M; ++j) a_t[j] = std::min(a_t[j], lowered[j]);
+      }
+      continue;
+    }
+    if (worst_a > 1.0 + kJerkAccept)
+      throw ProcessingError("timing: the jerk limit and the acceleration bound cannot both be met on this path");
+    if (worst_j > 1.0 + kJerkAccept)
+      throw ProcessingError("timing: the jerk limit " + shown(J) + " m/s^3 cannot be met at s = " + shown(worst_j_s) +
+                            " m (t = " + shown(worst_j_t) + " s): the tool's jerk is " + shown(worst_j * J) +
+                            " m/s^3 there after " + std::to_string(kJerkRounds) + " rounds of re-timing");
+    out.length = pr.ss[pr.M];
+    const std::size_t K = static_cast<std::size_t>(std::floor(T * options.rate));
+    out.samples.reserve(K + 2);
+    for (std::size_t k = 0; k <= K; ++k) {
+      const double t = double(k) / options.rate;
+      if (t > T) break;
+      double s, v, a;
+      av.at(t, s, v, a);
+      out.samples.push_back(sample_at(path, pr.u_at(s), s, t, v));
+    }
+    if (T - out.samples.back().t > 1e-9) {
+      out.samples.push_back(sample_at(path, U, pr.ss[pr.M], T, 0.0));
+    } else {
+      out.samples.back() = sample_at(path, U, pr.ss[pr.M], out.samples.back().t, 0.0);
+    }
+    return out;
+  }
+}
 
 }  // namespace
 
@@ -237,50 +404,9 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
     out.samples.push_back(sample_at(path, 0.0, 0.0, 0.0, 0.0));
     return out;
   }
+  if (options.jerk > 0.0) return time_jerk_limited(path, options, std::move(out));
   const double U = path.u_max();
   const double V = options.speed, A = options.accel;
-
-  if (options.jerk > 0.0) {
-    // The acceleration bound of the averaged profile's base is lowered until the averaged
-    // motion's |p̈| (its tangential acceleration, and v²κ where it is then) holds A.
-    double A_base = A;
-    for (int round = 0;; ++round) {
-      const Profile pr = speed_profile(path, V, A_base, options.rate);
-      const Averaged av(pr, 2.0 * A_base / options.jerk);
-      const double T = av.T();
-      if (T * options.rate > kMaxSamples) throw ProcessingError("timing: more than 10^7 samples");
-      double worst = 0.0;
-      const double h = 1.0 / (options.rate * kJerkCheckSubsteps);
-      const std::size_t checks = static_cast<std::size_t>(std::ceil(T / h));
-      for (std::size_t k = 0; k <= checks; ++k) {
-        double s, v, a;
-        av.at(std::min(T, double(k) * h), s, v, a);
-        worst = std::max(worst, std::hypot(a, v * v * pr.kappa_at(s)) / A);
-      }
-      if (worst > 1.0 + 1e-9 && round + 1 < kJerkRounds) {
-        A_base /= worst * 1.001;
-        continue;
-      }
-      if (worst > 1.0 + 1e-3)
-        throw ProcessingError("timing: the jerk limit and the acceleration bound cannot both be met on this path");
-      out.length = pr.ss[pr.M];
-      const std::size_t K = static_cast<std::size_t>(std::floor(T * options.rate));
-      out.samples.reserve(K + 2);
-      for (std::size_t k = 0; k <= K; ++k) {
-        const double t = double(k) / options.rate;
-        if (t > T) break;
-        double s, v, a;
-        av.at(t, s, v, a);
-        out.samples.push_back(sample_at(path, pr.u_at(s), s, t, v));
-      }
-      if (T - out.samples.back().t > 1e-9) {
-        out.samples.push_back(sample_at(path, U, pr.ss[pr.M], T, 0.0));
-      } else {
-        out.samples.back() = sample_at(path, U, pr.ss[pr.M], out.samples.back().t, 0.0);
-      }
-      return out;
-    }
-  }
 
   const Profile pr = speed_profile(path, V, A, options.rate);
   const std::size_t M = pr.M;

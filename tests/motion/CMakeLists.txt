@@ -1,3 +1,3 @@
 aimpath_test(motion_tests
-  SOURCES motion_test.cpp
+  SOURCES motion_test.cpp timing_jerk_test.cpp
   DEPS aimpath::motion)
