@@ -68,8 +68,9 @@ Command make_smooth_command(CLI::App& parent) {
       ->capture_default_str()
       ->check(positive_finite());
   app->add_option("--jerk", args->jerk,
-                  "Limit on the rate of the tool's tangential acceleration, m/s^3 (an S-curve; default: none)")
-      ->check(positive_finite());
+                  "Limit on the magnitude of the tool's jerk vector |d^3p/dt^3|, m/s^3 (tangential and centripetal "
+                  "together: an S-curve, slower in curves; 0 or default: none)")
+      ->check(non_negative_finite());
   app->add_option("--tolerance", args->tolerance,
                   "Largest distance between the spline and the planned path, metres")
       ->capture_default_str()

@@ -34,6 +34,9 @@ constexpr double kRefineSlack = 0.01;
 constexpr int kProbes = 3;  // odd: the middle one is the midpoint
 constexpr int kMaxRefinements = 12;
 constexpr std::size_t kMaxRefinedStations = 8;
+// The jerk of the samples (third differences at the rate) passes within this fraction of
+// the limit, as motion::time_path's samples do.
+constexpr double kJerkSlack = 0.02;
 // A station runs "at speed" within this fraction of the requested speed.
 constexpr double kAtSpeed = 1e-3;
 
@@ -309,6 +312,8 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   check_positive(options.step, "step");
   if (!(options.joint_margin >= 0.0 && options.joint_margin < 1.0))
     throw InputError("time-optimal timing: joint margin must be in [0, 1), got " + std::to_string(options.joint_margin));
+  if (!std::isfinite(options.jerk) || options.jerk < 0.0)
+    throw InputError("time-optimal timing: jerk must be finite and >= 0 (0: none), got " + std::to_string(options.jerk));
   if (!path.single && path.position.knots.empty()) throw InputError("time-optimal timing: the path is empty");
 
   TimeOptimalResult result;
@@ -498,6 +503,25 @@ TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& m
   } else {
     out.samples.back() = motion::sample_at(path, path.u_max(), L, out.samples.back().t, 0.0);
   }
+
+  if (options.jerk > 0.0) {
+    // s̈ steps at the stations: the jerk is checked on the samples, and refused where over.
+    const double h = 1.0 / options.rate;
+    const auto& x = out.samples;
+    for (std::size_t i = 3; i + 1 < x.size(); ++i) {
+      const double d3 = (x[i].p - 3.0 * x[i - 1].p + 3.0 * x[i - 2].p - x[i - 3].p).norm() / (h * h * h);
+      if (d3 > options.jerk * (1.0 + kJerkSlack)) {
+        char text[400];
+        std::snprintf(text, sizeof text,
+                      "time-optimal timing: the tool's jerk is %.3g m/s^3 at sample %zu (t = %.3f s, s = %.4f m), "
+                      "above the jerk limit %.3g m/s^3: the joint-limited timing has no jerk limit (its s'' steps "
+                      "at the stations); time the path without one",
+                      d3, i - 1, x[i - 1].t, x[i - 1].s, options.jerk);
+        throw ProcessingError(text);
+      }
+    }
+  }
+  out.timing.jerk = options.jerk;
 
   SolveOptions follow = options.solve;
   if (st[0].solved) follow.q_current = st[0].q;

@@ -185,6 +185,7 @@ MotionLines solve_motion(Joints& joints, ArmSetup setup, const motion::TimedTraj
     options.speed = path_timed.timing.speed;
     options.accel = path_timed.timing.accel;
     options.rate = path_timed.timing.rate;
+    options.jerk = path_timed.timing.jerk;  // checked on the output: refused, not dropped
     options.solve = setup.solve;
     // The joint limits hold at the stations; between them, in the 100 Hz samples, they
     // may be exceeded by a little more than the margin leaves (seen on a path rebuilt from

@@ -429,3 +429,37 @@ TEST(TimeOptimalTest, BadInputIsAnInputErrorNamingTheValue) {
 
 }  // namespace
 }  // namespace aimpath::arm
+
+namespace aimpath::arm {
+namespace {
+
+// The time-optimal timing has no jerk limit (s̈ steps at the stations): one asked for is
+// checked on its samples, not dropped. A trapezoid's acceleration step of A shows in the
+// third differences at rate 1/h as up to A/h (10 m/s³ here), far above 0.5 m/s³; on a
+// straight pass they never exceed 2A/h (s̈ within ±A).
+TEST(TimeOptimalTest, AJerkLimitIsCheckedNotDropped) {
+  const motion::SmoothPath sp =
+      motion::smooth_path(bottom_polyline({Vec3(0.7, -0.2, -1.45), Vec3(0.9, 0.2, -1.45)}));
+  TimeOptimalOptions o;
+  o.speed = 0.05;
+  o.accel = 0.1;
+  o.jerk = 0.5;
+  try {
+    time_optimal(sp, arm(), default_mount(), o);
+    ADD_FAILURE() << "a jerk limit the s'' steps break was not refused";
+  } catch (const ProcessingError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("jerk limit 0.5 m/s^3"), std::string::npos) << what;
+    EXPECT_NE(what.find("at sample"), std::string::npos) << what;
+  }
+  o.jerk = 2.0 * o.accel * o.rate * 1.01;
+  const TimeOptimalResult r = time_optimal(sp, arm(), default_mount(), o);
+  EXPECT_EQ(r.timed.timing.jerk, o.jerk);
+  for (const double bad : {-1.0, std::nan("")}) {
+    o.jerk = bad;
+    EXPECT_NE(error_of(sp, o).find("jerk"), std::string::npos) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace aimpath::arm

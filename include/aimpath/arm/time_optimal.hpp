@@ -12,7 +12,8 @@
 // station; a backward pass computes the controllable sets [0, x̄_i], a greedy forward pass
 // takes the largest u that stays in them. Each step is a two-variable LP, solved exactly
 // by enumerating the intersections of its constraint lines. No jerk limit: s̈ steps at
-// the stations.
+// the stations, so a jerk limit asked for (options.jerk > 0) is not met but checked: the
+// samples' jerk |p⃛| (third differences at the rate) over it is refused, naming where.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +32,7 @@ struct TimeOptimalOptions {
   double accel = 0.1;   // m/s²: bound on |p̈| = |p' s̈ + p'' ṡ²|, the tool's acceleration vector
   double rate = 100.0;  // Hz: the controller's sample rate
   double step = 0.01;   // m: spacing of the stations along the path (equal, at most this)
+  double jerk = 0.0;    // m/s³: a bound on |p⃛| the output is checked against (0: none); not met by this method
   // The joints' velocity and acceleration limits are used at (1 − joint_margin) of their
   // value: between stations, and in the output's 100 Hz differences, they may be exceeded
   // by a few percent of what the stations hold (up to 1.7 % seen), and validate() checks
@@ -94,8 +96,10 @@ struct TimeOptimalResult {
 /// (counted in the report; joints then carries the IK status, as validate() reports).
 /// A single-point path gives one sample at rest.
 /// Throws InputError naming the value if speed, accel, rate or step is not finite and
-/// > 0, joint_margin not in [0, 1), or the path is empty (no position spline); ProcessingError if the limits leave
-/// the tool no motion at some station, beyond 10⁷ samples or 10⁶ stations.
+/// > 0, jerk not finite and >= 0, joint_margin not in [0, 1), or the path is empty (no position spline);
+/// ProcessingError if the limits leave the tool no motion at some station, beyond 10⁷ samples or 10⁶
+/// stations, or with jerk > 0 where the samples' third differences exceed it by more than 2 %
+/// ("time-optimal timing: the tool's jerk is … m/s^3 at sample i (t = …, s = …), above the jerk limit …").
 TimeOptimalResult time_optimal(const motion::SmoothPath& path, const ArmModel& model, const Iso3& X_VB,
                                const TimeOptimalOptions& options = {});
 
