@@ -89,6 +89,7 @@ struct Profile {
   // linear u(s) makes the tool's speed jump at every entry by the step's change of |C'|,
   // which the jerk would see); empty: u(s) linear.
   std::vector<double> du_ds;
+  std::vector<double> v_jerk;  // m/s, the jerk limit's speed cap at the entries; empty: none
 
   double T() const { return tt[M]; }
   // The table step holding time t (tt[j] <= t < tt[j+1], clamped).
@@ -185,11 +186,9 @@ ArcDerivatives arc_derivatives(const BSpline& spline, double u) {
 // rest is left for changes of speed (d³s/dt³ and 3κ v dv/dt) within curves.
 constexpr double kJerkSpeedShare = 0.8;
 
-// The speed profile under the bounds. J > 0: also v³ |d³p/ds³| <= kJerkSpeedShare J at
-// every entry (and its neighbours); a_t (one per table step, or empty: none) bounds the
-// tangential acceleration of each step.
-Profile speed_profile(const SmoothPath& path, double V, double A, double rate, double J = 0.0,
-                      const std::vector<double>& a_t = {}) {
+// The arc-length table of the path (u, s, κ; with a jerk limit J > 0 also du/ds and the
+// speed cap of v³ |d³p/ds³| <= kJerkSpeedShare J at every entry and its neighbours).
+Profile path_table(const SmoothPath& path, double V, double rate, double J) {
   const double U = path.u_max();
   const double step = std::min(kMaxTableStep, 0.25 * V / rate);
   const double count = std::ceil(U / step);
@@ -198,15 +197,12 @@ Profile speed_profile(const SmoothPath& path, double V, double A, double rate, d
   const std::size_t M = pr.M = std::max<std::size_t>(2, static_cast<std::size_t>(count));
   auto& uu = pr.uu;
   auto& ss = pr.ss;
-  auto& vv = pr.vv;
   auto& kk = pr.kk;
-  auto& tt = pr.tt;
   uu.resize(M + 1);
   ss.resize(M + 1);
-  vv.resize(M + 1);
   kk.resize(M + 1);
 
-  // Table of u, s, speed limit.
+  // Table of u, s, κ.
   Vec3 prev = Vec3::Zero();
   for (std::size_t j = 0; j <= M; ++j) {
     const double u = U * double(j) / double(M);
@@ -234,16 +230,34 @@ Profile speed_profile(const SmoothPath& path, double V, double A, double rate, d
     prev = p;
     const double kappa = d1n > 1e-12 ? d1.cross(d2).norm() / (d1n * d1n * d1n) : 0.0;
     kk[j] = kappa;
-    vv[j] = kappa > 0.0 ? std::min(V, std::sqrt(A / kappa)) : V;
   }
   if (J > 0.0) {
     std::vector<double> m(M + 1);
     for (std::size_t j = 0; j <= M; ++j) m[j] = arc_derivatives(path.position, uu[j]).p_sss.norm();
+    pr.v_jerk.assign(M + 1, V);
     for (std::size_t j = 0; j <= M; ++j) {
       const double worst = std::max({m[j], m[j > 0 ? j - 1 : j], m[std::min(M, j + 1)]});
-      if (worst > 0.0) vv[j] = std::min(vv[j], std::cbrt(kJerkSpeedShare * J / worst));
+      if (worst > 0.0) pr.v_jerk[j] = std::min(V, std::cbrt(kJerkSpeedShare * J / worst));
     }
   }
+  return pr;
+}
+
+// The speed profile on the table under V, A (and the table's jerk cap, if any); a_t (one
+// per table step, or empty: none) bounds the tangential acceleration of each step.
+void time_profile(Profile& pr, double V, double A, const std::vector<double>& a_t = {}) {
+  const std::size_t M = pr.M;
+  const auto& ss = pr.ss;
+  const auto& kk = pr.kk;
+  auto& vv = pr.vv;
+  auto& tt = pr.tt;
+  vv.resize(M + 1);
+  for (std::size_t j = 0; j <= M; ++j) {
+    const double kappa = kk[j];
+    vv[j] = kappa > 0.0 ? std::min(V, std::sqrt(A / kappa)) : V;
+    if (!pr.v_jerk.empty()) vv[j] = std::min(vv[j], pr.v_jerk[j]);
+  }
+
   const double none = std::numeric_limits<double>::infinity();
   auto at_of = [&](std::size_t step) { return a_t.empty() ? none : a_t[step]; };
   // Forward and backward passes, starting and ending at rest, with constant tangential
@@ -265,7 +279,6 @@ Profile speed_profile(const SmoothPath& path, double V, double A, double rate, d
     // 1e-300 m/s²) take forever, and the sample count below refuses that.
     tt[j] = tt[j - 1] + (ds > 0.0 ? (vs > 0.0 ? 2.0 * ds / vs : std::numeric_limits<double>::infinity()) : 0.0);
   }
-  return pr;
 }
 
 // The jerk-limited motion: the profile's s(t) averaged over a window of τ = 2A/J,
@@ -320,8 +333,9 @@ TimedTrajectory time_jerk_limited(const SmoothPath& path, const TimingOptions& o
   const double V = options.speed, A = options.accel, J = options.jerk;
   double A_base = A;
   std::vector<double> a_t;  // per table step tangential bound, m/s²; empty: none yet
+  Profile pr = path_table(path, V, options.rate, J);
   for (int round = 0;; ++round) {
-    const Profile pr = speed_profile(path, V, A_base, options.rate, J, a_t);
+    time_profile(pr, V, A_base, a_t);
     const double tau = 2.0 * A_base / J;
     const Averaged av(pr, tau);
     const double T = av.T();
@@ -408,7 +422,8 @@ TimedTrajectory time_path(const SmoothPath& path, const TimingOptions& options) 
   const double U = path.u_max();
   const double V = options.speed, A = options.accel;
 
-  const Profile pr = speed_profile(path, V, A, options.rate);
+  Profile pr = path_table(path, V, options.rate, 0.0);
+  time_profile(pr, V, A);
   const std::size_t M = pr.M;
   const auto& uu = pr.uu;
   const auto& ss = pr.ss;

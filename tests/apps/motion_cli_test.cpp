@@ -264,6 +264,19 @@ TEST_F(MotionCliTest, MalformedInputAndArguments) {
   expect_error(run({"smooth", traj, "-o", path("t.json")}), 2, "--speed");
   expect_error(run({"smooth", traj, "--speed", "0.1", "--tolerance", "-1", "-o", path("t.json")}), 2, "--tolerance");
   EXPECT_FALSE(fs::exists(path("t.json")));
+  for (const char* bad : {"-1", "nan", "inf", "x"})
+    expect_error(run({"smooth", traj, "--speed", "0.1", "--jerk", bad, "-o", path("t.json")}), 2, "--jerk");
+  EXPECT_FALSE(fs::exists(path("t.json")));
+  // --jerk 0: no jerk limit, the same timing as without the option.
+  ASSERT_EQ(run({"smooth", traj, "--speed", "0.05", "--jerk", "0", "-o", path("jerk0.json")}).exit_code, 0);
+  ASSERT_EQ(run({"smooth", traj, "--speed", "0.05", "-o", path("nojerk.json")}).exit_code, 0);
+  EXPECT_EQ(slurp(path("jerk0.json")), slurp(path("nojerk.json")));
+  // The joint-limited re-timing has no jerk limit: a jerk-limited file is refused there,
+  // naming where, not timed without it.
+  ASSERT_EQ(run({"smooth", traj, "--speed", "0.05", "--jerk", "0.5", "-o", path("jerk.json")}).exit_code, 0);
+  expect_error(run({"ik", path("jerk.json"), "--slow-down", "--hull", "none", "-o", path("j.json")}), 5,
+               "above the jerk limit 0.5 m/s^3");
+  EXPECT_FALSE(fs::exists(path("j.json")));
 
   // A trajectory file given to ik (not a timed one) names the format.
   expect_error(run({"ik", traj, "-o", path("j.json")}), 3, "format");
