@@ -140,8 +140,8 @@ struct Profile {
   }
 };
 
-// The third derivative of the cubic spline at u: C'' is linear within a knot span, so its difference
-// across the span's middle half is exact.
+// The third derivative of the cubic spline at u: C'' is linear within a knot span, so
+// its difference across the span's middle half is exact.
 Vec3 third_derivative(const BSpline& spline, double u) {
   const auto& k = spline.knots;
   auto it = std::upper_bound(k.begin(), k.end(), u);
@@ -204,6 +204,7 @@ Profile path_table(const SmoothPath& path, double V, double rate, double J) {
 
   // Table of u, s, κ.
   Vec3 prev = Vec3::Zero();
+  double prev_sigma = 0.0;  // |C'| at the previous entry
   for (std::size_t j = 0; j <= M; ++j) {
     const double u = U * double(j) / double(M);
     double c[9];
@@ -220,7 +221,7 @@ Profile path_table(const SmoothPath& path, double V, double rate, double J) {
         path.position.evaluate_into(0.5 * (uu[j - 1] + u), 1, m);
         const double sm = Vec3(m[3], m[4], m[5]).norm();
         const double du = u - uu[j - 1];
-        ss[j] = ss[j - 1] + du / 6.0 * (1.0 / pr.du_ds[j - 1] + 4.0 * sm + d1n);
+        ss[j] = ss[j - 1] + du / 6.0 * (prev_sigma + 4.0 * sm + d1n);
       } else {
         ss[j] = 0.0;
       }
@@ -228,6 +229,7 @@ Profile path_table(const SmoothPath& path, double V, double rate, double J) {
       ss[j] = j == 0 ? 0.0 : ss[j - 1] + (p - prev).norm();
     }
     prev = p;
+    prev_sigma = d1n;
     const double kappa = d1n > 1e-12 ? d1.cross(d2).norm() / (d1n * d1n * d1n) : 0.0;
     kk[j] = kappa;
   }
