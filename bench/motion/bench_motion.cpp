@@ -2,7 +2,8 @@
 // one core, all three together). The path: a 2 m sinuous pass on the bottom in front of
 // the paper's arm at its default mount, points 0.2 mm apart, tool pointing down and tilted
 // ±10° across the pass (as on a mesh); timed at 0.1 m/s, 0.1 m/s², 100 Hz; then IK of
-// every sample (first sample: every branch compared) and validation.
+// every sample (first sample: every branch compared) and validation. Apart: the timing
+// with a jerk limit of 0.5 m/s³ (its re-timing rounds).
 // Plain main: prints one line per figure (best of the repeats).
 //   bench_motion [points=10000] [repeats=5]
 #include <chrono>
@@ -58,7 +59,10 @@ int main(int argc, char** argv) {
   motion::TimingOptions timing;
   timing.speed = 0.1;
   timing.accel = 0.1;
-  double best_smooth = 1e9, best_time = 1e9, best_ik = 1e9;
+  motion::TimingOptions with_jerk = timing;
+  with_jerk.jerk = 0.5;
+  double best_smooth = 1e9, best_time = 1e9, best_ik = 1e9, best_jerk = 1e9;
+  double jerk_duration = 0.0;
   std::size_t samples = 0;
   bool valid = false;
   double deviation = 0;
@@ -74,6 +78,9 @@ int main(int argc, char** argv) {
     best_smooth = std::min(best_smooth, ms(t1 - t0));
     best_time = std::min(best_time, ms(t2 - t1));
     best_ik = std::min(best_ik, ms(t3 - t2));
+    const motion::TimedTrajectory jerk_limited = motion::time_path(smoothed, with_jerk);
+    best_jerk = std::min(best_jerk, ms(Clock::now() - t3));
+    jerk_duration = jerk_limited.duration();
     samples = timed.samples.size();
     deviation = smoothed.max_deviation;
   }
@@ -83,5 +90,7 @@ int main(int argc, char** argv) {
   std::printf("  IK + validation (paper 5-DOF arm, %s):             %8.2f ms\n", valid ? "valid" : "INVALID", best_ik);
   std::printf("  total:                                               %8.2f ms (target <= 50 ms)\n",
               best_smooth + best_time + best_ik);
+  std::printf("  time with |jerk| <= 0.5 m/s^3 (not in the total):    %8.2f ms (%.2f s of motion)\n", best_jerk,
+              jerk_duration);
   return 0;
 }
