@@ -39,6 +39,7 @@ ToolJointMotion solve_part(const ArmModel& model, const Iso3& X_VB, const motion
     o.speed = speed;
     o.accel = path.timing.accel;
     o.rate = path.timing.rate;
+    o.jerk = path.timing.jerk;  // the path's jerk limit holds on the way to it and back
     part.timed = motion::time_path(line, o);
     SolveOptions so = timing.solve;
     so.q_current = q_seed;

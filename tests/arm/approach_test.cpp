@@ -133,6 +133,36 @@ TEST(ApproachTest, ComesDownAlongTheApproachAxisAndBacksOffTheSameWay) {
   EXPECT_LE(whole.joints.samples[first_path].t, 1.5 + 2.0 / path.timed.timing.rate);
 }
 
+// A jerk-limited path keeps its limit on the way to it and back: the whole motion's tool
+// positions, by third differences at the rate (|Δ³p|/h³ is p⃛ averaged over 3h), within J
+// to the 2 % of motion::time_path's own samples; the approach is the tangential S-curve,
+// 2A/J longer than the trapezoid (1.5 s here).
+TEST(ApproachTest, AJerkLimitedPathKeepsItsLimitOnTheApproach) {
+  const motion::SmoothPath sp = motion::smooth_path(tilted_pass());
+  motion::TimingOptions timing;
+  timing.speed = 0.05;
+  timing.jerk = 0.5;
+  ToolJointMotion path;
+  path.timed = motion::time_path(sp, timing);
+  path.joints = solve_joint_trajectory(paper_arm(), default_mount(), path.timed);
+  ApproachOptions o;
+  o.standoff = 0.05;
+  const ToolJointMotion whole = with_approach_and_retreat(paper_arm(), default_mount(), path, o, false);
+  check_motion(path, whole, 0.05, 0.05);
+  const auto& x = whole.timed.samples;
+  const double h = 1.0 / timing.rate;
+  double worst = 0.0;
+  for (std::size_t i = 3; i < x.size(); ++i) {
+    if (std::abs(x[i].t - x[i - 3].t - 3.0 * h) > 1e-9) continue;  // uniform steps only
+    worst = std::max(worst, (x[i].p - 3.0 * x[i - 1].p + 3.0 * x[i - 2].p - x[i - 3].p).norm() / (h * h * h));
+  }
+  EXPECT_LE(worst, timing.jerk * 1.02);
+  EXPECT_GT(worst, 0.45 * timing.jerk);
+  std::size_t first_path = 0;
+  while (whole.joints.samples[first_path].phase == Phase::kApproach) ++first_path;
+  EXPECT_GE(whole.joints.samples[first_path].t, 1.5 + 2.0 * timing.accel / timing.jerk - 1e-6);
+}
+
 TEST(ApproachTest, TimeOptimalApproachAtItsOwnSpeed) {
   const ToolJointMotion path = path_motion(tilted_pass(), 0.05);
   ApproachOptions o;

@@ -34,8 +34,8 @@ motion::SmoothPath approach_line(const motion::TimedSample& pose, double standof
 /// The path's motion (timed path and its joints, sample for sample, at rest at both ends)
 /// with the approach before it and the retreat after it. Each is timed at options.speed
 /// (else the path's speed) and the path's acceleration and rate: time-optimal under the
-/// joint limits (arm::time_optimal with timing's joint_margin) when joint_limits is set,
-/// else motion::time_path; and solved on the path's branch (seeded by the path's first
+/// joint limits (arm::time_optimal with timing's joint_margin, and timing's jerk) when
+/// joint_limits is set, else motion::time_path with the path's jerk limit; and solved on the path's branch (seeded by the path's first
 /// and last joints). The junctions fall on the controller's grid: the next part starts at
 /// the first multiple of 1/rate at or after the previous part's end (the arm waits at
 /// rest in between, under one sample), where a part's end closer than half a sample to
