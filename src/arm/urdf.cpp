@@ -1,4 +1,5 @@
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
@@ -144,7 +145,44 @@ void add_collision_shapes(const urdf::Link& link, int body, const Iso3& X_FL, bo
   }
 }
 
+// The SRDF's <disable_collisions> elements under <robot>. The text has already been parsed by
+// urdfdom (so it is XML with a <robot> root) and its nesting checked.
+std::vector<AllowedCollision> parse_allowed_collisions(std::string_view xml, const urdf::ModelInterface& model,
+                                                       const std::string& name) {
+  TiXmlDocument doc;
+  doc.Parse(std::string(xml).c_str());
+  const TiXmlElement* robot = doc.RootElement();
+  std::vector<AllowedCollision> out;
+  if (!robot) return out;
+  for (const TiXmlElement* e = robot->FirstChildElement("disable_collisions"); e != nullptr;
+       e = e->NextSiblingElement("disable_collisions")) {
+    const std::string where = name + ": line " + std::to_string(e->Row()) + ": <disable_collisions>";
+    AllowedCollision pair;
+    for (const auto& [attribute, value] : {std::pair{"link1", &pair.link1}, std::pair{"link2", &pair.link2}}) {
+      const char* text = e->Attribute(attribute);
+      if (text == nullptr) throw InputError(where + ": no " + attribute + " attribute");
+      *value = text;
+      if (!valid_utf8(*value)) throw InputError(where + ": " + attribute + " is not valid UTF-8");
+      if (!model.getLink(*value))
+        throw InputError(where + ": " + attribute + " " + quote(*value) + " is not a link of the robot");
+    }
+    if (pair.link1 == pair.link2) throw InputError(where + ": link1 and link2 are the same link " + quote(pair.link1));
+    if (const char* reason = e->Attribute("reason")) {
+      pair.reason = reason;
+      if (!valid_utf8(pair.reason)) throw InputError(where + ": reason is not valid UTF-8");
+    }
+    out.push_back(std::move(pair));
+  }
+  return out;
+}
+
 }  // namespace
+
+bool ArmModel::collision_allowed(std::string_view a, std::string_view b) const {
+  for (const AllowedCollision& p : allowed_collisions)
+    if ((p.link1 == a && p.link2 == b) || (p.link1 == b && p.link2 == a)) return true;
+  return false;
+}
 
 std::vector<std::string> ArmModel::joint_names() const {
   std::vector<std::string> names;
@@ -272,6 +310,7 @@ ArmModel parse_urdf(std::string_view xml, std::string_view name_view, const Urdf
     if (child) add_collision_shapes(*child, body + 1, Iso3::Identity(), child->name == tip, name, arm.collision);
   }
   arm.X_LT = pending;
+  arm.allowed_collisions = parse_allowed_collisions(xml, *model, name);
   if (arm.joints.size() > 16) throw InputError(name + ": more than 16 movable joints in the chain");
   if (arm.joints.empty()) throw InputError(name + ": no movable joint between " + quote(root->name) + " and " + quote(tip));
   return arm;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "aimpath/collision/self_collision.hpp"
 #include "aimpath/core/error.hpp"
 #include "aimpath/io/mesh_io.hpp"
 #include "checker_impl.hpp"
@@ -50,6 +51,32 @@ double bounding_radius(const arm::CollisionShape& shape, const TriangleMesh* mes
     }
   }
   return 0.0;
+}
+
+// FCL's distance of two geometries. FCL leaves min_distance implementation-defined for a
+// penetrating pair (−1, or a denormal seen for a sphere into a mesh): a small or negative
+// distance is confirmed by a collision query, and a collision is 0.
+// With both = true, the smaller of the distances FCL's two GJK solvers (libccd's and its own)
+// find: on pairs of cylinders each alone returns a distance too large at times (libccd up to
+// 1.3 mm, FCL's own up to 10 mm, in 3000 random pairs against a brute-force bound; the
+// smaller of the two at most 1e-5 m), and a distance too large is a collision missed.
+double fcl_distance(const fcl::CollisionGeometryd* a, const fcl::Transform3d& X_a, const fcl::CollisionGeometryd* b,
+                    const fcl::Transform3d& X_b, bool both = false) {
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  fcl::distance(a, X_a, b, X_b, request, result);
+  double d = result.min_distance;
+  if (both && d >= 1e-6) {
+    request.gjk_solver_type = fcl::GST_INDEP;
+    fcl::DistanceResultd other;
+    fcl::distance(a, X_a, b, X_b, request, other);
+    d = std::min(d, other.min_distance);
+  }
+  if (d >= 1e-6) return d;
+  fcl::CollisionRequestd creq;
+  fcl::CollisionResultd cres;
+  fcl::collide(a, X_a, b, X_b, creq, cres);
+  return cres.isCollision() || !(d > 0.0) ? 0.0 : d;
 }
 
 }  // namespace
@@ -124,24 +151,30 @@ double Checker::Impl::distance(std::size_t s, const Iso3& X_VS, int o, double ca
     };
     return surface->distance(a, b, shape.radius, cap, std::span(slabs, n_slabs), exact);
   }
-  fcl::DistanceRequestd request;
-  fcl::DistanceResultd result;
-  fcl::distance(shape.geometry.get(), X, hull.get(), X_V_hull, request, result);
-  // FCL leaves min_distance implementation-defined for a penetrating pair (−1, or a
-  // denormal seen for a sphere into a mesh): a small or negative distance is confirmed by
-  // a collision query, and a collision is 0.
-  const double d = result.min_distance;
-  if (d >= 1e-6) return d;
-  fcl::CollisionRequestd creq;
-  fcl::CollisionResultd cres;
-  fcl::collide(shape.geometry.get(), X, hull.get(), X_V_hull, creq, cres);
-  return cres.isCollision() || !(d > 0.0) ? 0.0 : d;
+  return fcl_distance(shape.geometry.get(), X, hull.get(), X_V_hull);
+}
+
+double Checker::Impl::self_distance(std::size_t a, const Iso3& X_VA, std::size_t b, const Iso3& X_VB) const {
+  return fcl_distance(shapes[a].geometry.get(), fcl::Transform3d(X_VA.matrix()), shapes[b].geometry.get(),
+                      fcl::Transform3d(X_VB.matrix()), true);
 }
 
 double Checker::Impl::shape_motion(std::size_t s, const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const {
   const std::vector<double>& w = shapes[s].weight;
   double m = 0.0;
   for (std::size_t j = 0; j < w.size(); ++j) m += w[j] * std::abs(q_b[static_cast<Eigen::Index>(j)] - q_a[static_cast<Eigen::Index>(j)]);
+  return m;
+}
+
+double Checker::Impl::relative_motion(std::size_t a, std::size_t b, const Eigen::VectorXd& q_a,
+                                      const Eigen::VectorXd& q_b) const {
+  // Joints up to the inner shape's body move both together, rigidly: their distance does not
+  // change. The joints after it move the outer one relative to it.
+  if (model.collision[a].body > model.collision[b].body) std::swap(a, b);
+  const std::vector<double>& w = shapes[b].weight;
+  double m = 0.0;
+  for (std::size_t j = static_cast<std::size_t>(model.collision[a].body + 1); j < w.size(); ++j)
+    m += w[j] * std::abs(q_b[static_cast<Eigen::Index>(j)] - q_a[static_cast<Eigen::Index>(j)]);
   return m;
 }
 
@@ -153,6 +186,8 @@ bool Checker::Impl::clear(const Eigen::VectorXd& q, Phase phase) const {
     for (int o = 0; o < 2; ++o)
       if (checks(s, o, phase) && distance(s, X_VS, o, clearance) < clearance) return false;
   }
+  for (const auto& [a, b] : self_pairs)
+    if (self_distance(a, shape_pose(a, frames), b, shape_pose(b, frames)) < self_clearance) return false;
   return true;
 }
 
@@ -164,6 +199,9 @@ Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& 
   if (!std::isfinite(obstacles.clearance) || obstacles.clearance < 0.0)
     throw InputError("clearance: must be finite and >= 0, got " + std::to_string(obstacles.clearance));
   m.clearance = obstacles.clearance;
+  if (!std::isfinite(obstacles.self_clearance) || !(obstacles.self_clearance > 0.0))
+    throw InputError("self clearance: must be finite and > 0, got " + std::to_string(obstacles.self_clearance));
+  m.self_clearance = obstacles.self_clearance;
 
   const std::size_t n = model.dof();
   for (const arm::CollisionShape& shape : model.collision) {
@@ -216,6 +254,11 @@ Checker::Checker(const arm::ArmModel& model, const Iso3& X_VB, const Obstacles& 
     }
     m.shapes.push_back(std::move(out));
   }
+  for (std::size_t a = 0; a < model.collision.size(); ++a)
+    for (std::size_t b = a + 1; b < model.collision.size(); ++b)
+      if (model.collision[a].link != model.collision[b].link &&
+          pair_rule(model, model.collision[a].link, model.collision[b].link) == PairRule::kChecked)
+        m.self_pairs.emplace_back(a, b);
 
   m.X_V_hull.setIdentity();
   if (obstacles.hull_mesh) {
@@ -236,30 +279,47 @@ Checker& Checker::operator=(Checker&&) noexcept = default;
 const arm::ArmModel& Checker::model() const { return impl_->model; }
 const Iso3& Checker::X_VB() const { return impl_->X_VB; }
 double Checker::clearance_margin() const { return impl_->clearance; }
+double Checker::self_clearance_margin() const { return impl_->self_clearance; }
+const std::vector<std::pair<std::size_t, std::size_t>>& Checker::self_pairs() const { return impl_->self_pairs; }
 bool Checker::has_surface() const { return impl_->surface != nullptr; }
 bool Checker::has_hull() const { return impl_->hull != nullptr; }
 
-Clearance Checker::query(const Eigen::VectorXd& q, Phase phase) const { return query(Iso3::Identity(), q, phase); }
+Clearance Checker::query(const Eigen::VectorXd& q, Phase phase, Pairs pairs) const {
+  return query(Iso3::Identity(), q, phase, pairs);
+}
 
-Clearance Checker::query(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) const {
+Clearance Checker::query(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase, Pairs pairs) const {
   const Impl& m = *impl_;
   std::vector<Iso3> frames;
   m.body_frames(q, frames);
   Clearance out;
-  for (std::size_t s = 0; s < m.shapes.size(); ++s) {
-    // Against the hull the arm and the hull move together: the unmoved poses.
-    const Iso3 X_VS = m.shape_pose(s, frames);
-    for (int o = 0; o < 2; ++o) {
-      if (!m.checks(s, o, phase)) continue;
-      const double d = m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o);
-      if (d < out.distance) {
-        out.distance = d;
-        out.link = m.model.collision[s].link;
-        out.obstacle = obstacle_name(o);
+  double slack = 1e300;  // distance − margin of the pair kept
+  const auto consider = [&](double d, double margin, std::size_t s, const char* obstacle, const std::string& other) {
+    if (d - margin >= slack) return;
+    slack = d - margin;
+    out.distance = d;
+    out.margin = margin;
+    out.link = m.model.collision[s].link;
+    out.obstacle = obstacle;
+    out.other_link = other;
+    out.collision = d < margin;
+  };
+  if (pairs != Pairs::kSelf) {
+    for (std::size_t s = 0; s < m.shapes.size(); ++s) {
+      // Against the hull the arm and the hull move together: the unmoved poses.
+      const Iso3 X_VS = m.shape_pose(s, frames);
+      for (int o = 0; o < 2; ++o) {
+        if (!m.checks(s, o, phase)) continue;
+        consider(m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o), m.clearance, s, obstacle_name(o), "");
       }
     }
   }
-  out.collision = out.distance < m.clearance;
+  if (pairs != Pairs::kObstacles) {
+    // The arm moves as one with the vehicle: the pairs of links do not depend on X_VVm.
+    for (const auto& [a, b] : m.self_pairs)
+      consider(m.self_distance(a, m.shape_pose(a, frames), b, m.shape_pose(b, frames)), m.self_clearance, b, "self",
+               m.model.collision[a].link);
+  }
   return out;
 }
 
@@ -273,6 +333,8 @@ bool Checker::clear(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) co
       if (m.checks(s, o, phase) && m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o, m.clearance) < m.clearance)
         return false;
   }
+  for (const auto& [a, b] : m.self_pairs)
+    if (m.self_distance(a, m.shape_pose(a, frames), b, m.shape_pose(b, frames)) < m.self_clearance) return false;
   return true;
 }
 
@@ -280,6 +342,11 @@ double Checker::motion_bound(const Eigen::VectorXd& q_a, const Eigen::VectorXd& 
   double m = 0.0;
   for (std::size_t s = 0; s < impl_->shapes.size(); ++s) m = std::max(m, impl_->shape_motion(s, q_a, q_b));
   return m;
+}
+
+double Checker::relative_motion_bound(std::size_t a, std::size_t b, const Eigen::VectorXd& q_a,
+                                      const Eigen::VectorXd& q_b) const {
+  return impl_->relative_motion(a, b, q_a, q_b);
 }
 
 }  // namespace aimpath::collision

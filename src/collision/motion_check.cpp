@@ -18,12 +18,22 @@ constexpr double kCapSlack = 0.1;  // m
 }  // namespace
 
 Walker::Walker(const Checker::Impl& m)
-    : m_(m), last_d_(2 * m.shapes.size(), 0.0), moved_(2 * m.shapes.size(), 0.0), known_(2 * m.shapes.size(), false) {}
+    : m_(m),
+      last_d_(2 * m.shapes.size() + m.self_pairs.size(), 0.0),
+      moved_(2 * m.shapes.size() + m.self_pairs.size(), 0.0),
+      known_(2 * m.shapes.size() + m.self_pairs.size(), false) {}
 
-Walker::Step Walker::step(const Eigen::VectorXd& q, Phase phase, double skip_below) {
+Walker::Step Walker::step(const Eigen::VectorXd& q, Phase phase, double skip_below, double self_skip_below) {
   Step out;
   const bool have_prev = prev_q_.size() == q.size();
   bool have_frames = false;
+  const auto frames = [&]() -> const std::vector<Iso3>& {
+    if (!have_frames) {
+      m_.body_frames(q, frames_);
+      have_frames = true;
+    }
+    return frames_;
+  };
   for (std::size_t s = 0; s < m_.shapes.size(); ++s) {
     const double moved = have_prev ? m_.shape_motion(s, prev_q_, q) : 0.0;
     for (int o = 0; o < 2; ++o) {
@@ -31,23 +41,29 @@ Walker::Step Walker::step(const Eigen::VectorXd& q, Phase phase, double skip_bel
       moved_[p] += moved;
       if (!m_.checks(s, o, phase)) continue;
       if (known_[p] && last_d_[p] - moved_[p] >= skip_below) continue;
-      if (!have_frames) {
-        m_.body_frames(q, frames_);
-        have_frames = true;
-      }
       // Beyond skip_below a distance is never the answer, only a bound for the next
       // states: the search stops kCapSlack beyond it.
-      const double d = m_.distance(s, m_.shape_pose(s, frames_), o, skip_below + kCapSlack);
+      const double d = m_.distance(s, m_.shape_pose(s, frames()), o, skip_below + kCapSlack);
       ++out.queries;
       last_d_[p] = d;
       moved_[p] = 0.0;
       known_[p] = true;
-      if (d < out.distance) {
-        out.distance = d;
-        out.shape = static_cast<int>(s);
-        out.obstacle = o;
-      }
+      out.distance = std::min(out.distance, d);
+      out.hit = out.hit || d < m_.clearance;
     }
+  }
+  for (std::size_t k = 0; k < m_.self_pairs.size(); ++k) {
+    const auto [a, b] = m_.self_pairs[k];
+    const std::size_t p = 2 * m_.shapes.size() + k;
+    if (have_prev) moved_[p] += m_.relative_motion(a, b, prev_q_, q);
+    if (known_[p] && last_d_[p] - moved_[p] >= self_skip_below) continue;
+    const double d = m_.self_distance(a, m_.shape_pose(a, frames()), b, m_.shape_pose(b, frames()));
+    ++out.queries;
+    last_d_[p] = d;
+    moved_[p] = 0.0;
+    known_[p] = true;
+    out.self_distance = std::min(out.self_distance, d);
+    out.hit = out.hit || d < m_.self_clearance;
   }
   prev_q_ = q;
   return out;
@@ -72,36 +88,48 @@ std::string place_text(const MotionPlace& p, std::size_t samples) {
 
 }  // namespace
 
-std::string pair_text(const Clearance& c, double margin) {
+std::string obstacle_text(const Clearance& c) {
+  return c.obstacle == "self" ? "link '" + c.other_link + "'" : "the " + c.obstacle;
+}
+
+std::string pair_text(const Clearance& c) {
   std::ostringstream out;
   out.precision(1);
   out << std::fixed << "link '" << c.link << "' ";
   if (c.distance <= 0.0) {
-    out << "touches or enters the " << c.obstacle;
+    out << "touches or enters " << obstacle_text(c);
   } else {
-    out << "is " << c.distance * 1e3 << " mm from the " << c.obstacle;
+    out << "is " << c.distance * 1e3 << " mm from " << obstacle_text(c);
   }
-  out << " (clearance " << margin * 1e3 << " mm)";
+  out << " (clearance " << c.margin * 1e3 << " mm)";
   return out.str();
 }
 
 std::string MotionCheck::message() const {
   if (!first_hit) return "";
   return std::string("collision in the ") + to_string(first_hit->phase) + " phase " + place_text(*first_hit, samples) +
-         ": " + pair_text(first_hit->clearance, clearance_margin);
+         ": " + pair_text(first_hit->clearance);
 }
 
 std::string MotionCheck::summary() const {
   std::ostringstream out;
   out.precision(3);
   out << std::fixed << "clearance: ";
-  if (!closest) {
+  const auto smallest = [&](const MotionPlace& p, double margin) {
+    const Clearance& c = p.clearance;
+    out << std::setprecision(1) << "smallest " << c.distance * 1e3 << " mm (link '" << c.link << "' to "
+        << obstacle_text(c) << ", " << to_string(p.phase) << " phase " << place_text(p, samples) << "), margin "
+        << std::setprecision(1) << margin * 1e3 << " mm";
+  };
+  if (!closest && !closest_self) {
     out << "nothing to check (no collision shapes or obstacles)";
   } else {
-    const Clearance& c = closest->clearance;
-    out << std::setprecision(1) << "smallest " << c.distance * 1e3 << " mm (link '" << c.link << "' to the "
-        << c.obstacle << ", " << to_string(closest->phase) << " phase " << place_text(*closest, samples)
-        << "), margin " << std::setprecision(1) << clearance_margin * 1e3 << " mm";
+    if (closest) smallest(*closest, clearance_margin);
+    else out << "no obstacle checked";
+    if (closest_self) {
+      out << "; between the links: ";
+      smallest(*closest_self, self_margin);
+    }
   }
   out << "; " << samples << " samples, " << states - samples << " states between them, " << queries
       << " distance queries";
@@ -144,7 +172,7 @@ MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSampl
     std::uint32_t sub = 0;  // 0: the sample; k: the k-th state after it
   };
   struct ChunkResult {
-    Found closest;
+    Found closest, closest_self;
     bool hit = false;
     Found first_hit;
     std::size_t queries = 0;
@@ -166,12 +194,14 @@ MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSampl
           q = (1.0 - f) * samples[i].q + f * samples[i + 1].q;
         }
         // A state between two samples is checked in the phase of the first.
-        const Walker::Step s = walker.step(q, phase, std::max(m.clearance, r.closest.d));
+        const Walker::Step s =
+            walker.step(q, phase, std::max(m.clearance, r.closest.d), std::max(m.self_clearance, r.closest_self.d));
         r.queries += s.queries;
         if (s.distance < r.closest.d) r.closest = Found{s.distance, i, k};
-        if (!r.hit && s.distance < m.clearance) {
+        if (s.self_distance < r.closest_self.d) r.closest_self = Found{s.self_distance, i, k};
+        if (!r.hit && s.hit) {
           r.hit = true;
-          r.first_hit = Found{s.distance, i, k};
+          r.first_hit = Found{0.0, i, k};
         }
       }
     }
@@ -181,13 +211,15 @@ MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSampl
   out.samples = samples.size();
   out.states = states;
   out.clearance_margin = m.clearance;
-  std::optional<Found> closest, hit;
+  out.self_margin = m.self_clearance;
+  std::optional<Found> closest, closest_self, hit;
   for (const ChunkResult& r : results) {
     out.queries += r.queries;
     if (r.closest.d < 1e300 && (!closest || r.closest.d < closest->d)) closest = r.closest;
+    if (r.closest_self.d < 1e300 && (!closest_self || r.closest_self.d < closest_self->d)) closest_self = r.closest_self;
     if (r.hit && !hit) hit = r.first_hit;  // chunks are in time order
   }
-  const auto place = [&](const Found& f) {
+  const auto place = [&](const Found& f, Pairs pairs) {
     MotionPlace p;
     p.sample = f.sample;
     p.phase = phase_of(f.sample);
@@ -198,11 +230,12 @@ MotionCheck check_motion(const Checker& checker, std::span<const arm::JointSampl
       q = (1.0 - p.fraction) * q + p.fraction * samples[f.sample + 1].q;
       p.t += p.fraction * (samples[f.sample + 1].t - samples[f.sample].t);
     }
-    p.clearance = checker.query(q, p.phase);
+    p.clearance = checker.query(q, p.phase, pairs);
     return p;
   };
-  if (closest) out.closest = place(*closest);
-  if (hit) out.first_hit = place(*hit);
+  if (closest) out.closest = place(*closest, Pairs::kObstacles);
+  if (closest_self) out.closest_self = place(*closest_self, Pairs::kSelf);
+  if (hit) out.first_hit = place(*hit, Pairs::kAll);
   return out;
 }
 

@@ -63,10 +63,10 @@ std::optional<double> first_blocked(const Checker& checker, const Eigen::VectorX
   const double bound = checker.motion_bound(q_a, q_b);
   const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(bound / max_step)));
   Walker walker(m);
-  walker.step(q_a, Phase::kTransit, m.clearance);
+  walker.step(q_a, Phase::kTransit, m.clearance, m.self_clearance);
   for (std::size_t i = 1; i <= k; ++i) {
     const double f = static_cast<double>(i) / static_cast<double>(k);
-    if (walker.step((1.0 - f) * q_a + f * q_b, Phase::kTransit, m.clearance).distance < m.clearance) return f;
+    if (walker.step((1.0 - f) * q_a + f * q_b, Phase::kTransit, m.clearance, m.self_clearance).hit) return f;
   }
   return std::nullopt;
 }
@@ -178,7 +178,7 @@ Transit plan_transit(const Checker& checker, const Eigen::VectorXd& q_from, cons
     const Clearance c = checker.query(*q, Phase::kTransit);
     if (c.collision)
       throw ProcessingError("transit: " + std::string(what) + " is not clear: " +
-                            pair_text(c, checker.clearance_margin()));
+                            pair_text(c));
   }
 
   Transit out;

@@ -25,7 +25,7 @@ std::optional<arm::ValidationIssue> as_issue(const collision::MotionCheck& check
   reason.precision(3);
   reason << std::fixed << "collision in the " << collision::to_string(p.phase) << " phase";
   if (p.fraction > 0.0) reason << ", on the way to sample " << p.sample + 1;
-  reason << ": " << collision::pair_text(p.clearance, check.clearance_margin);
+  reason << ": " << collision::pair_text(p.clearance);
   return arm::ValidationIssue{arm::ValidationIssue::Kind::kCollision, p.sample, p.t, reason.str()};
 }
 

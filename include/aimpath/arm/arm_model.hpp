@@ -42,6 +42,15 @@ struct CollisionShape {
   bool tool = false;         // on the tool link: the tool tip, which may touch the work surface
 };
 
+/// A pair of links the collision stage does not check against each other, as MoveIt's SRDF
+/// declares it (`<disable_collisions link1="link3" link2="tool0" reason="Adjacent"/>`): a
+/// contact the shapes make by construction, or one the arm's design rules out. The order
+/// of the two names carries no meaning.
+struct AllowedCollision {
+  std::string link1, link2;
+  std::string reason;  // as given ("" when not given)
+};
+
 struct ArmModel {
   std::string name;
   std::string base_link;
@@ -49,6 +58,10 @@ struct ArmModel {
   std::vector<ArmJoint> joints;   // base to tool
   Iso3 X_LT = Iso3::Identity();   // tool frame in the last joint's frame; tool z = approach a
   std::vector<CollisionShape> collision;  // the chain's links' <collision> shapes, base to tool
+  std::vector<AllowedCollision> allowed_collisions;  // link pairs not checked against each other
+
+  /// Whether links a and b (either order) are declared an allowed collision.
+  bool collision_allowed(std::string_view a, std::string_view b) const;
 
   std::size_t dof() const { return joints.size(); }
   std::vector<std::string> joint_names() const;
@@ -72,6 +85,11 @@ struct UrdfOptions {
 /// parser recurses per element).
 /// The <collision> shapes of the links on the chain (root to tool link) fill
 /// ArmModel::collision; a non-positive or non-finite size is an InputError naming the link.
+/// `<disable_collisions link1= link2= reason=>` elements directly under <robot> (the SRDF's
+/// element, carried in the URDF: urdfdom and MuJoCo ignore it) fill
+/// ArmModel::allowed_collisions; one without link1 or link2, naming a link the URDF does
+/// not have, or a link with itself is an InputError naming the line ("arm.urdf: line 40:
+/// <disable_collisions>: link2 'lnk4' is not a link of the robot").
 ArmModel parse_urdf(std::string_view xml, std::string_view name, const UrdfOptions& options = {});
 
 /// Reads and parses a URDF file. Throws IoError when it cannot be read, else as parse_urdf.

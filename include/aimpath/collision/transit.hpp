@@ -1,6 +1,6 @@
 // A transit: a joint-space motion from one joint state to another (from where the arm is,
 // or its stow pose, to the start of the work; and back), clear of the hull and the surface
-// by the clearance margin, within the joint position limits, timed within the joints'
+// by the clearance margin and of the arm's own links by the self-clearance margin, within the joint position limits, timed within the joints'
 // velocity and acceleration limits. The straight joint-space line when it is free; else
 // OMPL 1.5's RRT-Connect (Kuffner & LaValle 2000) with shortcutting (OMPL's
 // PathSimplifier: vertex reduction and random shortcuts), seeded so the same request
