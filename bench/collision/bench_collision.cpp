@@ -8,7 +8,10 @@
 // - transits from the stow pose: to the first work pose (the straight line is free), and to
 //   a pose whose straight line swings the arm through the bottom (RRT-Connect,
 //   shortcutting, timing, the timed samples' check), with the hull and the 1M-triangle
-//   bottom.
+//   bottom;
+// - what the arm's links against each other cost: one query of the 8 pairs of link shapes
+//   the paper's arm checks, and the 20,000-sample check with those pairs alone (no hull, no
+//   scan).
 //   build/release/bench/collision/bench_collision --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
@@ -99,9 +102,36 @@ void BM_CheckMotion20kSamples(benchmark::State& state) {
   for (auto _ : state) check = check_motion(c, samples, std::span<const Phase>(&phase, 1), options);
   state.counters["queries"] = static_cast<double>(check.queries);
   state.counters["clearance_mm"] = check.closest ? check.closest->clearance.distance * 1e3 : -1;
+  state.counters["self_mm"] = check.closest_self ? check.closest_self->clearance.distance * 1e3 : -1;
   state.counters["free"] = check.collision_free();
 }
 BENCHMARK(BM_CheckMotion20kSamples)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The same motion checked for the links against each other only.
+void BM_CheckMotion20kSamplesSelfOnly(benchmark::State& state) {
+  static const Checker c(arm::paper_arm(), arm::default_mount(), Obstacles{});
+  static const std::vector<arm::JointSample> samples = work_motion(20000);
+  const Phase phase = Phase::kPath;
+  MotionCheckOptions options;
+  options.threads = 1;
+  MotionCheck check;
+  for (auto _ : state) check = check_motion(c, samples, std::span<const Phase>(&phase, 1), options);
+  state.counters["queries"] = static_cast<double>(check.queries);
+  state.counters["self_mm"] = check.closest_self ? check.closest_self->clearance.distance * 1e3 : -1;
+}
+BENCHMARK(BM_CheckMotion20kSamplesSelfOnly)->Unit(benchmark::kMillisecond);
+
+// One query of the self pairs alone (8 pairs of link shapes, each by FCL's two GJK solvers).
+void BM_SelfQuery(benchmark::State& state) {
+  const Checker& c = checker();
+  static const std::vector<arm::JointSample> samples = work_motion(200);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(c.query(samples[i].q, Phase::kTransit, Pairs::kSelf));
+    i = (i + 1) % samples.size();
+  }
+}
+BENCHMARK(BM_SelfQuery)->Unit(benchmark::kMicrosecond);
 
 void BM_SingleQuery(benchmark::State& state) {
   const Checker& c = checker();

@@ -166,6 +166,13 @@ double Checker::Impl::shape_motion(std::size_t s, const Eigen::VectorXd& q_a, co
   return m;
 }
 
+double Checker::Impl::self_lower_bound(std::size_t a, const Iso3& X_VA, std::size_t b, const Iso3& X_VB) const {
+  const Shape& A = shapes[a];
+  const Shape& B = shapes[b];
+  const double d = std::sqrt(detail::segment_segment_sq(X_VA * A.a_S, X_VA * A.b_S, X_VB * B.a_S, X_VB * B.b_S));
+  return std::max(0.0, d - A.radius - B.radius);
+}
+
 double Checker::Impl::relative_motion(std::size_t a, std::size_t b, const Eigen::VectorXd& q_a,
                                       const Eigen::VectorXd& q_b) const {
   // Joints up to the inner shape's body move both together, rigidly: their distance does not
@@ -186,8 +193,11 @@ bool Checker::Impl::clear(const Eigen::VectorXd& q, Phase phase) const {
     for (int o = 0; o < 2; ++o)
       if (checks(s, o, phase) && distance(s, X_VS, o, clearance) < clearance) return false;
   }
-  for (const auto& [a, b] : self_pairs)
-    if (self_distance(a, shape_pose(a, frames), b, shape_pose(b, frames)) < self_clearance) return false;
+  for (const auto& [a, b] : self_pairs) {
+    const Iso3 X_VA = shape_pose(a, frames), X_VB = shape_pose(b, frames);
+    if (self_lower_bound(a, X_VA, b, X_VB) < self_clearance && self_distance(a, X_VA, b, X_VB) < self_clearance)
+      return false;
+  }
   return true;
 }
 
@@ -316,9 +326,13 @@ Clearance Checker::query(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phas
   }
   if (pairs != Pairs::kObstacles) {
     // The arm moves as one with the vehicle: the pairs of links do not depend on X_VVm.
-    for (const auto& [a, b] : m.self_pairs)
-      consider(m.self_distance(a, m.shape_pose(a, frames), b, m.shape_pose(b, frames)), m.self_clearance, b, "self",
-               m.model.collision[a].link);
+    for (const auto& [a, b] : m.self_pairs) {
+      const Iso3 X_VA = m.shape_pose(a, frames), X_VB = m.shape_pose(b, frames);
+      // The capsules' distance bounds the shapes' from below: a pair it puts no nearer its
+      // margin than the one kept cannot be the answer.
+      if (m.self_lower_bound(a, X_VA, b, X_VB) - m.self_clearance >= slack) continue;
+      consider(m.self_distance(a, X_VA, b, X_VB), m.self_clearance, b, "self", m.model.collision[a].link);
+    }
   }
   return out;
 }
@@ -333,8 +347,11 @@ bool Checker::clear(const Iso3& X_VVm, const Eigen::VectorXd& q, Phase phase) co
       if (m.checks(s, o, phase) && m.distance(s, o == Impl::kHull ? X_VS : X_VVm * X_VS, o, m.clearance) < m.clearance)
         return false;
   }
-  for (const auto& [a, b] : m.self_pairs)
-    if (m.self_distance(a, m.shape_pose(a, frames), b, m.shape_pose(b, frames)) < m.self_clearance) return false;
+  for (const auto& [a, b] : m.self_pairs) {
+    const Iso3 X_VA = m.shape_pose(a, frames), X_VB = m.shape_pose(b, frames);
+    if (m.self_lower_bound(a, X_VA, b, X_VB) < m.self_clearance && m.self_distance(a, X_VA, b, X_VB) < m.self_clearance)
+      return false;
+  }
   return true;
 }
 

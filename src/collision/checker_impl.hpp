@@ -44,6 +44,8 @@ struct Checker::Impl {
   double distance(std::size_t s, const Iso3& X_VS, int o, double cap = 1e300) const;
   /// Exact distance between shapes a and b at poses X_VA, X_VB (0 when touching or penetrating).
   double self_distance(std::size_t a, const Iso3& X_VA, std::size_t b, const Iso3& X_VB) const;
+  /// A lower bound on it, cheap: the distance between the shapes' bounding capsules.
+  double self_lower_bound(std::size_t a, const Iso3& X_VA, std::size_t b, const Iso3& X_VB) const;
   /// Whether every pair the phase checks keeps its margin at q (stops at the first that does not).
   bool clear(const Eigen::VectorXd& q, Phase phase) const;
   /// How far any point of shape s moves from q_a to q_b (a bound).

@@ -57,7 +57,17 @@ Walker::Step Walker::step(const Eigen::VectorXd& q, Phase phase, double skip_bel
     const std::size_t p = 2 * m_.shapes.size() + k;
     if (have_prev) moved_[p] += m_.relative_motion(a, b, prev_q_, q);
     if (known_[p] && last_d_[p] - moved_[p] >= self_skip_below) continue;
-    const double d = m_.self_distance(a, m_.shape_pose(a, frames()), b, m_.shape_pose(b, frames()));
+    const Iso3 X_VA = m_.shape_pose(a, frames()), X_VB = m_.shape_pose(b, frames());
+    // The capsules' distance is a lower bound too: where it is beyond skip_below the exact
+    // distance is not needed, and it bounds the next states as well.
+    const double lower = m_.self_lower_bound(a, X_VA, b, X_VB);
+    if (lower >= self_skip_below) {
+      last_d_[p] = lower;
+      moved_[p] = 0.0;
+      known_[p] = true;
+      continue;
+    }
+    const double d = m_.self_distance(a, X_VA, b, X_VB);
     ++out.queries;
     last_d_[p] = d;
     moved_[p] = 0.0;

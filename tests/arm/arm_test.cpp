@@ -108,6 +108,35 @@ TEST(UrdfTest, MalformedFilesAreInputErrors) {
   EXPECT_THROW(load_urdf("/nonexistent/arm.urdf"), IoError);
 }
 
+TEST(UrdfTest, DisableCollisionsDeclaresAllowedPairsAndBadOnesNameTheLine) {
+  const auto robot = [](const std::string& extra) {
+    return std::string(R"(<robot name="x"><link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+)") + extra + "</robot>";
+  };
+  const ArmModel m = parse_urdf(robot(R"(<disable_collisions link1="a" link2="c" reason="Never"/>
+      <disable_collisions link1="c" link2="b"/>)"),
+                                "x.urdf");
+  ASSERT_EQ(m.allowed_collisions.size(), 2u);
+  EXPECT_EQ(m.allowed_collisions[0].link1, "a");
+  EXPECT_EQ(m.allowed_collisions[0].link2, "c");
+  EXPECT_EQ(m.allowed_collisions[0].reason, "Never");
+  EXPECT_EQ(m.allowed_collisions[1].reason, "");
+  EXPECT_TRUE(m.collision_allowed("c", "a"));
+  EXPECT_TRUE(m.collision_allowed("b", "c"));
+  EXPECT_FALSE(m.collision_allowed("a", "b"));
+  EXPECT_TRUE(paper_arm().allowed_collisions.empty());
+  EXPECT_EQ(message_of(robot(R"(<disable_collisions link1="a"/>)")),
+            "bad.urdf: line 6: <disable_collisions>: no link2 attribute");
+  EXPECT_EQ(message_of(robot(R"(<disable_collisions link1="a" link2="cc"/>)")),
+            "bad.urdf: line 6: <disable_collisions>: link2 'cc' is not a link of the robot");
+  EXPECT_EQ(message_of(robot(R"(<disable_collisions link1="b" link2="b"/>)")),
+            "bad.urdf: line 6: <disable_collisions>: link1 and link2 are the same link 'b'");
+}
+
 TEST(KinematicsTest, JacobianMatchesFiniteDifferences) {
   std::mt19937 rng(3);
   const Iso3 X_VB = default_mount();

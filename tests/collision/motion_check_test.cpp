@@ -106,20 +106,29 @@ TEST(MotionCheck, SmallestClearanceEqualsTheBruteForceMinimumOverEverySample) {
     phases.push_back(k < 1000 ? Phase::kTransit : Phase::kPath);
   }
   const MotionCheck check = check_motion(checker, samples, phases);
-  double brute = 1e300;
-  std::size_t at = 0;
+  double brute = 1e300, brute_self = 1e300;
+  std::size_t at = 0, at_self = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    const double d = checker.query(samples[i].q, phases[i]).distance;
+    const double d = checker.query(samples[i].q, phases[i], Pairs::kObstacles).distance;
     if (d < brute) {
       brute = d;
       at = i;
+    }
+    const double d_self = checker.query(samples[i].q, phases[i], Pairs::kSelf).distance;
+    if (d_self < brute_self) {
+      brute_self = d_self;
+      at_self = i;
     }
   }
   ASSERT_TRUE(check.closest);
   EXPECT_EQ(check.closest->clearance.distance, brute);
   EXPECT_EQ(check.closest->sample, at);
-  EXPECT_EQ(check.collision_free(), brute >= 0.01);
-  EXPECT_LT(check.queries, samples.size() * 7 * 2 / 4);  // most queries skipped
+  ASSERT_TRUE(check.closest_self);
+  EXPECT_EQ(check.closest_self->clearance.distance, brute_self);
+  EXPECT_EQ(check.closest_self->sample, at_self);
+  EXPECT_EQ(check.collision_free(), brute >= 0.01 && brute_self >= checker.self_clearance_margin());
+  // Most queries skipped: 7 shapes × 2 obstacles and 8 pairs of link shapes a state.
+  EXPECT_LT(check.queries, samples.size() * (7 * 2 + 8) / 4);
   EXPECT_NE(check.summary().find("clearance: smallest"), std::string::npos);
 }
 
@@ -139,10 +148,11 @@ TEST(MotionCheck, RefusesMismatchedPhasesAndBadSamples) {
   MotionCheckOptions bad;
   bad.max_step = 0;
   EXPECT_THROW(check_motion(checker, samples, one, bad), InputError);
-  // No obstacles: nothing checked, free.
+  // No obstacles: only the links against each other, apart when stretched out.
   const MotionCheck free = check_motion(checker, samples, one);
   EXPECT_TRUE(free.collision_free());
   EXPECT_FALSE(free.closest);
+  EXPECT_TRUE(free.closest_self);
 }
 
 }  // namespace

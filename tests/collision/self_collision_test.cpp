@@ -411,26 +411,12 @@ TEST(SelfCollision, ThePaperArmsCheckedPairsNeverMeetWithinItsLimits) {
   EXPECT_FALSE(stow.collision) << pair_text(stow);
 }
 
-TEST(SelfCollision, BadMarginsAndDeclarationsAreInputErrors) {
+TEST(SelfCollision, BadMarginsAreInputErrors) {
   Obstacles o;
   o.self_clearance = 0.0;
   EXPECT_THROW(Checker(arm::paper_arm(), arm::default_mount(), o), InputError);
   o.self_clearance = std::nan("");
   EXPECT_THROW(Checker(arm::paper_arm(), arm::default_mount(), o), InputError);
-  const auto error = [](const std::string& extra) {
-    try {
-      arm::parse_urdf(planar3_urdf(0.12, 0.03, 0.03, extra), "p.urdf");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_EQ(error(R"(<disable_collisions link1="link1"/>)"), "p.urdf: line 1: <disable_collisions>: no link2 attribute");
-  EXPECT_EQ(error(R"(<disable_collisions link1="link1" link2="lnk3"/>)"),
-            "p.urdf: line 1: <disable_collisions>: link2 'lnk3' is not a link of the robot");
-  EXPECT_EQ(error(R"(<disable_collisions link1="link1" link2="link1"/>)"),
-            "p.urdf: line 1: <disable_collisions>: link1 and link2 are the same link 'link1'");
-  EXPECT_EQ(error(R"(<disable_collisions link1="link1" link2="link3"/>)"), "no error");
 }
 
 }  // namespace

@@ -31,18 +31,19 @@ struct PostScene {
 };
 
 // Dense re-check: every sample and states between them no point of a link moves more than
-// 1 mm apart, each queried exactly (no skipping).
-double dense_min_clearance(const Checker& checker, const std::vector<arm::JointSample>& samples) {
+// 1 mm apart, each queried exactly (no skipping): the smallest distance of the kind of pairs.
+double dense_min_clearance(const Checker& checker, const std::vector<arm::JointSample>& samples,
+                           Pairs pairs = Pairs::kObstacles) {
   double min = 1e300;
   for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
     const double bound = checker.motion_bound(samples[i].q, samples[i + 1].q);
     const int k = std::max(1, static_cast<int>(std::ceil(bound / 0.001)));
     for (int j = 0; j < k; ++j) {
       const double f = static_cast<double>(j) / k;
-      min = std::min(min, checker.query((1 - f) * samples[i].q + f * samples[i + 1].q, Phase::kTransit).distance);
+      min = std::min(min, checker.query((1 - f) * samples[i].q + f * samples[i + 1].q, Phase::kTransit, pairs).distance);
     }
   }
-  return std::min(min, checker.query(samples.back().q, Phase::kTransit).distance);
+  return std::min(min, checker.query(samples.back().q, Phase::kTransit, pairs).distance);
 }
 
 TEST(Transit, AroundAPostBetweenStartAndGoalIsCollisionFreeWhenDenselyRechecked) {
@@ -123,6 +124,9 @@ TEST(Transit, PaperArmFromStowToAWorkPoseAboveTheBottom) {
   ASSERT_FALSE(checker.query(work, Phase::kTransit).collision);
   const Transit t = plan_transit(checker, stow, work);
   EXPECT_GE(dense_min_clearance(checker, t.samples), checker.clearance_margin() - 0.005);
+  // The links keep their own margin from each other all the way (folded at the stow pose,
+  // the forearm under the upper arm).
+  EXPECT_GE(dense_min_clearance(checker, t.samples, Pairs::kSelf), checker.self_clearance_margin() - 0.005);
   arm::JointTrajectory jt;
   jt.joint_names = arm::paper_arm().joint_names();
   jt.samples = t.samples;

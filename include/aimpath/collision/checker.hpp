@@ -48,7 +48,7 @@ struct Box {
 /// below its underside (z = −0.75 m).
 Box paper_hull();
 
-/// What the arm must keep clear of, in V.
+/// What the arm must keep clear of, in V, and the margins: to these, and between its own links.
 struct Obstacles {
   std::optional<Box> hull_box;                     // the hull as a box, or
   std::shared_ptr<const TriangleMesh> hull_mesh;   // as a mesh (takes the place of the box)
