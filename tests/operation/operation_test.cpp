@@ -721,7 +721,9 @@ TEST(Operation, CollisionsAreCheckedAgainstTheHullByDefaultAndNotCheckedOnlyWhen
   // The hull's exact distance, checked by a checker of its own at the closest sample.
   const collision::MotionPlace& closest = *op.joints()->collision->closest;
   const collision::Checker hull_only(*op.arm_model(), setup.X_VB, default_obstacles());
-  EXPECT_NEAR(hull_only.query(op.joints()->joints.samples[closest.sample].q, closest.phase).distance,
+  EXPECT_NEAR(hull_only
+                  .query(op.joints()->joints.samples[closest.sample].q, closest.phase, collision::Pairs::kObstacles)
+                  .distance,
               closest.clearance.distance, 1e-9);
 
   // Unset: nothing checked, and the report says so.
