@@ -70,8 +70,8 @@ struct Clearance {
                                // when nothing is checked
   double margin = 0.0;         // m: its margin (Obstacles::clearance or ::self_clearance)
   std::string link;            // the link of that pair ("" when nothing is checked)
-  std::string obstacle;        // "hull", "surface", or "self": another link of the arm,
-  std::string other_link;      // this one ("" unless "self"); `link` is the one farther out
+  std::string obstacle;        // "hull", "surface", or "self" (another link of the arm)
+  std::string other_link;      // for "self": that link, the one nearer the base ("" otherwise)
 };
 
 /// Which pairs a query weighs: all, the links against the hull and the surface, or the
