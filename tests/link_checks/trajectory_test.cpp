@@ -29,16 +29,18 @@ std::span<const std::uint8_t> bytes(const std::string& s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
 }
 
-// A sinuous pass below the cruise speed 0.05 m/s, tool pointing down, at rate Hz.
-motion::TimedTrajectory timed_pass(int n, double rate = 100.0) {
+// n samples at rate Hz of the tool at p(t) with velocity v(t), pointing down (a = −z),
+// its path parameter s = 0.04 t.
+template <class Position, class Velocity>
+motion::TimedTrajectory tool_down(int n, double rate, Position p, Velocity v) {
   motion::TimedTrajectory timed;
   timed.timing.rate = rate;
   for (int k = 0; k < n; ++k) {
     motion::TimedSample s;
     s.t = k / rate;
     s.s = 0.04 * s.t;
-    s.p = Vec3(0.6 + s.s, 0.1 * std::sin(3.0 * s.s), -1.2);
-    s.v = Vec3(0.04, 0.012 * std::cos(3.0 * s.s), 0.0);
+    s.p = p(s.t);
+    s.v = v(s.t);
     s.speed = s.v.norm();
     s.n = s.v.normalized();
     s.a = Vec3(0.0, 0.0, -1.0);
@@ -47,6 +49,13 @@ motion::TimedTrajectory timed_pass(int n, double rate = 100.0) {
   }
   timed.length = timed.samples.back().s;
   return timed;
+}
+
+// A sinuous pass below the cruise speed 0.05 m/s, tool pointing down, at rate Hz.
+motion::TimedTrajectory timed_pass(int n, double rate = 100.0) {
+  return tool_down(
+      n, rate, [](double t) { return Vec3(0.6 + 0.04 * t, 0.1 * std::sin(3.0 * (0.04 * t)), -1.2); },
+      [](double t) { return Vec3(0.04, 0.012 * std::cos(3.0 * (0.04 * t)), 0.0); });
 }
 
 // A slow swing of every joint of the paper's arm inside its limits (velocity <= 0.1 rad/s,
@@ -338,23 +347,10 @@ TEST(LinkChecks, TimedPointsTheArmCannotReachAreRefused) {
 // The bench's figure-of-eight (bench/link): 10,000 samples at 100 Hz, tool pointing
 // down, below the cruise speed, inside the paper's arm's reach at its default mount.
 motion::TimedTrajectory figure_of_eight(int n, double x0 = 0.7, double z = -1.2) {
-  motion::TimedTrajectory timed;
-  timed.timing.rate = 100.0;
   const double w = 0.2;
-  for (int k = 0; k < n; ++k) {
-    motion::TimedSample s;
-    s.t = k / 100.0;
-    s.s = 0.04 * s.t;
-    s.p = Vec3(x0 + 0.1 * std::sin(w * s.t), 0.1 * std::sin(2.0 * w * s.t), z);
-    s.v = Vec3(0.1 * w * std::cos(w * s.t), 0.2 * w * std::cos(2.0 * w * s.t), 0.0);
-    s.speed = s.v.norm();
-    s.n = s.v.normalized();
-    s.a = Vec3(0.0, 0.0, -1.0);
-    s.o = s.a.cross(s.n);
-    timed.samples.push_back(s);
-  }
-  timed.length = timed.samples.back().s;
-  return timed;
+  return tool_down(
+      n, 100.0, [=](double t) { return Vec3(x0 + 0.1 * std::sin(w * t), 0.1 * std::sin(2.0 * w * t), z); },
+      [=](double t) { return Vec3(0.1 * w * std::cos(w * t), 0.2 * w * std::cos(2.0 * w * t), 0.0); });
 }
 
 TrajectoryChecks planner_only() {
