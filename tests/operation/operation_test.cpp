@@ -70,6 +70,16 @@ void prepare(Operation& op, path::PlanMode mode) {
   op.set_plan_options(options);
 }
 
+// prepare(op, kFlat) at 5 cm/s, planned and smoothed.
+void smoothed_flat_pass(Operation& op) {
+  prepare(op, path::PlanMode::kFlat);
+  MotionOptions motion;
+  motion.timing.speed = 0.05;
+  op.set_motion_options(motion);
+  ASSERT_TRUE(op.plan().ok());
+  ASSERT_TRUE(op.smooth().ok());
+}
+
 // The arm at its default mount on the path alone, on the branch fitting it best (elbow up;
 // from 5 cm above this path's start link 2 would come within 17.6 mm of the hull on it, so
 // with the approach the elbow-down branch is chosen: TheBranchIsChosenForTheWholeMotion...).
@@ -621,12 +631,7 @@ namespace {
 
 TEST(Operation, SolveChecksCollisionsAndAddsTransitsFromStowAndBack) {
   Operation op;
-  prepare(op, path::PlanMode::kFlat);
-  MotionOptions motion;
-  motion.timing.speed = 0.05;
-  op.set_motion_options(motion);
-  ASSERT_TRUE(op.plan().ok());
-  ASSERT_TRUE(op.smooth().ok());
+  ASSERT_NO_FATAL_FAILURE(smoothed_flat_pass(op));
 
   // The hull, and transits from the stow pose and back: valid, in three phases.
   ArmSetup setup;
@@ -700,12 +705,7 @@ namespace {
 
 TEST(Operation, CollisionsAreCheckedAgainstTheHullByDefaultAndNotCheckedOnlyWhenUnset) {
   Operation op;
-  prepare(op, path::PlanMode::kFlat);
-  MotionOptions motion;
-  motion.timing.speed = 0.05;
-  op.set_motion_options(motion);
-  ASSERT_TRUE(op.plan().ok());
-  ASSERT_TRUE(op.smooth().ok());
+  ASSERT_NO_FATAL_FAILURE(smoothed_flat_pass(op));
   ArmSetup setup;
   ASSERT_TRUE(setup.collision && setup.collision->hull_box && !setup.collision->surface);
   EXPECT_EQ(setup.collision->hull_box->size, collision::paper_hull().size);
@@ -759,12 +759,7 @@ std::vector<collision::Phase> phases_of(const arm::JointTrajectory& joints) {
 // whole motion, and the choice is checked here by the collision stage on its own.
 TEST(Operation, TheBranchIsChosenForTheWholeMotionWithItsApproachAndRetreat) {
   Operation op;
-  prepare(op, path::PlanMode::kFlat);
-  MotionOptions motion;
-  motion.timing.speed = 0.05;
-  op.set_motion_options(motion);
-  ASSERT_TRUE(op.plan().ok());
-  ASSERT_TRUE(op.smooth().ok());
+  ASSERT_NO_FATAL_FAILURE(smoothed_flat_pass(op));
   const std::shared_ptr<const arm::ArmModel> held = op.arm_model();
   const arm::ArmModel& model = *held;
   ArmSetup setup;  // the hull of Table 1, 2 cm, the approach and retreat 5 cm
