@@ -20,6 +20,12 @@ endif()
 if(AIMPATH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen stops trusting malloc's 16-byte alignment and allocates with its own
+  # offset scheme; the system's libraries (OMPL, FCL) are not sanitized and free Eigen's
+  # memory with plain free(). A template both instantiate (JacobiSVD<MatrixXd>::allocate: the
+  # simulator's, interposing OMPL's in its random projections) then allocates one way and
+  # frees the other. ASan's malloc is 16-byte aligned on x86-64 too: keep glibc's rule.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 include(GNUInstallDirs)
